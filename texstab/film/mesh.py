@@ -1,0 +1,124 @@
+"""Structured periodic finite-volume grid of one bearing and its banded ordering.
+
+Nodes: ``theta_j = 2 pi j / N`` (j = 0..N-1, periodic) and ``zeta_k = -1/2 + k / M``
+(k = 0..M, the rows k = 0 and k = M are the Dirichlet edges). Each interior node owns the
+control volume ``[theta_j -+ dtheta/2] x [zeta_k -+ dzeta/2]``; theta faces sit at
+``theta_{j+1/2}`` on the rows of the interior nodes, zeta faces at ``zeta_{k+1/2}``
+(k = 0..M-1) on the node columns.
+
+Unknown ordering ("folded" theta, zeta fastest): the interior unknown ``(k, j)`` sits at
+position ``fold[j] * (M-1) + (k-1)`` where ``fold`` is the inverse of the zig-zag sequence
+``0, N-1, 1, N-2, ...``. Periodic theta neighbours are at most two folded positions
+apart, so the symmetric operator is banded with half bandwidth ``kd = 2 (M-1)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+
+def folded_sequence(n: int) -> NDArray[np.intp]:
+    """Zig-zag order ``0, n-1, 1, n-2, ...`` of ``n`` periodic indices, shape (n,)."""
+    seq = np.empty(n, dtype=np.intp)
+    seq[0::2] = np.arange((n + 1) // 2)
+    seq[1::2] = n - 1 - np.arange(n // 2)
+    return seq
+
+
+@dataclass(frozen=True, eq=False)
+class FilmMesh:
+    """Grid, trigonometric tables, quadrature weights and band index maps.
+
+    Build with :meth:`FilmMesh.build`. All arrays are read-only. Shapes use
+    ``N = n_theta`` and ``M = n_zeta`` (number of axial intervals).
+    """
+
+    n_theta: int
+    n_zeta: int
+    d_theta: float
+    d_zeta: float
+    theta: NDArray[np.float64]  # (N,) node angles, rad
+    zeta: NDArray[np.float64]  # (M+1,) node stations (z/L)
+    cos_node: NDArray[np.float64]  # (N,)
+    sin_node: NDArray[np.float64]  # (N,)
+    cos_face: NDArray[np.float64]  # (N,) at theta_{j+1/2}
+    sin_face: NDArray[np.float64]  # (N,)
+    zeta_face: NDArray[np.float64]  # (M,) at zeta_{k+1/2}
+    weights: NDArray[np.float64]  # (M+1, N) quadrature of the pressure integrals
+    pos: NDArray[np.intp]  # (M-1, N) band position of each interior node
+    perm: NDArray[np.intp]  # (n,) interior flat index (row-major (M-1, N)) at each position
+    kd: int  # half bandwidth
+    n_unknowns: int
+    idx_theta: NDArray[np.intp]  # (M-1, N) flat index in band storage of theta-face entries
+    idx_zeta: NDArray[np.intp]  # (M-2, N) flat index of the interior zeta-face entries
+
+    @classmethod
+    def build(cls, n_theta: int, n_zeta: int) -> FilmMesh:
+        """Precompute the grid for ``n_theta >= 4`` nodes around and ``n_zeta >= 2`` axial
+        intervals (``n_zeta - 1`` interior rows)."""
+        n_theta = int(n_theta)
+        n_zeta = int(n_zeta)
+        if n_theta < 4:
+            raise ValueError(f"n_theta must be >= 4, got {n_theta}")
+        if n_zeta < 2:
+            raise ValueError(f"n_zeta must be >= 2, got {n_zeta}")
+        N, M = n_theta, n_zeta
+        dth = 2.0 * np.pi / N
+        dz = 1.0 / M
+        theta = dth * np.arange(N)
+        thf = theta + 0.5 * dth
+        zeta = -0.5 + dz * np.arange(M + 1)
+        zf = 0.5 * (zeta[:-1] + zeta[1:])
+        wz = np.full(M + 1, dz)
+        wz[0] = wz[-1] = 0.5 * dz
+        weights = wz[:, None] * np.full(N, dth)[None, :]
+
+        nz = M - 1
+        fold = np.empty(N, dtype=np.intp)
+        fold[folded_sequence(N)] = np.arange(N)
+        pos = fold[None, :] * nz + np.arange(nz)[:, None]
+        n = N * nz
+        perm = np.empty(n, dtype=np.intp)
+        perm[pos.ravel()] = np.arange(n)
+        kd = 2 * nz if N > 2 else nz
+
+        def band_flat(a: NDArray[np.intp], b: NDArray[np.intp]) -> NDArray[np.intp]:
+            lo = np.minimum(a, b)
+            off = np.abs(a - b)
+            if np.any(off > kd) or np.any(off == 0):
+                raise AssertionError("stencil outside the band")
+            return off * n + lo
+
+        idx_theta = band_flat(pos, np.roll(pos, -1, axis=1))
+        idx_zeta = band_flat(pos[:-1], pos[1:])
+        arrays = dict(
+            theta=theta,
+            zeta=zeta,
+            cos_node=np.cos(theta),
+            sin_node=np.sin(theta),
+            cos_face=np.cos(thf),
+            sin_face=np.sin(thf),
+            zeta_face=zf,
+            weights=weights,
+            pos=pos,
+            perm=perm,
+            idx_theta=idx_theta,
+            idx_zeta=idx_zeta,
+        )
+        for v in arrays.values():
+            v.setflags(write=False)
+        return cls(
+            n_theta=N, n_zeta=M, d_theta=dth, d_zeta=dz, kd=kd, n_unknowns=n, **arrays
+        )
+
+    def to_vector(self, grid: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Interior grid (..., M-1, N) -> band-ordered vectors (..., n)."""
+        g = np.asarray(grid)
+        return g.reshape(*g.shape[:-2], -1)[..., self.perm]
+
+    def to_grid(self, vec: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Band-ordered vector (n,) -> interior grid (M-1, N)."""
+        return np.asarray(vec)[self.pos]
