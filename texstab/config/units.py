@@ -99,6 +99,27 @@ DIMENSIONS: dict[str, tuple[Dim, str]] = {
     "inertia": ((2, 1, 0, 0), "kg*m^2"),
 }
 
+#: The SI unit written for each dimension when a configuration is dumped.
+SI_UNITS: dict[str, str] = {
+    "length": "m",
+    "mass": "kg",
+    "time": "s",
+    "angle": "rad",
+    "angular_speed": "rad/s",
+    "acceleration": "m/s^2",
+    "pressure": "Pa",
+    "modulus": "Pa",
+    "density": "kg/m^3",
+    "viscosity": "Pa*s",
+    "force": "N",
+    "stiffness": "N/m",
+    "angular_stiffness": "N*m/rad",
+    "damping": "N*s/m",
+    "angular_damping": "N*m*s/rad",
+    "unbalance": "kg*m",
+    "inertia": "kg*m^2",
+}
+
 _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 _QUANTITY = re.compile(rf"^\s*({_NUMBER})\s*(.*?)\s*$")
 _TOKEN = re.compile(r"^([A-Za-zµ]+)(?:\^([-+]?\d+))?$")
@@ -150,19 +171,19 @@ def parse_quantity(value: object, dimension: str) -> float:
     """
     want, example = DIMENSIONS[dimension]
     label = dimension.replace("_", " ")
+    article = "an" if label[0] in "aeiou" else "a"
     if isinstance(value, bool) or not isinstance(value, (str, int, float)):
-        raise UnitError(f"expected a {label} with a unit, e.g. '1 {example}'")
+        raise UnitError(f"expected {article} {label} with a unit, e.g. '1 {example}'")
     if isinstance(value, (int, float)):
         raise UnitError(f"unit missing: write the {label} with its unit, e.g. '{value} {example}'")
     m = _QUANTITY.match(value)
     if m is None:
-        raise UnitError(f"cannot read {value!r} as a {label}; write e.g. '1 {example}'")
+        raise UnitError(f"cannot read {value!r} as {article} {label}; write e.g. '1 {example}'")
     number, unit_text = float(m.group(1)), m.group(2)
     if not unit_text:
         raise UnitError(f"unit missing in {value!r}: write e.g. '{m.group(1)} {example}'")
     unit = parse_unit(unit_text)
     if unit.dim != want:
-        article = "an" if label[0] in "aeiou" else "a"
         raise UnitError(
             f"{value!r} is not {article} {label}: its unit has dimension {_dim_name(unit.dim)}, "
             f"expected {_dim_name(want)} (e.g. {example})"
