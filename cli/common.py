@@ -1,0 +1,71 @@
+"""Shared pieces of the command layer: the CONFIG argument, --set, JSON and errors."""
+
+from __future__ import annotations
+
+import functools
+import json
+import math
+from collections.abc import Callable
+from typing import Any
+
+import click
+import numpy as np
+from rich.console import Console
+
+from texstab.config import Config, ConfigError, load_config
+
+console = Console(highlight=False)
+
+
+def config_options(func: Callable[..., Any]) -> Callable[..., Any]:
+    """Add ``[CONFIG]`` and repeatable ``--set PATH=VALUE``; pass a loaded ``cfg``."""
+
+    @click.argument("config", required=False, type=click.Path(dir_okay=False))
+    @click.option(
+        "--set",
+        "overrides",
+        multiple=True,
+        metavar="PATH=VALUE",
+        help="Override one configuration value, e.g. --set bearings[0].clearance=12um "
+        "(repeatable; validated like the file).",
+    )
+    @functools.wraps(func)
+    def wrapper(config: str | None, overrides: tuple[str, ...], **kwargs: Any) -> Any:
+        cfg = load_config(config, overrides)
+        return func(cfg=cfg, **kwargs)
+
+    return wrapper
+
+
+def config_label(cfg: Config) -> str:
+    return cfg.name or "configuration"
+
+
+def _jsonable(obj: Any) -> Any:
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _jsonable(obj.tolist())
+    if isinstance(obj, np.generic):
+        return _jsonable(obj.item())
+    if isinstance(obj, float) and not math.isfinite(obj):
+        raise ValueError(f"refusing to write a non-finite number to JSON: {obj}")
+    return obj
+
+
+def emit_json(data: dict[str, Any]) -> None:
+    """Print a JSON document (non-finite numbers are an error, never written)."""
+    click.echo(json.dumps(_jsonable(data), indent=2))
+
+
+class TexstabGroup(click.Group):
+    """A click group that turns configuration and input errors into clean messages."""
+
+    def invoke(self, ctx: click.Context) -> Any:
+        try:
+            return super().invoke(ctx)
+        except ConfigError as err:
+            click.echo(f"configuration error: {err}", err=True)
+            ctx.exit(2)

@@ -1,0 +1,25 @@
+"""The ``texstab`` command: a thin layer that parses arguments and calls the library."""
+
+from __future__ import annotations
+
+import click
+
+from texstab import __version__
+
+from .check import check
+from .common import TexstabGroup
+from .modes import modes
+
+
+@click.group(cls=TexstabGroup, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="texstab")
+def main() -> None:
+    """Nonlinear stability of small rotors on textured hydrodynamic journal bearings.
+
+    Commands that take a CONFIG file use the built-in reference rotor (paper
+    Table 2, reconstructed layout) when none is given.
+    """
+
+
+main.add_command(check)
+main.add_command(modes)

@@ -1,0 +1,21 @@
+"""The configuration reference in docs/ is the one generated from the schema."""
+
+from pathlib import Path
+
+from texstab.config.reference import markdown_reference
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_configuration_reference_is_current():
+    text = (ROOT / "docs" / "configuration.md").read_text(encoding="utf-8")
+    assert markdown_reference() in text, (
+        "docs/configuration.md is stale: regenerate its key reference with "
+        "python -m texstab.config.reference"
+    )
+
+
+def test_reference_example_is_the_shipped_rotor():
+    shipped = (ROOT / "texstab" / "config" / "paper-rotor.yaml").read_text(encoding="utf-8")
+    assert shipped in (ROOT / "docs" / "configuration.md").read_text(encoding="utf-8")
+    assert shipped == (ROOT / "studies" / "paper-rotor.yaml").read_text(encoding="utf-8")

@@ -1,0 +1,148 @@
+"""From the typed configuration to the physical models (rotor now, bearings later).
+
+The only place where configuration objects are translated into the model
+objects of :mod:`texstab.rotor`; the numerics below never see a YAML key.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from texstab.config import Config
+from texstab.rotor.assembly import RotorModel, assemble_rotor
+from texstab.rotor.disk import RigidDisk, disk_from_geometry
+from texstab.rotor.materials import Material, ShaftSection
+from texstab.rotor.springs import GroundSpring
+from texstab.rotor.static import StaticResult, static_reactions
+
+
+def _material(cfg: Config, name: str) -> Material:
+    m = cfg.materials[name]
+    return Material(E=m.youngs_modulus, nu=m.poisson_ratio, rho=m.density, eta=m.internal_damping)
+
+
+def shaft_sections(cfg: Config) -> list[ShaftSection]:
+    """Rotor shaft sections with their maximum element length resolved."""
+    out = []
+    for s in cfg.shaft.sections:
+        if s.elements is not None:
+            h = s.length / s.elements
+        else:
+            h = s.element_length if s.element_length is not None else cfg.shaft.max_element_length
+        out.append(
+            ShaftSection(
+                length=s.length,
+                r_outer=s.outer_radius,
+                r_inner=s.inner_radius,
+                material=_material(cfg, s.material),
+                max_element_length=h,
+            )
+        )
+    return out
+
+
+def rigid_disks(cfg: Config) -> list[RigidDisk]:
+    """Rigid disks from geometric or lumped disk definitions."""
+    out = []
+    for d in cfg.disks:
+        if d.mass is not None:
+            out.append(
+                RigidDisk(
+                    position=d.position, mass=d.mass, Id=d.diametral_inertia, Ip=d.polar_inertia
+                )
+            )
+        else:
+            rho = cfg.materials[d.material].density
+            out.append(
+                disk_from_geometry(d.position, d.outer_radius, d.inner_radius, d.length, rho)
+            )
+    return out
+
+
+def ground_springs(cfg: Config) -> list[GroundSpring]:
+    """Couplings and springs to ground."""
+    return [
+        GroundSpring(
+            position=c.position,
+            k_radial=c.radial_stiffness,
+            k_angular=c.angular_stiffness,
+            c_radial=c.radial_damping,
+            c_angular=c.angular_damping,
+        )
+        for c in cfg.couplings
+    ]
+
+
+def rotor_model(cfg: Config) -> RotorModel:
+    """Assemble the rotor; bearing centres and unbalance positions become nodes."""
+    stations = [b.position for b in cfg.bearings] + [u.position for u in cfg.unbalance]
+    return assemble_rotor(
+        shaft_sections(cfg),
+        rigid_disks(cfg),
+        ground_springs(cfg),
+        stations=stations,
+        gravity=cfg.gravity,
+    )
+
+
+@dataclass(frozen=True)
+class RotorSummary:
+    """What ``texstab check`` reports: mesh size, masses and rigid-support statics."""
+
+    n_nodes: int
+    n_dofs: int
+    n_elements: int
+    shaft_mass: float
+    disk_masses: dict[str, float]
+    total_mass: float
+    center_of_gravity: float
+    polar_inertia: float
+    diametral_inertia: float
+    bearing_nodes: dict[str, int]
+    bearing_reactions: dict[str, float]
+    coupling_reactions: dict[str, float]
+    weight: float
+    static: StaticResult
+
+
+def summarize(cfg: Config, model: RotorModel | None = None) -> RotorSummary:
+    """Summary of a configuration's rotor with the bearings as rigid (pinned) supports.
+
+    Reactions are the vertical forces (N, positive upwards) that the bearings and
+    the couplings exert on the rotor under gravity; they balance the weight.
+    """
+    model = rotor_model(cfg) if model is None else model
+    disks = rigid_disks(cfg)
+    disk_masses = {d.name: r.mass for d, r in zip(cfg.disks, disks, strict=True)}
+    positions = [b.position for b in cfg.bearings]
+    static = static_reactions(model, positions)
+    coupling = {}
+    for c in cfg.couplings:
+        node = model.node_at(c.position)
+        coupling[c.name] = float(-c.radial_stiffness * static.displacement[model.dof(node, "uy")])
+    return RotorSummary(
+        n_nodes=model.n_nodes,
+        n_dofs=model.n_dof,
+        n_elements=model.n_nodes - 1,
+        shaft_mass=model.total_mass - sum(disk_masses.values()),
+        disk_masses=disk_masses,
+        total_mass=model.total_mass,
+        center_of_gravity=model.center_of_gravity,
+        polar_inertia=model.polar_inertia,
+        diametral_inertia=model.diametral_inertia,
+        bearing_nodes={b.name: model.node_at(b.position) for b in cfg.bearings},
+        bearing_reactions={
+            b.name: float(r) for b, r in zip(cfg.bearings, static.reactions[:, 1], strict=True)
+        },
+        coupling_reactions=coupling,
+        weight=float(model.total_mass * cfg.gravity),
+        static=static,
+    )
+
+
+def check_balance(summary: RotorSummary) -> float:
+    """Relative imbalance of weight against the sum of reactions (should be ~1e-12)."""
+    total = sum(summary.bearing_reactions.values()) + sum(summary.coupling_reactions.values())
+    return abs(total - summary.weight) / max(summary.weight, np.finfo(float).tiny)
