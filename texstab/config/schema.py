@@ -250,6 +250,20 @@ class SolverConfig:
         default=1e-8, check=positive, doc="Newton tolerance on the relative residual"
     )
     max_iterations: int = spec(default=40, check=at_least(1), doc="Newton iteration limit")
+    floquet_modes: int | None = spec(
+        default=16,
+        check=at_least(0),
+        doc="fixed-interface modes of the Craig-Bampton model used for Floquet multipliers "
+        "(none: the full model)",
+    )
+    floquet_samples: int | None = spec(
+        default=None,
+        check=at_least(4),
+        doc="matrix exponentials per period for the monodromy (default: `samples`)",
+    )
+    stability_tolerance: float = spec(
+        default=1e-6, check=positive, doc="an orbit is unstable when max |multiplier| > 1 + this"
+    )
 
 
 @dataclass(frozen=True, kw_only=True)

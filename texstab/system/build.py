@@ -1,4 +1,4 @@
-"""From the typed configuration to the physical models (rotor now, bearings later).
+"""From the typed configuration to the physical models: rotor and bearing films.
 
 The only place where configuration objects are translated into the model
 objects of :mod:`texstab.rotor`; the numerics below never see a YAML key.
@@ -11,6 +11,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from texstab.config import Config
+from texstab.film.bearing import FilmBearing
+from texstab.film.flow_factors import Texture
 from texstab.rotor.assembly import RotorModel, assemble_rotor
 from texstab.rotor.disk import RigidDisk, disk_from_geometry
 from texstab.rotor.materials import Material, ShaftSection
@@ -146,3 +148,19 @@ def check_balance(summary: RotorSummary) -> float:
     """Relative imbalance of weight against the sum of reactions (should be ~1e-12)."""
     total = sum(summary.bearing_reactions.values()) + sum(summary.coupling_reactions.values())
     return abs(total - summary.weight) / max(summary.weight, np.finfo(float).tiny)
+
+
+def film_bearing(cfg: Config, index: int) -> FilmBearing:
+    """The film model of ``cfg.bearings[index]``; the journal radius is the shaft's there."""
+    b = cfg.bearings[index]
+    return FilmBearing(
+        radius=cfg.shaft_radius_at(b.position),
+        length=b.length,
+        clearance=b.clearance,
+        viscosity=b.viscosity,
+        p_ambient=b.ambient_pressure,
+        p_cavitation=b.cavitation_pressure,
+        texture=Texture(kind=b.texture.kind, amplitude=b.texture.amplitude),
+        n_theta=b.mesh.n_theta,
+        n_zeta=b.mesh.n_zeta,
+    )

@@ -1,0 +1,71 @@
+"""The bearing films as one nonlinear force on the rotor's bearing DOFs.
+
+Implements the :class:`texstab.hbm.nonlinear.NonlinearForce` interface: given
+the displacements and velocities of the bearing DOFs at Nt time samples, it
+returns the film forces and their exact Jacobians.  Per bearing node the DOFs
+are ``(u_x, u_y, s_x, s_y)``, exactly the journal state the film model takes,
+and the film's generalised forces ``(F_x, F_y, M_sx, M_sy)`` are conjugate to
+them, so no projection beyond the selection of DOFs is needed.
+
+Film contact and LCP non-convergence become
+:class:`~texstab.hbm.nonlinear.ForceEvaluationError` with the reason, which the
+solvers turn into a failed point.  The active sets of the last call are kept
+and warm-start the next call with the same number of samples (Newton
+iterations move the orbit little, so most LCPs then converge in one or two
+iterations).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from texstab.film.bearing import FilmBearing
+from texstab.film.errors import FilmContactError, FilmConvergenceError
+from texstab.hbm.nonlinear import ForceEvaluationError
+
+
+class BearingForces:
+    """Film forces of several bearings on their 4 DOFs each (4 nb DOFs in all).
+
+    ``evaluate(x, v)`` with ``x, v`` of shape (Nt, 4 nb) (m, rad; m/s, rad/s)
+    returns ``f`` (Nt, 4 nb) in N and N m and block-diagonal ``df/dx``,
+    ``df/dv`` (Nt, 4 nb, 4 nb).  ``speed`` is the shaft speed (rad/s).
+    """
+
+    def __init__(
+        self, bearings: Sequence[FilmBearing], speed: float, names: Sequence[str] | None = None
+    ) -> None:
+        self.bearings = tuple(bearings)
+        self.speed = float(speed)
+        self.names = (
+            tuple(names) if names is not None else tuple(str(i) for i in range(len(self.bearings)))
+        )
+        self.n_dofs = 4 * len(self.bearings)
+        self._active: list[np.ndarray | None] = [None] * len(self.bearings)
+        self.n_film_solves = 0
+
+    def evaluate(self, x: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        nt = x.shape[0]
+        f = np.zeros((nt, self.n_dofs))
+        jx = np.zeros((nt, self.n_dofs, self.n_dofs))
+        jv = np.zeros((nt, self.n_dofs, self.n_dofs))
+        for i, bearing in enumerate(self.bearings):
+            sl = slice(4 * i, 4 * i + 4)
+            cache = self._active[i]
+            warm = cache if cache is not None and cache.shape[0] == nt else None
+            try:
+                r = bearing.batch_full(x[:, sl], v[:, sl], self.speed, warm)
+            except FilmContactError as err:
+                raise ForceEvaluationError(f"bearing {self.names[i]}: {err}") from err
+            except FilmConvergenceError as err:
+                raise ForceEvaluationError(
+                    f"bearing {self.names[i]}: film LCP did not converge: {err}"
+                ) from err
+            self.n_film_solves += nt
+            self._active[i] = r.active
+            f[:, sl] = r.force
+            jx[:, sl, sl] = r.dF_dq
+            jv[:, sl, sl] = r.dF_dqdot
+        return f, jx, jv

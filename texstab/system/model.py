@@ -1,0 +1,120 @@
+"""The coupled rotor-bearing system: rotor matrices, film forces and excitation.
+
+Equation of motion (DESIGN §3, paper eq. 8 and 11)::
+
+    M x'' + (Kb + C_ext + Omega G) x' + (K + Omega Kc) x
+        = f_gravity + f_unbalance(t) + P^T F_film(P x, P x')
+
+where ``P`` selects the bearing DOFs ``(u_x, u_y, s_x, s_y)`` of each bearing
+node.  This module only assembles; :mod:`texstab.system.operating_point` and
+:mod:`texstab.system.equilibrium` solve.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from texstab.config import Config
+from texstab.film.bearing import FilmBearing
+from texstab.hbm.system import Excitation, LinearSystem
+from texstab.rotor.assembly import RotorModel
+from texstab.rotor.forcing import unbalance_force
+from texstab.system.build import film_bearing, rotor_model
+from texstab.system.forces import BearingForces
+
+
+@dataclass(frozen=True, eq=False)
+class RotorBearingSystem:
+    """A configured rotor on its film bearings.
+
+    Attributes:
+        config: the validated configuration.
+        rotor: assembled rotor (N DOFs).
+        films: one film model per bearing, in configuration order.
+        bearing_nodes: rotor node of each bearing centre.
+        nl_dofs: (4 nb,) rotor DOFs of the bearings, ``(ux, uy, sx, sy)`` per bearing.
+    """
+
+    config: Config
+    rotor: RotorModel
+    films: tuple[FilmBearing, ...]
+    bearing_nodes: tuple[int, ...]
+    nl_dofs: np.ndarray
+
+    @classmethod
+    def from_config(cls, cfg: Config) -> RotorBearingSystem:
+        if not cfg.bearings:
+            raise ValueError("the configuration has no bearings")
+        rotor = rotor_model(cfg)
+        nodes = tuple(rotor.node_at(b.position) for b in cfg.bearings)
+        nl = np.array([4 * n + k for n in nodes for k in range(4)], dtype=int)
+        films = tuple(film_bearing(cfg, i) for i in range(len(cfg.bearings)))
+        return cls(config=cfg, rotor=rotor, films=films, bearing_nodes=nodes, nl_dofs=nl)
+
+    @property
+    def bearing_names(self) -> tuple[str, ...]:
+        return tuple(b.name for b in self.config.bearings)
+
+    def linear(self, speed: float) -> LinearSystem:
+        """Rotor matrices at shaft speed ``speed`` (rad/s)."""
+        return LinearSystem(
+            M=self.rotor.M, C=self.rotor.damping(speed), K=self.rotor.stiffness(speed)
+        )
+
+    def forces(self, speed: float) -> BearingForces:
+        """A fresh film-force object (own warm-start cache) at ``speed`` (rad/s)."""
+        return BearingForces(self.films, speed, self.bearing_names)
+
+    def unbalance_harmonics(
+        self, speed: float, unbalance: float | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Cosine and sine parts (N,) of the total unbalance force at ``speed``.
+
+        ``unbalance`` (kg m), when given, replaces the magnitude of the first
+        configured unbalance (the study and command parameter); others stay.
+        """
+        n = self.rotor.n_dof
+        c = np.zeros(n)
+        s = np.zeros(n)
+        items = list(self.config.unbalance)
+        if unbalance is not None:
+            if not items:
+                raise ValueError(
+                    "no unbalance is configured: add an `unbalance` entry to set "
+                    "its position and phase"
+                )
+            if not (np.isfinite(unbalance) and unbalance >= 0):
+                raise ValueError(f"unbalance must be a non-negative number, got {unbalance!r}")
+            items[0] = type(items[0])(
+                position=items[0].position, magnitude=float(unbalance), phase=items[0].phase
+            )
+        for u in items:
+            cu, su = unbalance_force(self.rotor, u.position, u.magnitude, u.phase, speed)
+            c += cu
+            s += su
+        return c, s
+
+    def excitation(
+        self, speed: float, unbalance: float | None = None, subharmonic: int = 1
+    ) -> Excitation:
+        """Gravity (harmonic 0) and unbalance on harmonic ``subharmonic`` of w."""
+        c, s = self.unbalance_harmonics(speed, unbalance)
+        static = (
+            self.rotor.gravity_load * (self.config.gravity / self.rotor.gravity)
+            if self.rotor.gravity
+            else np.zeros(self.rotor.n_dof)
+        )
+        return Excitation.from_components(
+            self.rotor.n_dof, static=static, cos={subharmonic: c}, sin={subharmonic: s}
+        )
+
+    def static_excitation(self) -> Excitation:
+        """Gravity only (harmonic 0)."""
+        static = (
+            self.rotor.gravity_load * (self.config.gravity / self.rotor.gravity)
+            if self.rotor.gravity
+            else np.zeros(self.rotor.n_dof)
+        )
+        return Excitation.from_components(self.rotor.n_dof, static=static)
