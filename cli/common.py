@@ -12,7 +12,7 @@ import click
 import numpy as np
 from rich.console import Console
 
-from texstab.config import Config, ConfigError, load_config
+from texstab.config import Config, ConfigError, UnitError, load_config, parse_quantity
 
 console = Console(highlight=False)
 
@@ -69,3 +69,35 @@ class TexstabGroup(click.Group):
         except ConfigError as err:
             click.echo(f"configuration error: {err}", err=True)
             ctx.exit(2)
+
+
+class Quantity(click.ParamType):
+    """A command-line value with a unit (``0.5g*mm``, ``2500rad/s``), converted to SI.
+
+    A bare number is taken in ``default_unit`` when one is given (e.g. ``--speed
+    2500`` is rad/s, as the option's help says); otherwise the unit is required.
+    """
+
+    name = "quantity"
+
+    def __init__(self, dimension: str, default_unit: str | None = None) -> None:
+        self.dimension = dimension
+        self.default_unit = default_unit
+
+    def convert(
+        self, value: Any, param: click.Parameter | None, ctx: click.Context | None
+    ) -> float:
+        if isinstance(value, float):
+            return value
+        text = str(value).strip()
+        try:
+            float(text)
+        except ValueError:
+            pass
+        else:
+            if self.default_unit is not None:
+                text = f"{text} {self.default_unit}"
+        try:
+            return parse_quantity(text, self.dimension)
+        except UnitError as err:
+            self.fail(str(err), param, ctx)

@@ -9,6 +9,8 @@ from texstab import __version__
 from .check import check
 from .common import TexstabGroup
 from .modes import modes
+from .simulate import simulate
+from .solve import solve
 
 
 @click.group(cls=TexstabGroup, context_settings={"help_option_names": ["-h", "--help"]})
@@ -23,3 +25,5 @@ def main() -> None:
 
 main.add_command(check)
 main.add_command(modes)
+main.add_command(solve)
+main.add_command(simulate)

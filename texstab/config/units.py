@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 import re
 from dataclasses import dataclass
+from decimal import Decimal
 
 Dim = tuple[int, int, int, int]  # exponents of (m, kg, s, rad)
 
@@ -190,7 +191,8 @@ def parse_quantity(value: object, dimension: str) -> float:
         )
     inverse = 1.0 / unit.factor
     if unit.factor < 1.0 and abs(inverse - round(inverse)) < 1e-9 * inverse:
-        result = number / round(inverse)  # "10 um" -> exactly 1e-05, not 9.999999999999999e-06
+        # decimal arithmetic, one rounding: "10 um" -> 1e-05, not 9.999999999999999e-06
+        result = float(Decimal(m.group(1)) / Decimal(round(inverse)))
     else:
         result = number * unit.factor
     if not math.isfinite(result):

@@ -17,7 +17,7 @@ import numpy as np
 
 from texstab.config import SolverConfig
 from texstab.hbm.floquet import FloquetResult, floquet_hbm
-from texstab.hbm.fourier import nabla_matrix, sample_phases, synthesis_matrix
+from texstab.hbm.fourier import sample_phases, synthesis_matrix
 from texstab.hbm.nonlinear import ForceEvaluationError
 from texstab.hbm.reduction import craig_bampton
 from texstab.hbm.solver import HBMResult, solve_hbm
@@ -253,7 +253,15 @@ def _failed(
     )  # type: ignore[arg-type]
 
 
-def velocities(harmonics: np.ndarray, w: float) -> np.ndarray:
-    """Harmonics of the velocity, same layout (m/s, rad/s)."""
+def journal_orbits(
+    system: RotorBearingSystem, harmonics: np.ndarray, n_samples: int = AMPLITUDE_SAMPLES
+) -> dict[str, np.ndarray]:
+    """Journal centre orbits ``(u_x, u_y)/C`` (n_samples, 2) per bearing name, over one period."""
     nh = (harmonics.shape[0] - 1) // 2
-    return w * nabla_matrix(nh) @ harmonics
+    x = synthesis_matrix(nh, sample_phases(n_samples)) @ harmonics
+    return {
+        b.name: x[:, 4 * node : 4 * node + 2] / film.clearance
+        for b, node, film in zip(
+            system.config.bearings, system.bearing_nodes, system.films, strict=True
+        )
+    }

@@ -1,0 +1,161 @@
+"""``texstab simulate``: direct time integration, the cross-check of HBM and Floquet."""
+
+from __future__ import annotations
+
+import click
+import numpy as np
+
+from texstab.config import Config
+from texstab.plots.campbell import save
+from texstab.plots.orbit import simulation_figure
+from texstab.system.equilibrium import EquilibriumError
+from texstab.system.model import RotorBearingSystem
+from texstab.system.operating_point import journal_orbits, solve_operating_point
+from texstab.system.simulate import simulate as run_simulation
+
+from .common import Quantity, config_label, config_options, console, emit_json
+
+
+@click.command()
+@config_options
+@click.option(
+    "--speed",
+    type=Quantity("angular_speed", "rad/s"),
+    default=None,
+    help="Shaft speed in rad/s (default: config speed).",
+)
+@click.option(
+    "--unbalance",
+    type=Quantity("unbalance"),
+    default=None,
+    help="Magnitude of the first unbalance with its unit (default: as configured).",
+)
+@click.option(
+    "--revolutions",
+    type=int,
+    default=100,
+    show_default=True,
+    help="Shaft revolutions to integrate.",
+)
+@click.option(
+    "--steps",
+    "steps",
+    type=int,
+    default=128,
+    show_default=True,
+    help="Fixed time steps per revolution.",
+)
+@click.option(
+    "--from",
+    "start",
+    type=click.Choice(["equilibrium", "hbm"]),
+    default="equilibrium",
+    show_default=True,
+    help="Initial state: static equilibrium at rest, or the HBM orbit.",
+)
+@click.option(
+    "--perturbation",
+    type=float,
+    default=0.0,
+    show_default=True,
+    help="Initial offset of every journal along x, as a fraction of its clearance.",
+)
+@click.option("--json", "as_json", is_flag=True, help="Print a summary as JSON.")
+@click.option(
+    "--plot",
+    type=click.Path(dir_okay=False),
+    default=None,
+    help="Write orbits, Poincare section and eccentricity history to this file.",
+)
+def simulate(
+    cfg: Config,
+    speed: float | None,
+    unbalance: float | None,
+    revolutions: int,
+    steps: int,
+    start: str,
+    perturbation: float,
+    as_json: bool,
+    plot: str | None,
+) -> None:
+    """Integrate the rotor on its films in time (Newmark, fixed step, Newton on exact Jacobians).
+
+    Compares the last revolution with the HBM orbit at the same point.
+    """
+    speed = speed if speed is not None else cfg.speed
+    if speed is None:
+        raise click.UsageError("no speed: give --speed or set `speed` in the configuration")
+    if revolutions < 1 or steps < 8:
+        raise click.BadParameter("need --revolutions >= 1 and --steps >= 8")
+    system = RotorBearingSystem.from_config(cfg)
+    try:
+        sim = run_simulation(
+            system,
+            speed,
+            unbalance,
+            revolutions,
+            steps,
+            start,  # type: ignore[arg-type]
+            perturbation,
+        )
+    except EquilibriumError as err:
+        raise click.ClickException(str(err)) from None
+    op = solve_operating_point(system, speed, unbalance)
+    names = [b.name for b in cfg.bearings]
+    amps = {n: sim.last_revolution_amplitude(i) for i, n in enumerate(names)}
+    hbm_amps = {n: op.amplitudes.get(f"orbit_{n}") for n in names} if op.ok else {}
+    if plot:
+        save(
+            simulation_figure(
+                sim.t,
+                sim.bearings,
+                sim.poincare,
+                sim.clearances,
+                names,
+                steps,
+                journal_orbits(system, op.harmonics) if op.ok else None,
+                title=f"{config_label(cfg)}: {speed:g} rad/s, simulated",
+            ),
+            plot,
+        )
+    summary = {
+        "speed_rad_s": speed,
+        "revolutions_done": float((sim.t[-1] - sim.t[0]) * speed / (2 * np.pi)),
+        "steps_per_revolution": steps,
+        "start": start,
+        "failure": sim.failure,
+        "orbit_radius_last_revolution": amps,
+        "hbm_orbit_radius": hbm_amps,
+        "hbm_stable": op.stable,
+        "periodicity_defect": sim.periodicity_defect(),
+        "poincare": {
+            n: (sim.poincare[:, i, :] / sim.clearances[i]).tolist() for i, n in enumerate(names)
+        },
+        "n_film_solves": sim.n_film_solves,
+        "wall_s": sim.wall_s,
+    }
+    if as_json:
+        if not np.isfinite(summary["periodicity_defect"]):
+            summary["periodicity_defect"] = None
+        emit_json(summary)
+        return
+    console.print(
+        f"[bold]{config_label(cfg)}[/bold]: {summary['revolutions_done']:.1f} "
+        f"revolutions at {speed:g} rad/s from {start}, {steps} steps/rev, "
+        f"{sim.wall_s:.1f} s, {sim.n_film_solves} film solves"
+    )
+    if sim.failure:
+        console.print(f"[red]{sim.failure}[/red]")
+    for n in names:
+        ref = (
+            f" (HBM: {hbm_amps[n]:.5f}, {'stable' if op.stable else 'unstable'})"
+            if hbm_amps
+            else ""
+        )
+        console.print(f"bearing {n}: orbit radius over the last revolution {amps[n]:.5f} C{ref}")
+    console.print(
+        f"periodicity defect |x(t) - x(t-T)|/C over the last revolution: "
+        f"{sim.periodicity_defect():.3e}"
+    )
+    if plot:
+        console.print(f"plot written to {plot}")
