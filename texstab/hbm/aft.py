@@ -83,9 +83,7 @@ def time_jacobian_to_harmonic(
     return jac.reshape(h * n, h * n)
 
 
-def aft(
-    basis: FourierBasis, harmonics: np.ndarray, w: float, force: NonlinearForce
-) -> AFTResult:
+def aft(basis: FourierBasis, harmonics: np.ndarray, w: float, force: NonlinearForce) -> AFTResult:
     """Force harmonics and exact Jacobian by AFT.
 
     Parameters

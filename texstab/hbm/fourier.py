@@ -94,6 +94,15 @@ def nabla_matrix(n_harmonics: int) -> np.ndarray:
     return out
 
 
+def _apply(matrix: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """``matrix`` applied along axis 0 of ``values`` (any trailing shape)."""
+    values = np.asarray(values, dtype=float)
+    if values.ndim == 2:
+        return matrix @ values
+    flat = values.reshape(values.shape[0], -1)
+    return (matrix @ flat).reshape(matrix.shape[0], *values.shape[1:])
+
+
 @dataclass(frozen=True, eq=False)
 class FourierBasis:
     """Precomputed synthesis/analysis operators for ``Nh`` harmonics and ``Nt`` samples.
@@ -150,18 +159,18 @@ class FourierBasis:
 
     def to_time(self, harmonics: np.ndarray) -> np.ndarray:
         """Samples ``x(t_j)`` from harmonics, shape ``(2Nh+1, ...) -> (Nt, ...)``."""
-        return np.tensordot(self.synthesis, harmonics, axes=(1, 0))
+        return _apply(self.synthesis, harmonics)
 
     def to_time_derivative(self, harmonics: np.ndarray, w: float) -> np.ndarray:
         """Samples of ``dx/dt`` [unit/s] for base angular frequency ``w`` [rad/s].
 
         Shape ``(2Nh+1, ...) -> (Nt, ...)``.
         """
-        return w * np.tensordot(self.synthesis_derivative, harmonics, axes=(1, 0))
+        return w * _apply(self.synthesis_derivative, harmonics)
 
     def to_harmonics(self, samples: np.ndarray) -> np.ndarray:
         """Harmonics from samples (DFT), shape ``(Nt, ...) -> (2Nh+1, ...)``."""
-        return np.tensordot(self.analysis, samples, axes=(1, 0))
+        return _apply(self.analysis, samples)
 
 
 def analyse_fft(samples: np.ndarray, n_harmonics: int) -> np.ndarray:

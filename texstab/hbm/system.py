@@ -130,8 +130,7 @@ class Excitation:
         h = self.harmonics
         if h.shape[0] > size and np.any(h[size:] != 0.0):
             raise ValueError(
-                f"excitation has nonzero harmonics above order {n_harmonics}: "
-                "increase n_harmonics"
+                f"excitation has nonzero harmonics above order {n_harmonics}: increase n_harmonics"
             )
         out = np.zeros((size, h.shape[1]))
         m = min(size, h.shape[0])
