@@ -1,1 +1,36 @@
+"""Hydrodynamic film of a plain or textured journal bearing.
 
+Homogenized Reynolds equation on a periodic finite-volume grid, Reynolds (Swift-Stieber)
+cavitation as a linear complementarity problem solved by a primal-dual active set method
+on a banded Cholesky factorisation, generalised forces on the journal (two forces, two
+moments) with exact Jacobians, steady bearing characteristics, numerical cell problems
+for arbitrary periodic textures (``cell``) and steady mass-conserving JFO cavitation
+(``jfo``).
+
+Submodules ``flow_factors`` and ``characteristics`` hold the functions of the same
+name (not re-exported here, so that the module names stay importable). This package
+imports neither :mod:`texstab.rotor` nor :mod:`texstab.config`.
+"""
+
+from texstab.film.bearing import BatchResult, FilmBearing, FilmSolution
+from texstab.film.characteristics import BearingCharacteristics, characteristics_at, equilibrium
+from texstab.film.errors import FilmContactError, FilmConvergenceError
+from texstab.film.flow_factors import FlowFactors, Texture
+from texstab.film.jfo import JfoSolution, solve_jfo
+from texstab.film.mesh import FilmMesh
+
+__all__ = [
+    "BatchResult",
+    "BearingCharacteristics",
+    "FilmBearing",
+    "FilmContactError",
+    "FilmConvergenceError",
+    "FilmMesh",
+    "FilmSolution",
+    "FlowFactors",
+    "JfoSolution",
+    "Texture",
+    "characteristics_at",
+    "equilibrium",
+    "solve_jfo",
+]

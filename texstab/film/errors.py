@@ -16,7 +16,8 @@ class FilmContactError(ValueError):
         self.amplitude = float(amplitude)
         super().__init__(
             f"film contact: minimum plain film h0_min = {self.min_h0:.6g} (units of C) "
-            f"is not above the texture amplitude hr/C = {self.amplitude:.6g}"
+            f"is not above the texture amplitude hr/C = {self.amplitude:.6g} "
+            "(the contact gap of the texture)"
         )
 
 

@@ -15,19 +15,35 @@ all following from the exact cell averages ``<h^3> = h0^3 + 3/2 h0 r^2``,
 * transverse (varies along theta): ``A11 = 1/<h^-3>``, ``A22 = <h^3>``,
   ``B1 = <h^-2>/<h^-3>``;
 * longitudinal (varies along z): ``A11 = <h^3>``, ``A22 = 1/<h^-3>``, ``B1 = h0``.
+
+Any other periodic texture enters as ``kind='tabulated'`` with a factor table computed
+from the cell problems (:mod:`texstab.film.cell`).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import NamedTuple, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from texstab.film.errors import FilmContactError
 
-KINDS: tuple[str, ...] = ("smooth", "transverse", "longitudinal")
+KINDS: tuple[str, ...] = ("smooth", "transverse", "longitudinal", "tabulated")
+
+
+class FactorTable(Protocol):
+    """Flow factors of an arbitrary texture as functions of ``h0`` (see ``cell.py``)."""
+
+    @property
+    def contact_gap(self) -> float:
+        """Plain film (units of C) at and below which the table declares contact."""
+        ...
+
+    def evaluate(self, h0: NDArray[np.float64]) -> FlowFactors:
+        """Factors and ``d/dh0`` at ``h0`` (any shape)."""
+        ...
 
 
 @dataclass(frozen=True)
@@ -41,16 +57,22 @@ class Texture:
         parallel to the axis) or ``'longitudinal'`` (sinusoid along the axis, grooves
         parallel to the sliding direction).
     amplitude:
-        Sinusoid amplitude ``hr / C`` (dimensionless, >= 0, < 1). Ignored (must be 0)
-        for ``'smooth'``.
+        Sinusoid amplitude ``hr / C`` (dimensionless, >= 0, < 1). Must be 0 for
+        ``'smooth'``; informative only for ``'tabulated'``.
+    table:
+        For ``kind='tabulated'`` only: the factor table (e.g.
+        :func:`texstab.film.cell.tabulated_texture`).
     """
 
     kind: str = "smooth"
     amplitude: float = 0.0
+    table: FactorTable | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
             raise ValueError(f"unknown texture kind {self.kind!r}; expected one of {KINDS}")
+        if (self.kind == "tabulated") != (self.table is not None):
+            raise ValueError("a factor table is given with, and only with, kind='tabulated'")
         a = float(self.amplitude)
         if not np.isfinite(a) or a < 0.0 or a >= 1.0:
             raise ValueError(f"texture amplitude hr/C must be in [0, 1), got {self.amplitude!r}")
@@ -61,6 +83,8 @@ class Texture:
     @property
     def contact_gap(self) -> float:
         """Plain film (units of C) at and below which the surfaces touch."""
+        if self.table is not None:
+            return float(self.table.contact_gap)
         return self.amplitude
 
 
@@ -80,7 +104,7 @@ def check_no_contact(h0: ArrayLike, texture: Texture) -> None:
     h = np.asarray(h0, dtype=float)
     hmin = float(np.min(h)) if h.size else np.inf
     if not hmin > texture.contact_gap:
-        raise FilmContactError(hmin, texture.amplitude)
+        raise FilmContactError(hmin, texture.contact_gap)
 
 
 def _sinusoid_harmonic(h: NDArray[np.float64], r: float) -> tuple[NDArray, NDArray]:
@@ -120,6 +144,8 @@ def flow_factors(h0: ArrayLike, texture: Texture, check: bool = True) -> FlowFac
     h = np.asarray(h0, dtype=float)
     if check:
         check_no_contact(h, texture)
+    if texture.table is not None:
+        return texture.table.evaluate(h)
     r = texture.amplitude
     if texture.kind == "smooth":
         h2 = h * h

@@ -54,6 +54,13 @@ class FilmMesh:
     n_unknowns: int
     idx_theta: NDArray[np.intp]  # (M-1, N) flat index in band storage of theta-face entries
     idx_zeta: NDArray[np.intp]  # (M-2, N) flat index of the interior zeta-face entries
+    j_next: NDArray[np.intp]  # (N,) index of theta_{j+1}
+    j_prev: NDArray[np.intp]  # (N,) index of theta_{j-1}
+    dh_de: NDArray[np.float64]  # (4, n_pts) dh0/de at theta faces, zeta faces, interior nodes
+    force_matrix: NDArray[np.float64]  # (4, (M+1) N) weights x (cos, sin, zeta cos, zeta sin)
+    adjoint_rhs: NDArray[np.float64]  # (4, M-1, N) the same on the interior nodes
+    n_tf: int  # number of theta faces, (M-1) N
+    n_zf: int  # number of zeta faces, M N
 
     @classmethod
     def build(cls, n_theta: int, n_zeta: int) -> FilmMesh:
@@ -94,24 +101,59 @@ class FilmMesh:
 
         idx_theta = band_flat(pos, np.roll(pos, -1, axis=1))
         idx_zeta = band_flat(pos[:-1], pos[1:])
+        zi = zeta[1:-1]
+        ones_i = np.ones(nz)
+        ct, st = np.cos(thf), np.sin(thf)
+        cn, sn = np.cos(theta), np.sin(theta)
+
+        def basis(zz: NDArray, ones: NDArray, c: NDArray, s: NDArray) -> NDArray:
+            return -np.stack(
+                [np.outer(ones, c), np.outer(ones, s), np.outer(zz, c), np.outer(zz, s)]
+            ).reshape(4, -1)
+
+        dh_de = np.concatenate(
+            [basis(zi, ones_i, ct, st), basis(zf, np.ones(M), cn, sn), basis(zi, ones_i, cn, sn)],
+            axis=1,
+        )
+        g = np.stack(
+            [
+                weights * cn[None, :],
+                weights * sn[None, :],
+                weights * (zeta[:, None] * cn[None, :]),
+                weights * (zeta[:, None] * sn[None, :]),
+            ]
+        )
         arrays = dict(
             theta=theta,
             zeta=zeta,
-            cos_node=np.cos(theta),
-            sin_node=np.sin(theta),
-            cos_face=np.cos(thf),
-            sin_face=np.sin(thf),
+            cos_node=cn,
+            sin_node=sn,
+            cos_face=ct,
+            sin_face=st,
             zeta_face=zf,
             weights=weights,
             pos=pos,
             perm=perm,
             idx_theta=idx_theta,
             idx_zeta=idx_zeta,
+            j_next=(np.arange(N) + 1) % N,
+            j_prev=(np.arange(N) - 1) % N,
+            dh_de=dh_de,
+            force_matrix=g.reshape(4, -1).copy(),
+            adjoint_rhs=g[:, 1:-1].copy(),
         )
         for v in arrays.values():
             v.setflags(write=False)
         return cls(
-            n_theta=N, n_zeta=M, d_theta=dth, d_zeta=dz, kd=kd, n_unknowns=n, **arrays
+            n_theta=N,
+            n_zeta=M,
+            d_theta=dth,
+            d_zeta=dz,
+            kd=kd,
+            n_unknowns=n,
+            n_tf=nz * N,
+            n_zf=M * N,
+            **arrays,
         )
 
     def to_vector(self, grid: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -114,6 +114,13 @@ def linear_eigenvalues(
     system: RotorBearingSystem, speed: float, stiffness: np.ndarray, damping: np.ndarray
 ) -> np.ndarray:
     """Eigenvalues of the rotor with linear film coefficients (nb, 4, 4) at the bearings."""
+    return linear_modes(system, speed, stiffness, damping)[0]
+
+
+def linear_modes(
+    system: RotorBearingSystem, speed: float, stiffness: np.ndarray, damping: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues (2N,) by decreasing real part and state eigenvectors (2N, 2N) ``[x; x']``."""
     k = system.rotor.stiffness(speed).copy()
     c = system.rotor.damping(speed).copy()
     for i in range(len(system.films)):
@@ -123,8 +130,9 @@ def linear_eigenvalues(
     n = k.shape[0]
     minv = sla.solve(system.rotor.M, np.hstack([k, c]), assume_a="pos")
     a = np.block([[np.zeros((n, n)), np.eye(n)], [-minv[:, :n], -minv[:, n:]]])
-    lam = sla.eigvals(a)
-    return lam[np.argsort(-lam.real, kind="stable")]
+    lam, vec = sla.eig(a)
+    order = np.argsort(-lam.real, kind="stable")
+    return lam[order], vec[:, order]
 
 
 @dataclass(frozen=True)

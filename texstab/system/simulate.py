@@ -1,17 +1,26 @@
 """Direct time integration of the rotor on its films: the cross-check of HBM and Floquet.
 
-Scheme: Newmark average acceleration (trapezoidal rule, beta = 1/4, gamma =
-1/2; second order, A-stable, no numerical damping) with a fixed number of
-steps per revolution and Newton iterations at each step on the exact film
-Jacobians.  The film force is only piecewise smooth (the cavitation active set
-changes along the orbit), which makes adaptive general-purpose integrators
-crawl; a fixed step with Newton is robust and its accuracy is checked against
-scipy's Radau at a tight tolerance in the tests.
+Scheme: generalized-alpha (Chung & Hulbert, J. Appl. Mech. 60, 1993) with a
+fixed number of steps per revolution and Newton iterations at each step on
+the exact film Jacobians.  It is second order and, with the spectral radius at
+infinity ``rho_inf < 1`` (default 0.8), damps the stiff shaft modes (up to
+1e6 rad/s with millimetre elements) that the undamped trapezoidal rule would
+leave ringing at every step after a start-up transient; ``rho_inf = 1`` is the
+trapezoidal (average acceleration Newmark) rule.  The film force is only
+piecewise smooth (the cavitation active set changes along the orbit), which
+makes adaptive general-purpose integrators crawl; a fixed step with Newton is
+robust, and its accuracy is checked against scipy's Radau in the tests.
 
-Newton's matrix is ``S0 - P^T (dt/2 J_v + dt^2/4 J_x) P`` with the constant
-``S0 = M + dt/2 C + dt^2/4 K`` factorised once; the film part is a rank-8
-correction on the bearing DOFs, applied with the Woodbury identity, so each
-iteration costs one back-substitution and an 8x8 solve besides the film.
+Balance at the intermediate point ``t_{n+1-af}``::
+
+    M a_{n+1-am} + C v_{n+1-af} + K x_{n+1-af} = f(t_{n+1-af}) + P F(P x_{n+1-af}, P v_{n+1-af})
+
+with Newmark updates for ``x_{n+1}, v_{n+1}`` in the unknown ``a_{n+1}``.
+Newton's matrix is ``S0 - P J P^T`` with the constant
+``S0 = (1-am) M + (1-af) (gamma dt C + beta dt^2 K)`` factorised once and the
+film part ``J = (1-af)(gamma dt J_v + beta dt^2 J_x)`` a rank-8 correction on the
+bearing DOFs applied with the Woodbury identity: each iteration costs one
+back-substitution and an 8x8 solve besides the film.
 """
 
 from __future__ import annotations
@@ -102,6 +111,7 @@ def simulate(
     perturbation: float = 0.0,
     tol: float = 1e-10,
     max_newton: int = 25,
+    rho_inf: float = 0.8,
     state0: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> Simulation:
     """Integrate the rotor-bearing system over ``revolutions`` shaft revolutions.
@@ -111,9 +121,10 @@ def simulate(
         speed: shaft speed (rad/s); unbalance: first unbalance magnitude (kg m).
         revolutions: number of revolutions; steps_per_revolution: fixed steps per revolution.
         start: initial state: static equilibrium at rest, or on the HBM orbit.
-        perturbation: initial displacement added at every bearing along +x, as a
-            fraction of its clearance (to kick an orbit off an unstable solution).
+        perturbation: initial rigid translation of the whole rotor along +x, as a
+            fraction of the smallest clearance (to kick an orbit off an unstable solution).
         tol: Newton tolerance on the bearing displacement increment, fraction of C.
+        rho_inf: generalized-alpha spectral radius at infinite frequency, in [0, 1].
         state0: explicit (x0, v0) (N,) instead of ``start``.
     """
     t0 = time.perf_counter()
@@ -125,8 +136,7 @@ def simulate(
     x, v = state0 if state0 is not None else initial_state(system, speed, unbalance, start)
     x = np.array(x, dtype=float)
     v = np.array(v, dtype=float)
-    for i in range(nb):
-        x[nl[4 * i]] += perturbation * clear[i]
+    x[0::4] += perturbation * clear.min()  # rigid translation: no spurious shaft bending
     M = rotor.M
     C = rotor.damping(speed)
     K = rotor.stiffness(speed)
@@ -135,11 +145,16 @@ def simulate(
     period = 2.0 * np.pi / speed
     dt = period / steps_per_revolution
     n_steps = revolutions * steps_per_revolution
-    s0 = sla.lu_factor(M + 0.5 * dt * C + 0.25 * dt * dt * K)
+    am = (2.0 * rho_inf - 1.0) / (rho_inf + 1.0)
+    af = rho_inf / (rho_inf + 1.0)
+    gamma = 0.5 - am + af
+    beta = 0.25 * (1.0 - am + af) ** 2
+    s0 = sla.lu_factor((1 - am) * M + (1 - af) * (gamma * dt * C + beta * dt * dt * K))
     p = np.zeros((n, nl.size))
     p[nl, np.arange(nl.size)] = 1.0
     s0_inv_p = sla.lu_solve(s0, p)  # (N, 8)
     s0_inv_p_nl = s0_inv_p[nl]  # (8, 8)
+    eye = np.eye(nl.size)
     disk_nodes = [rotor.node_at(d.position) for d in system.config.disks]
     active: list[np.ndarray | None] = [None] * nb
     film_calls = 0
@@ -170,48 +185,64 @@ def simulate(
         for j, node in enumerate(disk_nodes):
             hist_d[k, j] = x[4 * node : 4 * node + 2]
 
+    done = 0
     try:
         fn, _, _ = film(x, v)
         fnl = np.zeros(n)
         fnl[nl] = fn
         a = sla.solve(M, external(0.0) + fnl - C @ v - K @ x, assume_a="pos")
         record(0)
-        done = 0
         for k in range(n_steps):
-            t1 = times[k + 1]
-            a1 = a.copy()
-            x_pred = x + dt * v + 0.25 * dt * dt * a
-            v_pred = v + 0.5 * dt * a
-            f1 = external(t1)
+            t_alpha = times[k] + (1 - af) * dt
+            f_alpha = external(t_alpha)
+            x_pred = x + dt * v + (0.5 - beta) * dt * dt * a
+            v_pred = v + (1 - gamma) * dt * a
+            # initial iterate: the displacement extrapolated at constant velocity (the
+            # journals are strongly overdamped by the film, so a predictor using the
+            # previous acceleration can overshoot by a fraction of the clearance)
+            a1 = -(0.5 - beta) / beta * a
+            da = np.zeros(n)
             for it in range(1, max_newton + 1):
-                x1 = x_pred + 0.25 * dt * dt * a1
-                v1 = v_pred + 0.5 * dt * a1
-                fn, jx, jv = film(x1, v1)
-                r = M @ a1 + C @ v1 + K @ x1 - f1
+                for halving in range(12):
+                    x1 = x_pred + beta * dt * dt * a1
+                    v1 = v_pred + gamma * dt * a1
+                    xa = (1 - af) * x1 + af * x
+                    va = (1 - af) * v1 + af * v
+                    try:
+                        fn, jx, jv = film(xa, va)
+                        break
+                    except FilmContactError:
+                        if it == 1 and halving == 0:
+                            raise
+                        da *= 0.5  # back off a Newton step that ran into the bearing wall
+                        a1 = a1 + da
+                else:
+                    raise RuntimeError(
+                        f"Newton steps kept touching the bearing at t = {times[k + 1]:.6g} s"
+                    )
+                r = M @ ((1 - am) * a1 + am * a) + C @ va + K @ xa - f_alpha
                 r[nl] -= fn
-                j = 0.5 * dt * jv + 0.25 * dt * dt * jx  # film part of Newton's matrix (8, 8)
+                j = (1 - af) * (gamma * dt * jv + beta * dt * dt * jx)
                 y = sla.lu_solve(s0, r)
                 # Woodbury: (S0 - P J P^T)^-1 r = y + S0^-1 P (I - J P^T S0^-1 P)^-1 J y_nl
-                corr = np.linalg.solve(np.eye(nl.size) - j @ s0_inv_p_nl, j @ y[nl])
-                da = y + s0_inv_p @ corr
+                da = y + s0_inv_p @ np.linalg.solve(eye - j @ s0_inv_p_nl, j @ y[nl])
                 a1 = a1 - da
                 iters[k] = it
-                step = 0.25 * dt * dt * np.abs(da[nl]).reshape(nb, 4)[:, :2].max(axis=1)
+                step = beta * dt * dt * np.abs(da[nl]).reshape(nb, 4)[:, :2].max(axis=1)
                 if np.all(step <= tol * clear):
                     break
             else:
                 raise RuntimeError(
-                    f"Newton did not converge at t = {t1:.6g} s (revolution {t1 / period:.2f})"
+                    f"Newton did not converge at t = {times[k + 1]:.6g} s "
+                    f"(revolution {times[k + 1] / period:.2f})"
                 )
-            x = x_pred + 0.25 * dt * dt * a1
-            v = v_pred + 0.5 * dt * a1
+            x = x_pred + beta * dt * dt * a1
+            v = v_pred + gamma * dt * a1
             a = a1
             record(k + 1)
             done = k + 1
     except (FilmContactError, RuntimeError) as err:
-        failure = (
-            f"stopped at t = {times[done]:.6g} s: {err}" if "t =" not in str(err) else str(err)
-        )
+        failure = str(err) if "t =" in str(err) else f"stopped at t = {times[done]:.6g} s: {err}"
         times, hist_b, hist_d, iters = (
             times[: done + 1],
             hist_b[: done + 1],

@@ -1,0 +1,382 @@
+"""One hydrodynamic journal bearing: film solve, generalised forces and exact Jacobians.
+
+Conventions (dimensional in, dimensional out):
+
+* journal state at the bearing centre ``q = (u_x, u_y, s_x, s_y)`` (m, m, rad, rad; ``s``
+  the slopes du/dz) and ``qdot`` (m/s, m/s, rad/s, rad/s);
+* eccentricity at ``zeta = z/L``: ``e_x = (u_x + zeta L s_x) / C`` (same in y);
+* generalised force conjugate to ``q``: ``F = (F_x, F_y, M_sx, M_sy)`` (N, N, N m, N m)
+  with ``F_x = -P R L int int pbar cos(theta) dtheta dzeta`` and
+  ``M_sx = -P R L int int pbar cos(theta) zeta L dtheta dzeta`` (same with sin for y),
+  ``P = 12 mu |Omega| (R/C)^2``;
+* the journal spins about +z (from x towards y) for ``Omega > 0``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from texstab.film.batch import batch_lockstep
+from texstab.film.errors import FilmContactError, FilmConvergenceError
+from texstab.film.flow_factors import Texture
+from texstab.film.lcp import LcpResult, active_set_lcp
+from texstab.film.mesh import FilmMesh
+from texstab.film.reynolds import (
+    Coefficients,
+    adjoint_rate_sensitivity,
+    adjoint_state_sensitivity,
+    assemble,
+    band_matrix,
+    cholesky_banded,
+    min_plain_film,
+    residual,
+    solve_cholesky,
+)
+
+
+@dataclass(frozen=True, eq=False)
+class FilmSolution:
+    """Film state at one journal position and velocity.
+
+    Attributes
+    ----------
+    pressure:
+        ``pbar`` relative to the cavitation pressure in units of ``P``, shape
+        ``(n_zeta + 1, n_theta)`` (rows: ``zeta`` from -1/2 to 1/2; the edge rows hold
+        ``p_a``; columns: ``theta_j = 2 pi j / n_theta``).
+    active:
+        Pressurised interior nodes, bool ``(n_zeta - 1, n_theta)``.
+    force:
+        Generalised force ``(F_x, F_y, M_sx, M_sy)`` (N, N, N m, N m), shape (4,).
+    iterations:
+        Number of linear solves of the active-set LCP.
+    converged:
+        Whether the complementarity problem converged.
+    message:
+        Solver status.
+    pressure_scale:
+        ``P = 12 mu |Omega| (R/C)^2`` (Pa).
+    h0_min:
+        Minimum plain film over the bearing (units of C).
+    """
+
+    pressure: NDArray[np.float64]
+    active: NDArray[np.bool_]
+    force: NDArray[np.float64]
+    iterations: int
+    converged: bool
+    message: str
+    pressure_scale: float
+    h0_min: float
+
+
+class BatchResult(NamedTuple):
+    """Forces and Jacobians at ``Nt`` time samples.
+
+    ``force`` (Nt, 4), ``dF_dq`` (Nt, 4, 4), ``dF_dqdot`` (Nt, 4, 4) (``[t, i, j] =
+    dF_i/dq_j``), ``active`` (Nt, n_zeta-1, n_theta) final active sets (reusable as a warm
+    start of the next call), ``iterations`` (Nt,) linear solves per sample.
+    """
+
+    force: NDArray[np.float64]
+    dF_dq: NDArray[np.float64]
+    dF_dqdot: NDArray[np.float64]
+    active: NDArray[np.bool_]
+    iterations: NDArray[np.intp]
+
+
+class _Solved(NamedTuple):
+    solution: FilmSolution
+    coef: Coefficients
+    lcp: LcpResult
+
+
+@dataclass(frozen=True, eq=False)
+class FilmBearing:
+    """Plain or textured hydrodynamic journal bearing with precomputed operators.
+
+    Parameters
+    ----------
+    radius, length, clearance:
+        Journal radius R, bearing length L, radial clearance C (m).
+    viscosity:
+        Dynamic viscosity mu (Pa s).
+    p_ambient, p_cavitation:
+        Edge (ambient) and cavitation pressures (Pa; only the difference matters,
+        ``p_ambient >= p_cavitation``).
+    texture:
+        Bearing surface texture.
+    n_theta, n_zeta:
+        Grid: nodes around the circumference, axial intervals.
+    max_iter, tol:
+        Active-set LCP budget (linear solves) and relative complementarity tolerance.
+    """
+
+    radius: float
+    length: float
+    clearance: float
+    viscosity: float
+    p_ambient: float = 0.0
+    p_cavitation: float = 0.0
+    texture: Texture = field(default_factory=Texture)
+    n_theta: int = 48
+    n_zeta: int = 12
+    max_iter: int = 50
+    tol: float = 1e-10
+    mesh: FilmMesh = field(init=False, repr=False)
+    _scale: NDArray[np.float64] = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        for name in ("radius", "length", "clearance", "viscosity"):
+            v = float(getattr(self, name))
+            if not (np.isfinite(v) and v > 0.0):
+                raise ValueError(f"{name} must be a positive finite number, got {v!r}")
+            object.__setattr__(self, name, v)
+        pa, pc = float(self.p_ambient), float(self.p_cavitation)
+        if not (np.isfinite(pa) and np.isfinite(pc) and pa >= pc):
+            raise ValueError(
+                f"need finite p_ambient >= p_cavitation, got {self.p_ambient!r}, "
+                f"{self.p_cavitation!r}"
+            )
+        object.__setattr__(self, "p_ambient", pa)
+        object.__setattr__(self, "p_cavitation", pc)
+        if not isinstance(self.texture, Texture):
+            raise TypeError("texture must be a texstab.film.Texture")
+        object.__setattr__(self, "mesh", FilmMesh.build(self.n_theta, self.n_zeta))
+        object.__setattr__(self, "_scale", self._state_scale())
+
+    # ------------------------------------------------------------------ scales
+    @property
+    def beta(self) -> float:
+        """``(R/L)^2``."""
+        return (self.radius / self.length) ** 2
+
+    def pressure_scale(self, omega: float) -> float:
+        """``P = 12 mu |Omega| (R/C)^2`` (Pa)."""
+        return 12.0 * self.viscosity * abs(float(omega)) * (self.radius / self.clearance) ** 2
+
+    def force_scale(self, omega: float) -> float:
+        """``P R L`` (N): the force unit of :meth:`dimensionless_force`."""
+        return self.pressure_scale(omega) * self.radius * self.length
+
+    def edge_pressure(self, omega: float) -> float:
+        """Dimensionless edge pressure ``p_a = (p_ambient - p_cavitation) / P``."""
+        return (self.p_ambient - self.p_cavitation) / self.pressure_scale(omega)
+
+    def dimensionless_force(self, force: ArrayLike, omega: float) -> NDArray[np.float64]:
+        """``(F_x, F_y) / (P R L)`` and ``(M_sx, M_sy) / (P R L^2)``; shape of ``force``
+        (..., 4)."""
+        f = np.array(force, dtype=float)
+        f /= self.force_scale(omega)
+        f[..., 2:] /= self.length
+        return f
+
+    def _state_scale(self) -> NDArray[np.float64]:
+        c = self.clearance
+        return np.array([1.0 / c, 1.0 / c, self.length / c, self.length / c])
+
+    def eccentricity_state(self, q: ArrayLike) -> NDArray[np.float64]:
+        """Dimensionless ``(ex0, ey0, ex1, ey1)``: ``e_x(zeta) = ex0 + zeta ex1``."""
+        qa = np.asarray(q, dtype=float)
+        if qa.shape != (4,) or not np.isfinite(qa).all():
+            raise ValueError(f"q must be a finite array of shape (4,), got {qa!r}")
+        return qa * self._scale
+
+    # ------------------------------------------------------------------ solve
+    def _solve(
+        self, q: ArrayLike, qdot: ArrayLike, omega: float, active: NDArray[np.bool_] | None
+    ) -> _Solved:
+        om = float(omega)
+        if not (np.isfinite(om) and om != 0.0):
+            raise ValueError(f"omega must be finite and non-zero, got {omega!r}")
+        e = self.eccentricity_state(q)
+        qd = np.asarray(qdot, dtype=float)
+        if qd.shape != (4,) or not np.isfinite(qd).all():
+            raise ValueError(f"qdot must be a finite array of shape (4,), got {qd!r}")
+        edot = qd * (self._scale / abs(om))
+        hmin = min_plain_film(e)
+        if not hmin > self.texture.contact_gap:
+            raise FilmContactError(hmin, self.texture.contact_gap)
+        mesh = self.mesh
+        p_a = self.edge_pressure(om)
+        coef = assemble(mesh, self.texture, self.beta, p_a, e, edot, float(np.sign(om)))
+        rhs_vec = mesh.to_vector(coef.rhs)
+
+        def solve_active(act: NDArray[np.bool_]):
+            c = cholesky_banded(band_matrix(mesh, coef, act))
+            b = np.where(mesh.to_vector(act), rhs_vec, 0.0)
+            return mesh.to_grid(solve_cholesky(c, b)), c
+
+        shape = (mesh.n_zeta - 1, mesh.n_theta)
+        if active is None:
+            act0 = np.ones(shape, dtype=bool)
+        else:
+            act0 = np.asarray(active, dtype=bool)
+            if act0.shape != shape:
+                raise ValueError(f"active must have shape {shape}, got {act0.shape}")
+        res = active_set_lcp(
+            solve_active,
+            lambda p: residual(mesh, coef, p),
+            coef.diag,
+            act0,
+            max_iter=self.max_iter,
+            tol=self.tol,
+        )
+        pressure = np.empty((mesh.n_zeta + 1, mesh.n_theta))
+        pressure[0] = p_a
+        pressure[-1] = p_a
+        pressure[1:-1] = res.p
+        force = self._force_from_pressure(pressure, om)
+        converged, message = res.converged, res.message
+        if not (np.all(np.isfinite(pressure)) and np.all(np.isfinite(force))):
+            converged = False
+            message = f"non-finite film pressure (h0_min = {hmin:.3g}); {message}"
+            pressure = np.where(np.isfinite(pressure), pressure, 0.0)
+            force = np.where(np.isfinite(force), force, 0.0)
+        sol = FilmSolution(
+            pressure=pressure,
+            active=res.active,
+            force=force,
+            iterations=res.iterations,
+            converged=converged,
+            message=message,
+            pressure_scale=self.pressure_scale(om),
+            h0_min=hmin,
+        )
+        return _Solved(sol, coef, res)
+
+    def _force_from_pressure(self, pressure: NDArray[np.float64], omega: float) -> NDArray:
+        f = self.mesh.force_matrix @ pressure.ravel()
+        f *= -self.force_scale(omega)
+        f[2:] *= self.length
+        return f
+
+    def solve(
+        self,
+        q: ArrayLike,
+        qdot: ArrayLike,
+        omega: float,
+        active: NDArray[np.bool_] | None = None,
+    ) -> FilmSolution:
+        """Solve the cavitating film at journal state ``q`` (4,), rate ``qdot`` (4,), speed
+        ``omega`` (rad/s, non-zero); ``active`` (n_zeta-1, n_theta) warm-starts the LCP
+        (default: all pressurised). Never raises on non-convergence: check
+        ``converged``. Raises :class:`FilmContactError` on contact."""
+        return self._solve(q, qdot, omega, active).solution
+
+    @staticmethod
+    def _require(sol: FilmSolution) -> None:
+        if not sol.converged:
+            raise FilmConvergenceError(sol.message)
+
+    def force(self, q: ArrayLike, qdot: ArrayLike, omega: float) -> NDArray[np.float64]:
+        """Generalised film force (4,) (N, N, N m, N m); raises
+        :class:`FilmConvergenceError` if the LCP does not converge."""
+        sol = self.solve(q, qdot, omega)
+        self._require(sol)
+        return sol.force
+
+    def force_and_jacobian(
+        self,
+        q: ArrayLike,
+        qdot: ArrayLike,
+        omega: float,
+        active: NDArray[np.bool_] | None = None,
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray]:
+        """Force (4,), ``dF/dq`` (4, 4), ``dF/dqdot`` (4, 4) and the final active set.
+
+        The Jacobians are exact for the discrete problem with the converged active set
+        held fixed (adjoint solves with the four force functionals on the same banded
+        Cholesky factor). ``[i, j] = dF_i / dq_j``.
+        """
+        solved = self._solve(q, qdot, omega, active)
+        sol = solved.solution
+        self._require(sol)
+        dq, dqd = self._jacobians(solved, float(omega))
+        return sol.force, dq, dqd, sol.active
+
+    def _jacobians(self, solved: _Solved, omega: float) -> tuple[NDArray, NDArray]:
+        m = self.mesh
+        act = solved.lcp.active
+        g = m.adjoint_rhs * act[None]
+        rhs = m.to_vector(g).T  # (n, 4)
+        lam_vec = solve_cholesky(solved.lcp.state, rhs)
+        lam = np.moveaxis(lam_vec[m.pos], -1, 0)  # (4, M-1, N)
+        ds = adjoint_state_sensitivity(m, solved.coef, solved.lcp.p, lam)
+        dr = adjoint_rate_sensitivity(m, lam)
+        scale_f = np.array([1.0, 1.0, self.length, self.length]) * self.force_scale(omega)
+        sq = self._scale
+        dq = scale_f[:, None] * ds * sq[None, :]
+        dqd = scale_f[:, None] * dr * (sq / abs(omega))[None, :]
+        return dq, dqd
+
+    def batch_full(
+        self,
+        Q: ArrayLike,
+        Qdot: ArrayLike,
+        omega: float,
+        active: NDArray[np.bool_] | None = None,
+        lockstep: bool = True,
+    ) -> BatchResult:
+        """Forces and exact Jacobians at ``Nt`` samples ``Q``, ``Qdot`` (Nt, 4).
+
+        Without ``active``, each sample's LCP is warm-started from the previous sample's
+        final active set (sequential). With ``active`` (Nt, n_zeta-1, n_theta), e.g.
+        ``BatchResult.active`` of a previous call at nearby states (the next Newton
+        iterate), every sample starts from its cached set and, with ``lockstep`` (default),
+        all samples are solved together with the per-node work vectorised across samples
+        (:mod:`texstab.film.batch`; same results to round-off, about twice faster).
+        Raises :class:`FilmConvergenceError` / :class:`FilmContactError` on failure.
+        """
+        Qa = np.asarray(Q, dtype=float)
+        Qd = np.asarray(Qdot, dtype=float)
+        if Qa.ndim != 2 or Qa.shape[1] != 4 or Qd.shape != Qa.shape:
+            raise ValueError(f"Q and Qdot must both have shape (Nt, 4), got {Qa.shape}, {Qd.shape}")
+        nt = Qa.shape[0]
+        shape = (self.mesh.n_zeta - 1, self.mesh.n_theta)
+        if active is not None:
+            cache = np.asarray(active, dtype=bool)
+            if cache.shape != (nt, *shape):
+                raise ValueError(f"active must have shape {(nt, *shape)}, got {cache.shape}")
+            if lockstep:
+                return batch_lockstep(self, Qa, Qd, omega, cache)
+        else:
+            cache = None
+        F = np.empty((nt, 4))
+        Jq = np.empty((nt, 4, 4))
+        Jd = np.empty((nt, 4, 4))
+        acts = np.empty((nt, *shape), dtype=bool)
+        its = np.empty(nt, dtype=np.intp)
+        prev: NDArray[np.bool_] | None = None
+        for t in range(nt):
+            start = cache[t] if cache is not None else prev
+            try:
+                solved = self._solve(Qa[t], Qd[t], omega, start)
+            except FilmContactError as exc:
+                exc.add_note(f"at time sample {t} of {nt}")
+                raise
+            sol = solved.solution
+            if not sol.converged:
+                raise FilmConvergenceError(f"sample {t}: {sol.message}")
+            F[t] = sol.force
+            Jq[t], Jd[t] = self._jacobians(solved, float(omega))
+            acts[t] = sol.active
+            its[t] = sol.iterations
+            prev = sol.active
+        return BatchResult(F, Jq, Jd, acts, its)
+
+    def batch(
+        self,
+        Q: ArrayLike,
+        Qdot: ArrayLike,
+        omega: float,
+        active: NDArray[np.bool_] | None = None,
+        lockstep: bool = True,
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """``(F (Nt, 4), dF_dq (Nt, 4, 4), dF_dqdot (Nt, 4, 4))``; see :meth:`batch_full`."""
+        r = self.batch_full(Q, Qdot, omega, active, lockstep)
+        return r.force, r.dF_dq, r.dF_dqdot

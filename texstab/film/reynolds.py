@@ -1,0 +1,214 @@
+"""Finite-volume homogenized Reynolds operator, its banded Cholesky solver and
+the adjoint sensitivities used by the exact film Jacobians.
+
+Dimensionless problem on the grid of :class:`~texstab.film.mesh.FilmMesh`::
+
+    d/dtheta(A11 dp/dtheta) + beta d/dzeta(A22 dp/dzeta) = s/2 dB1/dtheta + dh0/dtau,
+
+with ``beta = (R/L)^2``, ``s = sign(Omega)``, ``tau = |Omega| t``, ``p = p_a`` on the
+edges and periodicity in theta. The journal enters through the dimensionless state
+``e = (ex0, ey0, ex1, ey1)`` with ``ex(zeta) = ex0 + zeta ex1`` (same in y) so that
+``h0 = 1 - ex(zeta) cos(theta) - ey(zeta) sin(theta)``, and its rate ``edot = de/dtau``.
+
+Discrete balance of the control volume of interior node i (two-point fluxes, face
+transmissibilities ``T = A11(h0_face) dzeta/dtheta`` or ``beta A22(h0_face) dtheta/dzeta``
+with the flow factor evaluated at the exact plain film of the face midpoint)::
+
+    r_i = sum_faces T_f (p_i - p_nb) + s/2 (B1_e - B1_w) dzeta + hdot_i dtheta dzeta = 0,
+
+i.e. ``H p = f`` with ``H`` symmetric, weakly diagonally dominant with positive diagonal
+and non-positive off-diagonals, irreducibly dominant through the Dirichlet rows: a
+symmetric positive definite M-matrix for every film ``h0 > hr``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.linalg import get_lapack_funcs
+
+from texstab.film.flow_factors import Texture, flow_factors
+from texstab.film.mesh import FilmMesh
+
+_PBTRF, _PBTRS = get_lapack_funcs(("pbtrf", "pbtrs"), dtype=np.float64)
+
+
+class Coefficients(NamedTuple):
+    """Per-position data of the discrete operator (all dimensionless).
+
+    Shapes with ``N = n_theta``, ``M = n_zeta``: theta-face arrays ``(M-1, N)`` (face
+    ``j`` between nodes ``j`` and ``j+1`` of each interior row), zeta-face arrays
+    ``(M, N)`` (face ``k`` between rows ``k`` and ``k+1``), node arrays ``(M-1, N)``.
+    """
+
+    t_theta: NDArray[np.float64]
+    t_zeta: NDArray[np.float64]
+    dt_theta: NDArray[np.float64]  # d t_theta / d h0
+    dt_zeta: NDArray[np.float64]  # d t_zeta / d h0
+    db_theta: NDArray[np.float64]  # s/2 dzeta dB1/dh0 at theta faces
+    diag: NDArray[np.float64]
+    t_prev: NDArray[np.float64]  # t_theta of the face j-1/2 of each node
+    rhs: NDArray[np.float64]  # f, interior nodes
+    p_a: float
+
+
+def plain_film(mesh: FilmMesh, e: NDArray[np.float64]) -> tuple[NDArray, NDArray, NDArray]:
+    """Plain film at theta faces (M-1, N), zeta faces (M, N) and interior nodes (M-1, N)."""
+    h = 1.0 + np.asarray(e, dtype=float) @ mesh.dh_de
+    nt, nz = mesh.n_tf, mesh.n_zf
+    n_th = mesh.n_theta
+    return (
+        h[:nt].reshape(-1, n_th),
+        h[nt : nt + nz].reshape(-1, n_th),
+        h[nt + nz :].reshape(-1, n_th),
+    )
+
+
+def min_plain_film(e: NDArray[np.float64]) -> float:
+    """Exact minimum over the bearing of ``h0`` (attained on an edge, h0 is linear in zeta)."""
+    ex0, ey0, ex1, ey1 = (float(v) for v in e)
+    lo = math.hypot(ex0 - 0.5 * ex1, ey0 - 0.5 * ey1)
+    hi = math.hypot(ex0 + 0.5 * ex1, ey0 + 0.5 * ey1)
+    return 1.0 - max(lo, hi)
+
+
+def assemble(
+    mesh: FilmMesh,
+    texture: Texture,
+    beta: float,
+    p_a: float,
+    e: NDArray[np.float64],
+    edot: NDArray[np.float64],
+    sign: float = 1.0,
+) -> Coefficients:
+    """Face coefficients, diagonal and right-hand side at state ``e`` (4,), rate ``edot`` (4,).
+
+    ``beta = (R/L)^2``, ``p_a`` the dimensionless edge pressure, ``sign = sign(Omega)``.
+    The caller checks contact beforehand (see :func:`min_plain_film`).
+    """
+    nt, nz = mesh.n_tf, mesh.n_zf
+    n_th = mesh.n_theta
+    faces = mesh.dh_de[:, : nt + nz]
+    h = 1.0 + np.asarray(e, dtype=float) @ faces
+    ff = flow_factors(h, texture, check=False)
+    ct = mesh.d_zeta / mesh.d_theta
+    cz = beta * mesh.d_theta / mesh.d_zeta
+    half = 0.5 * sign * mesh.d_zeta
+    t_t = (ct * ff.a11[:nt]).reshape(-1, n_th)
+    t_z = (cz * ff.a22[nt:]).reshape(-1, n_th)
+    t_prev = t_t[:, mesh.j_prev]
+    diag = t_t + t_prev + t_z[:-1] + t_z[1:]
+    b = (half * ff.b1[:nt]).reshape(-1, n_th)
+    hdot = (np.asarray(edot, dtype=float) @ mesh.dh_de[:, nt + nz :]).reshape(-1, n_th)
+    rhs = b[:, mesh.j_prev] - b - (mesh.d_theta * mesh.d_zeta) * hdot
+    rhs[0] += p_a * t_z[0]
+    rhs[-1] += p_a * t_z[-1]
+    return Coefficients(
+        t_theta=t_t,
+        t_zeta=t_z,
+        dt_theta=(ct * ff.da11[:nt]).reshape(-1, n_th),
+        dt_zeta=(cz * ff.da22[nt:]).reshape(-1, n_th),
+        db_theta=(half * ff.db1[:nt]).reshape(-1, n_th),
+        diag=diag,
+        t_prev=t_prev,
+        rhs=rhs,
+        p_a=float(p_a),
+    )
+
+
+def apply_operator(
+    mesh: FilmMesh, coef: Coefficients, p: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """``H p`` for interior pressures ``p`` (M-1, N) (Dirichlet data excluded)."""
+    hp = coef.diag * p
+    hp -= coef.t_theta * p[:, mesh.j_next]
+    hp -= coef.t_prev * p[:, mesh.j_prev]
+    tz = coef.t_zeta[1:-1]
+    hp[:-1] -= tz * p[1:]
+    hp[1:] -= tz * p[:-1]
+    return hp
+
+
+def residual(mesh: FilmMesh, coef: Coefficients, p: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``w = H p - f`` on the interior grid (M-1, N)."""
+    w = apply_operator(mesh, coef, p)
+    w -= coef.rhs
+    return w
+
+
+def band_matrix(
+    mesh: FilmMesh, coef: Coefficients, active: NDArray[np.bool_] | None = None
+) -> NDArray[np.float64]:
+    """Lower band storage (kd+1, n) of ``H`` restricted to the active set.
+
+    Rows and columns of inactive nodes are replaced by the identity, so the matrix stays
+    symmetric positive definite and ``x_A = H_AA^-1 b_A`` solves it for ``b_N = 0``.
+    """
+    n = mesh.n_unknowns
+    ab = np.zeros((mesh.kd + 1) * n)
+    t_t = -coef.t_theta
+    t_z = -coef.t_zeta[1:-1]
+    if active is None:
+        ab[mesh.pos] = coef.diag
+        ab[mesh.idx_theta] = t_t
+        ab[mesh.idx_zeta] = t_z
+    else:
+        af = active.astype(float)
+        ab[mesh.pos] = np.where(active, coef.diag, 1.0)
+        ab[mesh.idx_theta] = t_t * af * af[:, mesh.j_next]
+        ab[mesh.idx_zeta] = t_z * af[:-1] * af[1:]
+    return ab.reshape(mesh.kd + 1, n)
+
+
+def cholesky_banded(ab: NDArray[np.float64]) -> NDArray[np.float64]:
+    """LAPACK ``dpbtrf`` of a lower band matrix; raises ``LinAlgError`` if not SPD."""
+    c, info = _PBTRF(ab, lower=1, overwrite_ab=1)
+    if info != 0:
+        raise np.linalg.LinAlgError(f"banded Cholesky failed (dpbtrf info={info})")
+    return c
+
+
+def solve_cholesky(c: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Solve with a :func:`cholesky_banded` factor; ``b`` (n,) or (n, k)."""
+    x, info = _PBTRS(c, b, lower=1)
+    if info != 0:
+        raise np.linalg.LinAlgError(f"banded solve failed (dpbtrs info={info})")
+    return x
+
+
+def adjoint_state_sensitivity(
+    mesh: FilmMesh, coef: Coefficients, p: NDArray[np.float64], lam: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """``lam_m^T dr/de_k`` for adjoint fields ``lam`` (K, M-1, N), shape (K, 4).
+
+    ``p`` is the interior pressure (M-1, N) (Dirichlet rows hold ``coef.p_a``); ``r`` the
+    discrete residual of the module docstring, whose dependence on ``e`` is through the
+    face films (``dh0/de`` tabulated in ``mesh.dh_de``).
+    """
+    k = lam.shape[0]
+    n_th = mesh.n_theta
+    jn = mesh.j_next
+    dl_t = lam - lam[:, :, jn]
+    a_t = (coef.dt_theta * (p - p[:, jn]) + coef.db_theta)[None] * dl_t
+    pf = np.empty((p.shape[0] + 2, n_th))
+    pf[0] = coef.p_a
+    pf[-1] = coef.p_a
+    pf[1:-1] = p
+    lf = np.zeros((k, p.shape[0] + 2, n_th))
+    lf[:, 1:-1] = lam
+    a_z = (coef.dt_zeta * (pf[:-1] - pf[1:]))[None] * (lf[:, :-1] - lf[:, 1:])
+    nt, nz = mesh.n_tf, mesh.n_zf
+    return (
+        a_t.reshape(k, -1) @ mesh.dh_de[:, :nt].T
+        + a_z.reshape(k, -1) @ mesh.dh_de[:, nt : nt + nz].T
+    )
+
+
+def adjoint_rate_sensitivity(mesh: FilmMesh, lam: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``lam_m^T dr/dedot_k`` for adjoint fields ``lam`` (K, M-1, N), shape (K, 4)."""
+    k = lam.shape[0]
+    start = mesh.n_tf + mesh.n_zf
+    return (mesh.d_theta * mesh.d_zeta) * (lam.reshape(k, -1) @ mesh.dh_de[:, start:].T)
