@@ -42,7 +42,8 @@ def parse_speeds(text: str) -> np.ndarray:
     default="rigid",
     show_default=True,
     help="free: no bearings; rigid: pinned at the bearing centres; springs: isotropic "
-    "springs of --bearing-stiffness at the bearing centres.",
+    "springs of --bearing-stiffness at the bearing centres; film: the bearing films "
+    "linearised at the static equilibrium at each speed.",
 )
 @click.option(
     "--bearing-stiffness",
@@ -68,7 +69,7 @@ def parse_speeds(text: str) -> np.ndarray:
 )
 def modes(
     cfg: Config,
-    speeds: str,
+    speeds: str | None,
     support: str,
     bearing_stiffness: float | None,
     n_modes: int,
@@ -86,7 +87,8 @@ def modes(
             "--support springs needs --bearing-stiffness N_PER_M", param_hint="--bearing-stiffness"
         )
     try:
-        data = campbell(cfg, parse_speeds(speeds), support, bearing_stiffness, n_modes)
+        default = "100:3000:30" if support == "film" else "0:3000:13"
+        data = campbell(cfg, parse_speeds(speeds or default), support, bearing_stiffness, n_modes)
     except ValueError as err:
         raise click.UsageError(str(err)) from None
     if plot:
@@ -142,6 +144,11 @@ def modes(
     console.print(t)
     if data.critical_speeds.size:
         crit = ", ".join(f"{c:.5g}" for c in data.critical_speeds)
-        console.print(f"forward critical speeds in range (1x crossings): {crit} rad/s")
+        what = (
+            "whirl onset speeds (the least stable mode's growth rate changes sign)"
+            if support == "film"
+            else "forward critical speeds in range (1x crossings)"
+        )
+        console.print(f"{what}: {crit} rad/s")
     if plot:
         console.print(f"Campbell diagram written to {plot}")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 from click.testing import CliRunner
 
@@ -77,3 +78,17 @@ def test_modes_supports(run):
     assert f0[0] < f0[1] < f0[2]  # stiffer supports, higher first frequency
     result = run("modes", "--support", "springs")
     assert result.exit_code == 2 and "--bearing-stiffness" in result.output
+
+
+def test_modes_on_the_film_shows_the_whirl_onset(run):
+    """Film support: the least-damped forward mode near half speed changes log-dec sign."""
+    data = json.loads(run("modes", "--support", "film", "--speeds", "100,300,2500",
+                          "--modes", "3", "--json").output)
+    (onset,) = data["critical_speeds_rad_s"]
+    assert 100 < onset < 300
+    for w, freqs, decs, whirl in zip(data["speeds"], data["frequencies_rad_s"], data["log_dec"],
+                                     data["whirl"], strict=True):
+        j = int(np.argmin(decs))
+        assert whirl[j] == "forward"
+        assert freqs[j] == pytest.approx(w / 2, rel=0.05)  # oil whirl at about half speed
+        assert (decs[j] < 0) == (w > onset)

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg as sla
+from scipy.optimize import brentq
 
 from texstab.hbm.solver import solve_hbm
 from texstab.system.model import RotorBearingSystem
@@ -145,6 +146,13 @@ class OnsetResult:
     onset_speeds: np.ndarray
 
 
+def refine_onset(system: RotorBearingSystem, low: float, high: float, xtol: float = 1e-4) -> float:
+    """Speed (rad/s) in [low, high] where the equilibrium growth rate is zero (Brent)."""
+    return float(
+        brentq(lambda w: static_equilibrium(system, w).growth_rate, low, high, xtol=xtol * low)
+    )
+
+
 def whirl_onset(
     system: RotorBearingSystem, speeds: Sequence[float], refine: bool = True, xtol: float = 1e-4
 ) -> OnsetResult:
@@ -153,8 +161,6 @@ def whirl_onset(
     Each sign change of the growth rate between neighbouring speeds is refined
     by Brent's method (relative tolerance ``xtol``) when ``refine``.
     """
-    from scipy.optimize import brentq
-
     speeds = np.asarray(speeds, dtype=float)
     eqs = [static_equilibrium(system, w) for w in speeds]
     rates = np.array([e.growth_rate for e in eqs])
