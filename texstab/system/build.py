@@ -6,12 +6,18 @@ objects of :mod:`texstab.rotor`; the numerics below never see a YAML key.
 
 from __future__ import annotations
 
+import os
+import warnings
 from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from texstab.config import Config
+from texstab.config import Config, TextureConfig
+from texstab.config.schema import CELL_TEXTURES
 from texstab.film.bearing import FilmBearing
+from texstab.film.cell import tabulated_texture
 from texstab.film.flow_factors import Texture
 from texstab.rotor.assembly import RotorModel, assemble_rotor
 from texstab.rotor.disk import RigidDisk, disk_from_geometry
@@ -150,8 +156,70 @@ def check_balance(summary: RotorSummary) -> float:
     return abs(total - summary.weight) / max(summary.weight, np.finfo(float).tiny)
 
 
+#: Environment variable naming the directory of cached flow-factor tables.
+CACHE_ENV = "TEXSTAB_CACHE"
+
+
+def texture_cache_dir() -> Path | None:
+    """Directory of the cached flow-factor tables of cell-problem textures.
+
+    ``$TEXSTAB_CACHE`` if set, else ``$XDG_CACHE_HOME/texstab`` (``~/.cache/texstab``
+    by default); tables go to its ``flow-factors`` subdirectory. Returns ``None`` (no
+    caching, with a warning) when the directory cannot be created.
+    """
+    root = os.environ.get(CACHE_ENV)
+    if not root:
+        xdg = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+        root = os.path.join(xdg, "texstab")
+    path = Path(root) / "flow-factors"
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        warnings.warn(
+            f"flow-factor cache {path} unusable ({exc.strerror}); tables are recomputed "
+            f"(set {CACHE_ENV} to a writable directory)",
+            stacklevel=2,
+        )
+        return None
+    return path
+
+
+def cell_texture_params(t: TextureConfig) -> dict[str, Any]:
+    """Keyword parameters of :func:`texstab.film.cell.texture_shape` for a cell texture."""
+    if t.kind == "dimples":
+        return {} if t.dimple_radius is None else {"radius": t.dimple_radius}
+    if t.kind == "grooves":
+        params: dict[str, Any] = {}
+        if t.groove_width is not None:
+            params["width"] = t.groove_width
+        if t.groove_direction is not None:
+            params["direction"] = 1 if t.groove_direction == "transverse" else 2
+        return params
+    return {}
+
+
+def film_texture(t: TextureConfig, cache_dir: str | Path | None = None) -> Texture:
+    """The film model's :class:`Texture` of a texture configuration.
+
+    Closed-form kinds map directly; cell-problem kinds are tabulated by
+    :func:`texstab.film.cell.tabulated_texture`, cached in ``cache_dir`` (default
+    :func:`texture_cache_dir`).
+    """
+    if t.kind not in CELL_TEXTURES:
+        return Texture(kind=t.kind, amplitude=t.amplitude)
+    cache = texture_cache_dir() if cache_dir is None else cache_dir
+    n_cell = 64 if t.cell_resolution is None else t.cell_resolution
+    return tabulated_texture(
+        t.kind, t.amplitude, cache_dir=cache, n_cell=n_cell, **cell_texture_params(t)
+    )
+
+
 def film_bearing(cfg: Config, index: int) -> FilmBearing:
-    """The film model of ``cfg.bearings[index]``; the journal radius is the shaft's there."""
+    """The film model of ``cfg.bearings[index]``; the journal radius is the shaft's there.
+
+    Cell-problem textures are tabulated on first use and cached (see
+    :func:`texture_cache_dir`).
+    """
     b = cfg.bearings[index]
     return FilmBearing(
         radius=cfg.shaft_radius_at(b.position),
@@ -160,7 +228,7 @@ def film_bearing(cfg: Config, index: int) -> FilmBearing:
         viscosity=b.viscosity,
         p_ambient=b.ambient_pressure,
         p_cavitation=b.cavitation_pressure,
-        texture=Texture(kind=b.texture.kind, amplitude=b.texture.amplitude),
+        texture=film_texture(b.texture),
         n_theta=b.mesh.n_theta,
         n_zeta=b.mesh.n_zeta,
     )

@@ -44,9 +44,20 @@ class BearingForces:
         )
         self.n_dofs = 4 * len(self.bearings)
         self._active: list[np.ndarray | None] = [None] * len(self.bearings)
+        self._last: tuple[np.ndarray, np.ndarray, tuple[np.ndarray, ...]] | None = None
         self.n_film_solves = 0
 
     def evaluate(self, x: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        # The Floquet analysis of a converged orbit asks again for the samples of the last
+        # Newton residual (resynthesised, so equal to round-off); answer from memory
+        # instead of re-solving every film.
+        if self._last is not None and _same(self._last[0], x) and _same(self._last[1], v):
+            return tuple(a.copy() for a in self._last[2])  # type: ignore[return-value]
+        out = self._evaluate(x, v)
+        self._last = (x.copy(), v.copy(), tuple(a.copy() for a in out))
+        return out
+
+    def _evaluate(self, x: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         nt = x.shape[0]
         f = np.zeros((nt, self.n_dofs))
         jx = np.zeros((nt, self.n_dofs, self.n_dofs))
@@ -69,3 +80,11 @@ class BearingForces:
             jx[:, sl, sl] = r.dF_dq
             jv[:, sl, sl] = r.dF_dqdot
         return f, jx, jv
+
+
+def _same(a: np.ndarray, b: np.ndarray, rtol: float = 1e-13) -> bool:
+    """Equal shapes and values equal to round-off (relative to the largest entry)."""
+    if a.shape != b.shape:
+        return False
+    scale = max(float(np.max(np.abs(a), initial=0.0)), 1e-300)
+    return bool(np.max(np.abs(a - b), initial=0.0) <= rtol * scale)
