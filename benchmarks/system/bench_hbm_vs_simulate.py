@@ -1,0 +1,92 @@
+"""Harmonic balance vs time integration reaching the same periodic steady state.
+
+At a generic stable point (1 g mm at 2500 rad/s) and at a stable point close to
+the stability boundary (the threshold x 1.05, where transients decay slowly),
+``simulate`` (generalized-alpha, rho_inf = 0.8, fixed 32 steps per revolution,
+Newton on the exact film Jacobians to 1e-10 C, started from the static
+equilibrium) runs until the orbit radius of every revolution stays within
+0.5 % of the HBM orbit; its time to get there is compared with one HBM solve
+(and with HBM + Floquet).
+
+    python benchmarks/system/bench_hbm_vs_simulate.py
+"""
+
+from __future__ import annotations
+
+# isort: skip_file
+import texstab  # noqa: F401  (first: single-threaded BLAS before numpy loads)
+
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from timing import median_time
+
+from texstab.config import load_config
+from texstab.system.model import RotorBearingSystem
+from texstab.system.operating_point import solve_operating_point
+from texstab.system.simulate import simulate
+
+SPEED = 2500.0
+STEPS = 32
+
+
+def settle_revolutions(sim, target: float, tol: float = 5e-3) -> int | None:
+    """First revolution after which every revolution's orbit radius is within tol of target."""
+    k = sim.steps_per_revolution
+    u = sim.bearings[:, 0, :2]
+    n_rev = (u.shape[0] - 1) // k
+    radii = []
+    for r in range(n_rev):
+        seg = u[r * k:(r + 1) * k]
+        radii.append(np.hypot(*(seg - seg.mean(axis=0)).T).max() / sim.clearances[0])
+    ok = np.abs(np.array(radii) / target - 1) < tol
+    for r in range(n_rev):
+        if ok[r:].all():
+            return r + 1
+    return None
+
+
+def compare(system, unbalance: float, revolutions: int) -> dict[str, float]:
+    t_hbm, op = median_time(lambda: solve_operating_point(system, SPEED, unbalance,
+                                                          stability=False), repeats=3)
+    t_full, full = median_time(lambda: solve_operating_point(system, SPEED, unbalance),
+                               repeats=3)
+    assert full.stable, "the benchmark point must be stable"
+    t0 = time.perf_counter()
+    sim = simulate(system, SPEED, unbalance, revolutions=revolutions, steps_per_revolution=STEPS)
+    t_sim_total = time.perf_counter() - t0
+    assert not sim.failure, sim.failure
+    n = settle_revolutions(sim, op.amplitudes["orbit_A"])
+    if n is None:
+        raise RuntimeError(f"not settled within {revolutions} revolutions")
+    t_sim = t_sim_total * n / revolutions
+    return {"unbalance_g_mm": unbalance * 1e6, "rho": full.spectral_radius,
+            "revolutions": n, "t_sim": t_sim, "t_hbm": t_hbm, "t_hbm_floquet": t_full}
+
+
+def main() -> None:
+    system = RotorBearingSystem.from_config(load_config())
+    # threshold at 2500 rad/s by bisection on the spectral radius (coarse, benchmark only)
+    lo, hi = 0.5e-6, 1.0e-6
+    for _ in range(8):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if solve_operating_point(system, SPEED, mid).stable else (mid, hi)
+    rows = [("generic stable point", compare(system, 1.0e-6, 60)),
+            ("near the boundary (1.05 x threshold)", compare(system, 1.05 * hi, 400))]
+    print(f"stability threshold at {SPEED:g} rad/s ~ {hi * 1e6:.4f} g mm")
+    print("| point | unbalance [g mm] | spectral radius | revolutions to 0.5 % | simulate [s] "
+          "| HBM [s] | HBM + Floquet [s] | simulate / HBM | simulate / (HBM + Floquet) |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for name, r in rows:
+        print(f"| {name} | {r['unbalance_g_mm']:.4f} | {r['rho']:.4f} | {r['revolutions']} | "
+              f"{r['t_sim']:.2f} | {r['t_hbm']:.3f} | {r['t_hbm_floquet']:.3f} | "
+              f"{r['t_sim'] / r['t_hbm']:.0f} | {r['t_sim'] / r['t_hbm_floquet']:.0f} |")
+
+
+if __name__ == "__main__":
+    main()
