@@ -328,3 +328,13 @@ def test_mutated_configurations_never_crash(mutations):
     else:
         assert isinstance(cfg, Config)
         assert loads_config(yaml.safe_dump(yaml.safe_load(dump_config(cfg)))) == cfg
+
+
+def test_wildcard_override_sets_every_item():
+    cfg = load_config(None, ["bearings[*].texture={kind: longitudinal, amplitude: 0.3}",
+                             "bearings[*].clearance=12 um"])
+    assert all(b.texture.kind == "longitudinal" and b.texture.amplitude == 0.3
+               for b in cfg.bearings)
+    assert all(b.clearance == pytest.approx(12e-6) for b in cfg.bearings)
+    with pytest.raises(ConfigError, match=r"\[\*\] needs a list"):
+        load_config(None, ["shaft[*].x=1"])

@@ -159,10 +159,31 @@ def split_path(path: str) -> list[str | int]:
 
 
 def apply_override(source: Source, assignment: str) -> None:
-    """Apply one ``PATH=VALUE`` override in place (VALUE is read as a YAML scalar or flow value)."""
+    """Apply one ``PATH=VALUE`` override in place (VALUE is read as a YAML scalar or flow value).
+
+    ``[*]`` in PATH applies the value to every item of that list, e.g.
+    ``bearings[*].texture.kind=transverse``.
+    """
     if "=" not in assignment:
         raise ConfigError(assignment, "an override must look like PATH=VALUE", None, "from --set")
     path_text, _, value_text = assignment.partition("=")
+    if "[*]" in path_text:
+        prefix, _, rest = path_text.partition("[*]")
+        node: Any = source.data
+        for step in split_path(prefix):
+            if isinstance(step, int):
+                node = (
+                    node[step]
+                    if isinstance(node, list) and -len(node) <= step < len(node)
+                    else None
+                )
+            else:
+                node = node.get(step) if isinstance(node, dict) else None
+        if not isinstance(node, list):
+            raise ConfigError(prefix, "[*] needs a list here", None, "from --set")
+        for i in range(len(node)):
+            apply_override(source, f"{prefix}[{i}]{rest}={value_text}")
+        return
     steps = split_path(path_text)
     try:
         value = yaml.safe_load(value_text) if value_text.strip() else None
