@@ -9,6 +9,7 @@ bearing, ...) follow in :func:`validate`.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import difflib
 import math
@@ -19,8 +20,11 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from .schema import Config
+import yaml
+
+from .schema import CELL_TEXTURES, Config, TextureConfig
 from .source import ConfigError, Source, apply_override, join, read_file, read_yaml
+from .study import KIND_KEYS, StudyConfig
 from .units import UnitError, parse_quantity
 
 
@@ -120,6 +124,8 @@ def convert(tp: Any, raw: Any, path: str, meta: typing.Mapping[str, Any], src: S
             raise src.error(
                 path, f"{value!r} is not one of {', '.join(choices)}{suggest(value, choices)}"
             )
+    elif tp is Any:
+        return raw  # read later with a unit that depends on another key (see validate_study)
     elif tp is bool:
         if not isinstance(raw, bool):
             raise src.error(path, f"expected {_type_name(tp)}, got {_describe(raw)}")
@@ -232,10 +238,7 @@ def validate(cfg: Config, src: Source) -> Config:
                 join(p, "cavitation_pressure"),
                 "the cavitation pressure must be below the ambient pressure",
             )
-        if b.texture.kind == "smooth" and b.texture.amplitude != 0:
-            raise src.error(
-                join(p, "texture.amplitude"), "a smooth bearing has no texture amplitude"
-            )
+        validate_texture(b.texture, join(p, "texture"), src)
         for lo, hi, other in spans:
             if b.position - half < hi - _EPS and b.position + half > lo + _EPS:
                 raise src.error(join(p, "position"), f"the bearing overlaps {other} on the shaft")
@@ -259,9 +262,109 @@ def validate(cfg: Config, src: Source) -> Config:
         dataclasses.replace(c, name=c.name or f"coupling-{i + 1}")
         for i, c in enumerate(cfg.couplings)
     )
+    study = validate_study(cfg.study, src) if cfg.study is not None else None
     return dataclasses.replace(
-        cfg, disks=tuple(disks), bearings=tuple(bearings), couplings=couplings
+        cfg, disks=tuple(disks), bearings=tuple(bearings), couplings=couplings, study=study
     )
+
+
+def validate_texture(t: TextureConfig, path: str, src: Source) -> None:
+    """Texture keys that belong to one kind only, and the smooth bearing's zero amplitude."""
+    if t.kind == "smooth" and t.amplitude != 0:
+        raise src.error(join(path, "amplitude"), "a smooth bearing has no texture amplitude")
+    owners = {"dimple_radius": ("dimples",), "groove_width": ("grooves",)}
+    owners["groove_direction"] = ("grooves",)
+    owners["cell_resolution"] = CELL_TEXTURES
+    for key, kinds in owners.items():
+        if getattr(t, key) is not None and t.kind not in kinds:
+            raise src.error(
+                join(path, key),
+                f"{key} applies only to texture kind {', '.join(kinds)}; "
+                f"this texture is {t.kind!r}",
+            )
+
+
+def flow_yaml(value: Any) -> str:
+    """One-line YAML for a value (as it would be written after ``--set PATH=``)."""
+    return (
+        yaml.safe_dump(value, default_flow_style=True, width=10**6)
+        .strip()
+        .removesuffix("...")
+        .strip()
+    )
+
+
+def validate_study(study: StudyConfig, src: Source) -> StudyConfig:
+    """Per-kind checks of the study section; continuation values get their units here."""
+    required, optional = KIND_KEYS[study.kind]
+    given = set(src.data.get("study", {}) if isinstance(src.data.get("study"), dict) else {})
+    for key in required:
+        if getattr(study, key) is None:
+            raise src.error(join("study", key), f"a {study.kind} study needs {key!r}")
+    for key in sorted(given - set(required) - set(optional) - {"kind"}):
+        raise src.error(
+            join("study", key),
+            f"{key!r} is not used by a {study.kind} study "
+            f"(it uses {', '.join(required + optional)})",
+        )
+    if study.amplitudes is not None:
+        for i, a in enumerate(study.amplitudes):
+            if not 0.0 <= a < 1.0:
+                raise src.error(join("study.amplitudes", i), f"hr/C must be in [0, 1), got {a}")
+        if sorted(study.amplitudes) != list(study.amplitudes):
+            raise src.error("study.amplitudes", "list the amplitudes in increasing order")
+    if study.unbalance_low and study.unbalance_high and study.unbalance_low >= study.unbalance_high:
+        raise src.error("study.unbalance_high", "must be above unbalance_low")
+    if study.kind == "continuation":
+        dimension = {"speed": "angular_speed", "unbalance": "unbalance", "texture_amplitude": None}[
+            study.parameter or ""
+        ]
+        values = {}
+        for key in ("start", "stop", "step", "max_step"):
+            raw = getattr(study, key)
+            if raw is None:
+                values[key] = None
+                continue
+            if dimension is None:
+                if isinstance(raw, bool) or not isinstance(raw, (int, float)):
+                    raise src.error(
+                        join("study", key), "a texture amplitude is a plain number hr/C"
+                    )
+                values[key] = float(raw)
+            else:
+                try:
+                    values[key] = parse_quantity(raw, dimension)
+                except UnitError as exc:
+                    raise src.error(join("study", key), str(exc)) from None
+        if values["start"] == values["stop"]:
+            raise src.error("study.stop", "start and stop must differ")
+        for key in ("step", "max_step"):
+            if values[key] is not None and not values[key] > 0:
+                raise src.error(join("study", key), "must be positive")
+        if dimension is None and not all(0 <= values[k] < 1 for k in ("start", "stop")):
+            raise src.error("study.stop", "texture amplitudes hr/C must lie in [0, 1)")
+        study = dataclasses.replace(study, **values)
+    if study.kind == "grid":
+        if not study.parameters:
+            raise src.error("study.parameters", "a grid needs at least one parameter")
+        lengths = set()
+        for path, values in study.parameters.items():
+            if not isinstance(values, list) or not values:
+                raise src.error(join("study.parameters", path), "give a non-empty list of values")
+            lengths.add(len(values))
+            for value in values:  # every grid value must make a valid configuration
+                probe = copy.deepcopy(src)
+                probe.data.pop("study", None)
+                try:
+                    apply_override(probe, f"{path}={flow_yaml(value)}")
+                    build_config(probe)
+                except ConfigError as err:
+                    raise src.error(
+                        join("study.parameters", path), f"value {value!r} is not valid: {err}"
+                    ) from None
+        if study.mode == "zip" and len(lengths) > 1:
+            raise src.error("study.parameters", "mode zip needs lists of equal length")
+    return study
 
 
 # --------------------------------------------------------------------------- entry points

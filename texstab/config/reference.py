@@ -45,6 +45,8 @@ def _kind(tp: typing.Any, meta: typing.Mapping[str, typing.Any]) -> str:
         return "mapping" if inner is typing.Any else f"mapping name -> `{inner.__name__}`"
     if dataclasses.is_dataclass(tp):
         return f"`{tp.__name__}`"
+    if tp is typing.Any:
+        return "value (unit as the parameter's)"
     return {float: "number", int: "integer", str: "string", bool: "boolean"}[tp]
 
 

@@ -178,7 +178,26 @@ class CouplingConfig:
     )
 
 
-TEXTURE_KINDS = ("smooth", "transverse", "longitudinal")
+#: Textures with closed-form flow factors (paper Table 1).
+CLOSED_FORM_TEXTURES = ("smooth", "transverse", "longitudinal")
+#: Textures whose flow factors come from the homogenization cell problems, tabulated
+#: over the film and cached on disk (names of ``texstab.film.cell.REGISTRY``).
+CELL_TEXTURES = (
+    "dimples",
+    "grooves",
+    "sinusoid_2d",
+    "sinusoid_transverse",
+    "sinusoid_longitudinal",
+)
+TEXTURE_KINDS = CLOSED_FORM_TEXTURES + CELL_TEXTURES
+GROOVE_DIRECTIONS = ("transverse", "longitudinal")
+
+
+def open_interval(lo: float, hi: float) -> Check:
+    def check(x: float) -> str | None:
+        return None if lo < x < hi else f"must lie strictly between {lo:g} and {hi:g}"
+
+    return check
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -188,10 +207,38 @@ class TextureConfig:
     kind: str = spec(
         default="smooth",
         choices=TEXTURE_KINDS,
-        doc="smooth; transverse (sinusoid along theta); longitudinal (sinusoid along z)",
+        doc="smooth; transverse (sinusoid along theta) or longitudinal (sinusoid along z), "
+        "closed forms; dimples, grooves, sinusoid_2d, sinusoid_transverse, "
+        "sinusoid_longitudinal: numerical cell problems, tabulated and cached on disk",
     )
     amplitude: float = spec(
-        default=0.0, check=below_one, doc="texture amplitude hr/C (fraction of the clearance)"
+        default=0.0,
+        check=below_one,
+        doc="texture amplitude hr/C (fraction of the clearance): the sinusoid amplitude, or "
+        "the depth of the dimples or grooves",
+    )
+    dimple_radius: float | None = spec(
+        default=None,
+        check=open_interval(0.0, 0.5),
+        doc="dimples only: radius of the circular dimple as a fraction of the (square) "
+        "texture cell, in (0, 0.5); none: 0.3",
+    )
+    groove_width: float | None = spec(
+        default=None,
+        check=open_interval(0.0, 1.0),
+        doc="grooves only: groove width as a fraction of the texture period, in (0, 1); none: 0.5",
+    )
+    groove_direction: str | None = spec(
+        default=None,
+        choices=GROOVE_DIRECTIONS,
+        doc="grooves only: transverse (grooves parallel to the axis, the gap varies along "
+        "theta) or longitudinal (grooves along the sliding direction, the gap varies along z); "
+        "none: transverse",
+    )
+    cell_resolution: int | None = spec(
+        default=None,
+        check=at_least(8),
+        doc="cell-problem textures only: finite volumes per side of the unit cell; none: 64",
     )
 
 
@@ -290,8 +337,8 @@ class Config:
         doc="shaft speed Omega (commands may override it)",
     )
     solver: SolverConfig = spec(default={}, doc="solver settings")
-    study: dict[str, Any] | None = spec(
-        default=None, doc="parametric study definition (validated by the study runner)"
+    study: StudyConfig | None = spec(
+        default=None, doc="parametric study definition (see the study section)"
     )
 
     @property
@@ -308,3 +355,6 @@ class Config:
                 radius = max(radius, s.outer_radius)
             z += s.length
         return radius
+
+
+from .study import StudyConfig  # noqa: E402  (study.py builds on the classes above)
