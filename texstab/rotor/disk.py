@@ -27,8 +27,7 @@ class RigidDisk:
     def __post_init__(self) -> None:
         if not self.mass >= 0.0 or not self.Id >= 0.0 or not self.Ip >= 0.0:
             raise ValueError(
-                f"disk mass and inertias must be >= 0, got {self.mass!r}, {self.Id!r}, "
-                f"{self.Ip!r}"
+                f"disk mass and inertias must be >= 0, got {self.mass!r}, {self.Id!r}, {self.Ip!r}"
             )
 
 

@@ -78,13 +78,9 @@ class ShaftSection:
         if not self.r_outer > 0.0:
             raise ValueError(f"r_outer must be > 0, got {self.r_outer!r}")
         if not 0.0 <= self.r_inner < self.r_outer:
-            raise ValueError(
-                f"r_inner must satisfy 0 <= r_inner < r_outer, got {self.r_inner!r}"
-            )
+            raise ValueError(f"r_inner must satisfy 0 <= r_inner < r_outer, got {self.r_inner!r}")
         if not self.max_element_length > 0.0:
-            raise ValueError(
-                f"max_element_length must be > 0, got {self.max_element_length!r}"
-            )
+            raise ValueError(f"max_element_length must be > 0, got {self.max_element_length!r}")
 
 
 @dataclass(frozen=True)
@@ -120,9 +116,11 @@ def shear_coefficient(r_outer: float, r_inner: float, nu: float) -> float:
     ``kappa = 6 (1 + nu) (1 + m^2)^2 / ((7 + 6 nu) (1 + m^2)^2 + (20 + 12 nu) m^2)``
     with ``m = r_inner / r_outer``; it reduces to ``6 (1 + nu) / (7 + 6 nu)`` for a
     solid circle. Cowper's form is used (rather than Hutchinson's 2001 one)
-    because it is a closed form valid for the hollow section, it is the one quoted
-    by Friswell et al. (2010), and the two differ by well under 1 % on circular
-    sections, which only changes the (already small) shear correction.
+    because it is a closed form valid for the hollow section and the one used in
+    rotordynamics texts (Friswell et al. 2010). Hutchinson's is larger by ~4 % for
+    a solid circle at nu = 0.3 (0.925 vs 0.886); for the slender shafts of this
+    project that moves the bending frequencies by ~1e-4 or less (5.6e-5 on the
+    first pinned-pinned mode of the 130 mm x 2.5 mm reference shaft).
 
     Args:
         r_outer: outer radius [m].
