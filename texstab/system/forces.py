@@ -31,7 +31,8 @@ class BearingForces:
 
     ``evaluate(x, v)`` with ``x, v`` of shape (Nt, 4 nb) (m, rad; m/s, rad/s)
     returns ``f`` (Nt, 4 nb) in N and N m and block-diagonal ``df/dx``,
-    ``df/dv`` (Nt, 4 nb, 4 nb).  ``speed`` is the shaft speed (rad/s).
+    ``df/dv`` (Nt, 4 nb, 4 nb).  ``speed`` is the shaft speed (rad/s); it may be
+    changed between calls (continuation in speed keeps the warm-start cache).
     """
 
     def __init__(
@@ -44,17 +45,18 @@ class BearingForces:
         )
         self.n_dofs = 4 * len(self.bearings)
         self._active: list[np.ndarray | None] = [None] * len(self.bearings)
-        self._last: tuple[np.ndarray, np.ndarray, tuple[np.ndarray, ...]] | None = None
+        self._last: tuple[np.ndarray, np.ndarray, tuple[np.ndarray, ...], float] | None = None
         self.n_film_solves = 0
 
     def evaluate(self, x: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         # The Floquet analysis of a converged orbit asks again for the samples of the last
         # Newton residual (resynthesised, so equal to round-off); answer from memory
         # instead of re-solving every film.
-        if self._last is not None and _same(self._last[0], x) and _same(self._last[1], v):
-            return tuple(a.copy() for a in self._last[2])  # type: ignore[return-value]
+        last = self._last
+        if last is not None and last[3] == self.speed and _same(last[0], x) and _same(last[1], v):
+            return tuple(a.copy() for a in last[2])  # type: ignore[return-value]
         out = self._evaluate(x, v)
-        self._last = (x.copy(), v.copy(), tuple(a.copy() for a in out))
+        self._last = (x.copy(), v.copy(), tuple(a.copy() for a in out), self.speed)
         return out
 
     def _evaluate(self, x: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

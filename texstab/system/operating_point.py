@@ -81,7 +81,9 @@ def orbit_amplitudes(
     ``p2p_x_b``, ``p2p_y_b`` peak-to-peak displacement (m), ``h_min_b`` minimum
     plain film over the period and the bearing length (units of C, edges
     included through the slope).  Per disk ``d``: ``disk_orbit_d`` = max radial
-    vibration about the mean (m).  ``h_min`` = min over the bearings.
+    vibration about the mean (m).  ``h_min`` = min over the bearings;
+    ``orbit_max`` = the largest ``orbit_b``: the vibration amplitude of the
+    studies (paper Figs. 5-6).
     """
     nh = (harmonics.shape[0] - 1) // 2
     e = synthesis_matrix(nh, sample_phases(AMPLITUDE_SAMPLES))
@@ -111,6 +113,7 @@ def orbit_amplitudes(
         ux, uy = x[:, 4 * node], x[:, 4 * node + 1]
         out[f"disk_orbit_{d.name}"] = float(np.hypot(ux - ux.mean(), uy - uy.mean()).max())
     out["h_min"] = float(min(h_all))
+    out["orbit_max"] = max(out[f"orbit_{b.name}"] for b in system.config.bearings)
     return out
 
 

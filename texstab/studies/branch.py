@@ -1,0 +1,208 @@
+"""Continuation studies: the synchronous orbit followed in speed, unbalance or texture amplitude.
+
+For each texture of the study, the branch starts from the harmonic-balance
+solution at ``start`` and is continued by pseudo-arclength
+(:func:`texstab.hbm.continuation.continue_branch`) to ``stop``, with Floquet
+multipliers at every point (Craig-Bampton model, as for single points) and
+every change of stability located and classified (paper Fig. 4).  ``dR/dp``
+comes from central differences of the residual in the parameter (exact
+derivatives are used for the harmonics).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from texstab.config import Config
+from texstab.hbm.continuation import Branch, continue_branch, hbm_parameter_evaluator
+from texstab.hbm.floquet import floquet_hbm
+from texstab.hbm.solver import build_problem
+from texstab.store import PointRecord, point_key
+from texstab.studies.dispatch import Task
+from texstab.system.model import RotorBearingSystem
+from texstab.system.operating_point import floquet_system, solve_operating_point
+
+
+@dataclasses.dataclass(frozen=True)
+class BranchJob:
+    """Continue ``config``'s orbit in ``parameter`` from ``start`` to ``stop``."""
+
+    config: Config
+    parameter: str
+    start: float
+    stop: float
+    step: float
+    max_step: float
+    max_points: int
+    speed: float
+    unbalance: float | None
+
+
+def _with_amplitude(cfg: Config, amplitude: float) -> Config:
+    bearings = tuple(
+        dataclasses.replace(b, texture=dataclasses.replace(b.texture, amplitude=amplitude))
+        for b in cfg.bearings
+    )
+    return dataclasses.replace(cfg, bearings=bearings)
+
+
+def continue_orbit(job: BranchJob) -> Branch:
+    """The continued branch (harmonics of the bearing DOFs, condensed layout)."""
+    cfg = job.config
+    settings = cfg.solver
+    nh, nt = settings.harmonics, settings.samples
+    base = RotorBearingSystem.from_config(cfg)
+    forces = base.forces(job.speed)
+    systems: dict[float, RotorBearingSystem] = {}
+
+    def state(p: float) -> tuple[RotorBearingSystem, float, float | None]:
+        if job.parameter == "speed":
+            return base, p, job.unbalance
+        if job.parameter == "unbalance":
+            return base, job.speed, p
+        if p not in systems:
+            if len(systems) > 8:
+                systems.clear()
+            systems[p] = RotorBearingSystem.from_config(_with_amplitude(cfg, p))
+        return systems[p], job.speed, job.unbalance
+
+    def problem_at(p: float):
+        system, speed, unbalance = state(p)
+        f = forces if system is base else system.forces(speed)
+        f.speed = speed
+        return build_problem(
+            system.linear(speed),
+            system.excitation(speed, unbalance),
+            f,
+            speed,
+            nh,
+            nt,
+            nl_dofs=system.nl_dofs,
+        )
+
+    def stability(x: np.ndarray, p: float):
+        system, speed, _ = state(p)
+        f = forces if system is base else system.forces(speed)
+        f.speed = speed
+        model, dofs = floquet_system(system, system.linear(speed), settings.floquet_modes)
+        res = floquet_hbm(
+            model,
+            f,
+            dofs,
+            x.reshape(2 * nh + 1, -1),
+            speed,
+            settings.floquet_samples or nt,
+            tol=settings.stability_tolerance,
+        )
+        return res.multipliers, res.spectral_radius, res.stable, res.bifurcation
+
+    system0, speed0, unbalance0 = state(job.start)
+    first = solve_operating_point(system0, speed0, unbalance0, settings, stability=False)
+    if not first.ok:
+        raise RuntimeError(f"no orbit at the start of the branch: {first.failure}")
+    x0 = first.harmonics[:, system0.nl_dofs].ravel()
+    p_scale = abs(job.stop - job.start)
+    return continue_branch(
+        hbm_parameter_evaluator(problem_at),
+        x0,
+        job.start,
+        stability=stability,
+        direction=1.0 if job.stop > job.start else -1.0,
+        ds=job.step / p_scale,
+        ds_max=job.max_step / p_scale,
+        ds_min=1e-6,
+        p_min=min(job.start, job.stop),
+        p_max=max(job.start, job.stop),
+        max_points=job.max_points,
+        p_scale=p_scale,
+        tol=1e-9,
+    )
+
+
+def branch_tasks(cfg: Config) -> list[Task]:
+    from texstab.studies.runner import texture_variants
+
+    study = cfg.study
+    assert study is not None and study.parameter is not None
+    span = abs(study.stop - study.start)
+    speed = study.speed if study.speed is not None else cfg.speed
+    if study.parameter != "speed" and speed is None:
+        raise ValueError("a continuation in unbalance or texture amplitude needs a speed")
+    tasks = []
+    for index, (label, vcfg) in enumerate(texture_variants(cfg)):
+        job = BranchJob(
+            config=dataclasses.replace(vcfg, study=None),
+            parameter=study.parameter,
+            start=study.start,
+            stop=study.stop,
+            step=study.step or span / 50,
+            max_step=study.max_step or span / 10,
+            max_points=study.max_points,
+            speed=float(speed if speed is not None else study.start),
+            unbalance=study.unbalance,
+        )
+        params = {"texture": label}
+        tasks.append(Task(key=point_key(params), index=index, params=params, payload=job))
+    return tasks
+
+
+def branch_record(task: Task) -> PointRecord:
+    job: BranchJob = task.payload
+    branch = continue_orbit(job)
+    system = RotorBearingSystem.from_config(job.config)
+    nh = job.config.solver.harmonics
+    harm = branch.X.reshape(branch.n_points, 2 * nh + 1, -1)
+    clear = np.array([f.clearance for f in system.films])
+    # vibration about the mean: max over the period of |u - u0| at each bearing, / C
+    phases = np.linspace(0, 2 * np.pi, 129)[:-1]
+    k = np.arange(1, nh + 1)
+    cos, sin = np.cos(np.outer(phases, k)), np.sin(np.outer(phases, k))
+    orbit = np.zeros((branch.n_points, len(system.films)))
+    for b in range(len(system.films)):
+        for axis_pair in (slice(4 * b, 4 * b + 2),):
+            hc = harm[:, 1::2, axis_pair]
+            hs = harm[:, 2::2, axis_pair]
+            u = np.einsum("tk,mka->mta", cos, hc) + np.einsum("tk,mka->mta", sin, hs)
+            orbit[:, b] = np.hypot(u[..., 0], u[..., 1]).max(axis=1) / clear[b]
+    arrays = {
+        "parameter": branch.p,
+        "harmonics": branch.X,
+        "arclength": branch.arclength,
+        "dp_ds": branch.dp_ds,
+        "orbit": orbit,
+        "orbit_max": orbit.max(axis=1),
+    }
+    if branch.stable is not None:
+        arrays |= {
+            "stable": np.asarray(branch.stable, dtype=bool),
+            "spectral_radius": np.asarray(branch.spectral_radius, dtype=float),
+            "multipliers": np.asarray(branch.multipliers, dtype=complex),
+        }
+    bif = branch.bifurcations
+    arrays["bifurcation_parameter"] = np.array([b.p for b in bif], dtype=float)
+    if bif:
+        arrays["bifurcation_multipliers"] = np.array([b.multipliers for b in bif], dtype=complex)
+    strings = {
+        "parameter": job.parameter,
+        "reason": branch.reason,
+        "bifurcation_kinds": ",".join(b.kind for b in bif),
+        "fold_parameters": ",".join(repr(f.p) for f in branch.folds),
+    }
+    scalars = {
+        "n_points": float(branch.n_points),
+        "n_evaluations": float(branch.n_evaluations),
+        "speed_rad_s": job.speed,
+    }
+    status = "ok" if branch.success else "failed"
+    return PointRecord(
+        key=task.key,
+        index=task.index,
+        params=dict(task.params),
+        status=status,
+        reason="" if branch.success else f"branch ended early: {branch.reason}",
+        scalars=scalars,
+        strings=strings,
+        arrays=arrays,
+    )

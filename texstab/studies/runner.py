@@ -1,0 +1,301 @@
+"""Running a study: tasks from the ``study:`` section, dispatched, stored, resumable.
+
+* ``grid``: one task per operating point, all independent.
+* ``bisect-unbalance`` and ``texture-sweep``: one threshold search per (texture,
+  speed) or (texture kind, amplitude).  They run in waves along the speeds (or
+  amplitudes): within a wave the textures run in parallel; each search starts
+  from the neighbouring point's answer (bracket and boundary orbit) of the
+  previous wave, as the paper's Fig. 5 procedure does.  Every finished search
+  is written before the next is reported, so an interrupted study resumes at
+  the first unfinished wave.
+* ``continuation``: one branch per texture (see :mod:`texstab.studies.branch`).
+
+The store's fingerprint is that of the validated configuration (canonical SI
+dump), so resuming with a different configuration is refused.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import copy
+import dataclasses
+import itertools
+from collections.abc import Callable, Iterator, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from texstab.config import Config, TextureConfig
+from texstab.config.build import build_config, flow_yaml
+from texstab.config.dump import dump_config
+from texstab.config.source import Source, apply_override
+from texstab.config.study import StudyConfig
+from texstab.store import PointRecord, ResultStore, fingerprint, point_key
+from texstab.studies.dispatch import Task, run_tasks
+from texstab.studies.points import (
+    DEFAULT_BRACKET,
+    OperatingPointJob,
+    ThresholdJob,
+    operating_point_record,
+    threshold_record,
+)
+from texstab.studies.progress import StudyProgress
+
+
+def texture_label(t: TextureConfig) -> str:
+    return "smooth" if t.kind == "smooth" else f"{t.kind} {t.amplitude:g}"
+
+
+def with_texture(cfg: Config, texture: TextureConfig) -> Config:
+    """The configuration with ``texture`` on every bearing."""
+    if texture.kind == "smooth":
+        texture = dataclasses.replace(texture, amplitude=0.0)
+    return dataclasses.replace(
+        cfg, bearings=tuple(dataclasses.replace(b, texture=texture) for b in cfg.bearings)
+    )
+
+
+def texture_variants(cfg: Config) -> list[tuple[str, Config]]:
+    """(label, config) per texture of the study (the configured bearings if none listed)."""
+    study = cfg.study
+    if study is None or not study.textures:
+        return [(texture_label(cfg.bearings[0].texture), cfg)]
+    return [(texture_label(t), with_texture(cfg, t)) for t in study.textures]
+
+
+def study_settings(cfg: Config) -> dict:
+    """Solver settings and study definition stored with the results (plain data)."""
+    return {"solver": dataclasses.asdict(cfg.solver), "study": dataclasses.asdict(cfg.study)}
+
+
+def grid_tasks(cfg: Config, src: Source) -> list[Task]:
+    study = cfg.study
+    assert study is not None and study.parameters
+    paths = list(study.parameters)
+    columns = [study.parameters[p] for p in paths]
+    rows = zip(*columns, strict=True) if study.mode == "zip" else itertools.product(*columns)
+    tasks = []
+    for index, row in enumerate(rows):
+        probe = _copy_source(src)
+        for path, value in zip(paths, row, strict=True):
+            apply_override(probe, f"{path}={flow_yaml(value)}")
+        point_cfg = build_config(probe)
+        if point_cfg.speed is None:
+            raise ValueError("a grid point needs a speed: set `speed` or vary it in the grid")
+        params = {
+            p: (v if isinstance(v, int | float) and not isinstance(v, bool) else str(v))
+            for p, v in zip(paths, row, strict=True)
+        }
+        job = OperatingPointJob(
+            config=dataclasses.replace(point_cfg, study=None), speed=point_cfg.speed, unbalance=None
+        )
+        tasks.append(Task(key=point_key(params), index=index, params=params, payload=job))
+    return tasks
+
+
+def _copy_source(src: Source) -> Source:
+    return copy.deepcopy(src)
+
+
+def _search_points(cfg: Config) -> tuple[list[tuple[str, Config]], list[float], str]:
+    """Variants, the swept values, and their name for the threshold studies."""
+    study = cfg.study
+    assert study is not None
+    if study.kind == "bisect-unbalance":
+        r = study.speeds
+        return texture_variants(cfg), list(np.linspace(r.start, r.stop, r.count)), "speed"
+    kinds = study.textures or (cfg.bearings[0].texture,)
+    return [(k.kind, with_texture(cfg, k)) for k in kinds], list(study.amplitudes), "hr"
+
+
+def threshold_wave(cfg: Config, wave_index: int, store: ResultStore) -> list[Task]:
+    """Tasks of one wave, seeded by the stored results of the previous wave."""
+    study = cfg.study
+    assert study is not None
+    variants, values, name = _search_points(cfg)
+    bracket0 = (
+        study.unbalance_low or DEFAULT_BRACKET[0],
+        study.unbalance_high or DEFAULT_BRACKET[1],
+    )
+    tasks = []
+    for v, (label, vcfg) in enumerate(variants):
+        value = float(values[wave_index])
+        params = {"texture": label, name: value}
+        bracket, warm = bracket0, None
+        if wave_index > 0:
+            prev = _stored(store, {"texture": label, name: float(values[wave_index - 1])})
+            if prev is not None and prev.ok:
+                thr = prev.scalars["threshold_kg_m"]
+                bracket, warm = (0.8 * thr, 1.25 * thr), prev.arrays.get("boundary_harmonics")
+        if name == "speed":
+            speed, point_cfg = value, vcfg
+        else:
+            kind = vcfg.bearings[0].texture
+            texture = dataclasses.replace(kind, amplitude=value)
+            if value == 0.0:
+                texture = TextureConfig(kind="smooth", amplitude=0.0)
+            speed, point_cfg = float(study.speed), with_texture(vcfg, texture)
+        job = ThresholdJob(
+            config=dataclasses.replace(point_cfg, study=None),
+            speed=speed,
+            bracket=bracket,
+            tolerance=study.tolerance,
+            method=study.method,
+            warm=warm,
+        )
+        tasks.append(
+            Task(
+                key=point_key(params),
+                index=wave_index * len(variants) + v,
+                params=params,
+                payload=job,
+            )
+        )
+    return tasks
+
+
+def _stored(store: ResultStore, params: dict) -> PointRecord | None:
+    key = point_key(params)
+    return store.record(key) if key in store.finished_keys() else None
+
+
+def planned_count(cfg: Config) -> int:
+    study = cfg.study
+    assert study is not None
+    if study.kind == "grid":
+        lengths = [len(v) for v in study.parameters.values()]
+        return lengths[0] if study.mode == "zip" else int(np.prod(lengths))
+    if study.kind == "continuation":
+        return len(texture_variants(cfg))
+    variants, values, _ = _search_points(cfg)
+    return len(variants) * len(values)
+
+
+@contextlib.contextmanager
+def _backend(backend: str, workers: int, scheduler: str | None) -> Iterator[str | None]:
+    """One Dask cluster for the whole study (waves reuse it); loky reuses its pool anyway."""
+    if backend != "dask" or scheduler is not None:
+        yield scheduler
+        return
+    from distributed import LocalCluster
+
+    with LocalCluster(
+        n_workers=workers,
+        processes=True,
+        host="127.0.0.1",
+        dashboard_address=None,
+        threads_per_worker=1,
+    ) as cluster:
+        yield cluster.scheduler_address
+
+
+def run_study(
+    cfg: Config,
+    study_text: str,
+    output: str | Path,
+    *,
+    workers: int = 2,
+    backend: str = "loky",
+    scheduler: str | None = None,
+    resume: bool = False,
+    overwrite: bool = False,
+    quiet: bool = False,
+    on_record: Callable[[PointRecord], None] | None = None,
+    src: Source | None = None,
+) -> Path:
+    """Run (or resume) the study of ``cfg`` into the HDF5 file ``output``.
+
+    ``study_text`` is the study's full YAML text (stored verbatim); ``src`` the
+    parsed source (needed by grids to apply their overrides).
+    """
+    study: StudyConfig | None = cfg.study
+    if study is None:
+        raise ValueError("the configuration has no `study:` section")
+    output = Path(output)
+    fp = fingerprint(dump_config(cfg))
+    if resume:
+        store = ResultStore.open_resume(output, fp)
+    else:
+        store = ResultStore.create(
+            output,
+            kind=study.kind,
+            study_text=study_text,
+            fingerprint=fp,
+            settings=study_settings(cfg),
+            overwrite=overwrite,
+        )
+    with (
+        store,
+        StudyProgress(
+            planned_count(cfg),
+            already_done=len(store.finished_keys()),
+            description=study.kind,
+            quiet=quiet,
+        ) as progress,
+        _backend(backend, workers, scheduler) as address,
+    ):
+
+        def write(record: PointRecord) -> None:
+            store.write(record)
+            progress.update(record)
+            if record.ok and "threshold_kg_m" in record.scalars:
+                progress.set_status(
+                    f"last threshold {record.params.get('texture')}: "
+                    f"{record.scalars['threshold_kg_m'] * 1e6:.4g} g mm"
+                )
+            if on_record is not None:
+                on_record(record)
+
+        def run(tasks: Sequence[Task], function: Callable[[Task], PointRecord]) -> None:
+            done = store.finished_keys()
+            todo = [t for t in tasks if t.key not in done]
+            if todo:
+                run_tasks(
+                    todo,
+                    function,
+                    workers=workers,
+                    backend=backend,  # type: ignore[arg-type]
+                    scheduler=address,
+                    on_record=write,
+                )
+
+        if study.kind == "grid":
+            if src is None:
+                raise ValueError("a grid study needs the configuration source")
+            run(grid_tasks(cfg, src), operating_point_record)
+        elif study.kind in ("bisect-unbalance", "texture-sweep"):
+            _, values, _ = _search_points(cfg)
+            for wave in range(len(values)):
+                run(threshold_wave(cfg, wave, store), threshold_record)
+            _write_threshold_curves(cfg, store)
+        else:
+            from texstab.studies.branch import branch_record, branch_tasks
+
+            run(branch_tasks(cfg), branch_record)
+        store.mark_finished()
+    return output
+
+
+def _write_threshold_curves(cfg: Config, store: ResultStore) -> None:
+    """Study-level results: per texture, the threshold and boundary amplitude curves."""
+    variants, values, name = _search_points(cfg)
+    for label, _ in variants:
+        rows = [_stored(store, {"texture": label, name: float(v)}) for v in values]
+        ok = [r for r in rows if r is not None and r.ok]
+        x = np.array([r.params[name] for r in ok], dtype=float)
+        arrays = {
+            name: x,
+            "threshold_kg_m": np.array([r.scalars["threshold_kg_m"] for r in ok]),
+            "boundary_orbit_max": np.array([r.scalars["boundary_orbit_max"] for r in ok]),
+            "n_solves": np.array([r.scalars["n_solves"] for r in ok]),
+        }
+        store.write_result(
+            f"curve {label}",
+            arrays=arrays,
+            scalars={},
+            strings={
+                "texture": label,
+                "parameter": name,
+                "bifurcations": ",".join(r.strings.get("bifurcation", "") for r in ok),
+            },
+        )
