@@ -6,11 +6,14 @@ import click
 
 from texstab import __version__
 
+from .bearing import bearing
 from .check import check
 from .common import TexstabGroup
+from .flow_factors import flow_factors_command
 from .modes import modes
 from .simulate import simulate
 from .solve import solve
+from .study import bisect_unbalance, info, plot, sweep
 
 
 @click.group(cls=TexstabGroup, context_settings={"help_option_names": ["-h", "--help"]})
@@ -27,3 +30,9 @@ main.add_command(check)
 main.add_command(modes)
 main.add_command(solve)
 main.add_command(simulate)
+main.add_command(sweep)
+main.add_command(bisect_unbalance)
+main.add_command(info)
+main.add_command(plot)
+main.add_command(bearing)
+main.add_command(flow_factors_command)

@@ -26,7 +26,7 @@ from .schema import TextureConfig, at_least, positive, spec
 
 STUDY_KINDS = ("continuation", "bisect-unbalance", "texture-sweep", "grid")
 CONTINUATION_PARAMETERS = ("speed", "unbalance", "texture_amplitude")
-SEARCH_METHODS = ("dichotomy", "brent")
+SEARCH_METHODS = ("dichotomy", "illinois")
 
 #: Keys each kind needs (beyond ``kind``) and may use.
 KIND_KEYS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
@@ -93,10 +93,10 @@ class StudyConfig:
         default=0.01, check=positive, doc="threshold searches: relative tolerance on the unbalance"
     )
     method: str = spec(
-        default="brent",
+        default="illinois",
         choices=SEARCH_METHODS,
-        doc="threshold searches: dichotomy (the paper's bisection) or brent "
-        "(safeguarded Illinois/Brent on spectral radius - 1, fewer solves)",
+        doc="threshold searches: dichotomy (the paper's bisection) or illinois "
+        "(safeguarded regula falsi on spectral radius - 1, fewer solves)",
     )
     parameter: str | None = spec(
         default=None, choices=CONTINUATION_PARAMETERS, doc="continuation: the parameter followed"

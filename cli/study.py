@@ -1,0 +1,234 @@
+"""``texstab sweep``, ``texstab bisect-unbalance``, ``texstab info``, ``texstab plot``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+from rich.table import Table
+
+from texstab.config.build import build_config, load_source, reference_rotor_text
+from texstab.store import ResultStore, StoreError, describe
+from texstab.studies.runner import run_study
+
+from .common import console
+from .modes import parse_speeds
+
+
+def execution_options(func):
+    """Options shared by the commands that run studies."""
+    for option in reversed(
+        [
+            click.option(
+                "-o",
+                "--output",
+                type=click.Path(dir_okay=False),
+                default=None,
+                help="HDF5 results file [default: results/<name>.h5].",
+            ),
+            click.option(
+                "--workers",
+                type=int,
+                default=2,
+                show_default=True,
+                help="Parallel worker processes.",
+            ),
+            click.option(
+                "--backend",
+                type=click.Choice(["loky", "dask", "serial"]),
+                default="loky",
+                show_default=True,
+                help="Task backend (dask needs the 'dask' extra).",
+            ),
+            click.option(
+                "--scheduler",
+                default=None,
+                metavar="ADDRESS",
+                help="Dask scheduler address (default: a local cluster on loopback).",
+            ),
+            click.option("--resume", is_flag=True, help="Continue an interrupted study in OUTPUT."),
+            click.option("--overwrite", is_flag=True, help="Replace an existing OUTPUT."),
+            click.option("--quiet", is_flag=True, help="No progress output."),
+            click.option(
+                "--set",
+                "overrides",
+                multiple=True,
+                metavar="PATH=VALUE",
+                help="Override one configuration value (repeatable).",
+            ),
+        ]
+    ):
+        func = option(func)
+    return func
+
+
+def _run(
+    config: str | None,
+    overrides: tuple[str, ...],
+    output: str | None,
+    workers: int,
+    backend: str,
+    scheduler: str | None,
+    resume: bool,
+    overwrite: bool,
+    quiet: bool,
+) -> None:
+    src = load_source(config, overrides)
+    cfg = build_config(src)
+    if cfg.study is None:
+        raise click.UsageError("the configuration has no `study:` section")
+    text = Path(config).read_text(encoding="utf-8") if config else reference_rotor_text()
+    if overrides:
+        text += "\n# command-line overrides:\n" + "".join(f"#   --set {o}\n" for o in overrides)
+    name = cfg.name or (Path(config).stem if config else "study")
+    target = Path(output) if output else Path("results") / f"{name}.h5"
+    target.parent.mkdir(parents=True, exist_ok=True)
+    if target.exists() and not (resume or overwrite):
+        raise click.UsageError(
+            f"{target} exists: use --resume to continue it or --overwrite to replace it"
+        )
+    try:
+        run_study(
+            cfg,
+            text,
+            target,
+            workers=workers,
+            backend=backend,
+            scheduler=scheduler,
+            resume=resume and target.exists(),
+            overwrite=overwrite,
+            quiet=quiet,
+            src=src,
+        )
+    except StoreError as err:
+        raise click.ClickException(str(err)) from None
+    except KeyboardInterrupt:
+        console.print(f"interrupted: the finished points are in {target}; continue with --resume")
+        raise SystemExit(130) from None
+    if not quiet:
+        console.print(f"results written to {target}")
+
+
+@click.command()
+@click.argument("study", type=click.Path(dir_okay=False, exists=True))
+@execution_options
+def sweep(study: str, **options) -> None:
+    """Run the parametric study defined in STUDY (a configuration with a `study:` section)."""
+    _run(study, **options)
+
+
+@click.command("bisect-unbalance")
+@click.argument("config", required=False, type=click.Path(dir_okay=False))
+@click.option("--speeds", required=True, help="Speeds in rad/s: START:STOP:COUNT.")
+@click.option(
+    "--textures",
+    default=None,
+    help="Comma list of KIND[:AMPLITUDE] applied to every bearing, e.g. "
+    "transverse:0.5,longitudinal:0.5,smooth [default: as configured].",
+)
+@click.option(
+    "--method",
+    type=click.Choice(["illinois", "dichotomy"]),
+    default="illinois",
+    show_default=True,
+    help="Refinement of the bracket.",
+)
+@click.option(
+    "--tolerance",
+    type=float,
+    default=0.01,
+    show_default=True,
+    help="Relative tolerance on the threshold unbalance.",
+)
+@execution_options
+def bisect_unbalance(
+    config: str | None,
+    speeds: str,
+    textures: str | None,
+    method: str,
+    tolerance: float,
+    overrides: tuple[str, ...],
+    **options,
+) -> None:
+    """Minimum unbalance for a stable orbit at each speed (paper Fig. 5), per texture."""
+    values = parse_speeds(speeds)
+    items = []
+    for item in textures.split(",") if textures else []:
+        kind, _, amp = item.strip().partition(":")
+        items.append(f"{{kind: {kind}, amplitude: {amp or 0}}}")
+    study = (
+        f"study={{kind: bisect-unbalance, speeds: {{start: {values[0]} rad/s, "
+        f"stop: {values[-1]} rad/s, count: {len(values)}}}, method: {method}, "
+        f"tolerance: {tolerance}" + (f", textures: [{', '.join(items)}]" if items else "") + "}"
+    )
+    _run(config, (*overrides, study), **options)
+
+
+@click.command()
+@click.argument("results", type=click.Path(dir_okay=False, exists=True))
+def info(results: str) -> None:
+    """What a results file holds."""
+    try:
+        d = describe(results)
+    except StoreError as err:
+        raise click.ClickException(str(err)) from None
+    t = Table(title=str(results), show_header=False)
+    t.add_column("field")
+    t.add_column("value")
+    for line in d.lines():
+        key, _, value = line.partition(":")
+        t.add_row(key, value.strip())
+    console.print(t)
+    with ResultStore.open_read(results, verify=False) as store:
+        rows = Table(title="points")
+        rows.add_column("key")
+        rows.add_column("status")
+        rows.add_column("headline")
+        for r in store.records(verify=False):
+            if r.ok:
+                head = ", ".join(
+                    f"{k} = {r.scalars[k]:.4g}"
+                    for k in (
+                        "threshold_kg_m",
+                        "boundary_orbit_max",
+                        "orbit_max",
+                        "spectral_radius",
+                        "n_points",
+                    )
+                    if k in r.scalars
+                )
+                if "bifurcation" in r.strings:
+                    head += f", bifurcation {r.strings['bifurcation'] or '-'}"
+                if r.strings.get("bifurcation_kinds"):
+                    head += f", bifurcations {r.strings['bifurcation_kinds']}"
+            else:
+                head = r.reason
+            rows.add_row(r.key, r.status, head)
+        console.print(rows)
+
+
+@click.command()
+@click.argument("results", type=click.Path(dir_okay=False, exists=True))
+@click.option(
+    "-o",
+    "--output-dir",
+    type=click.Path(file_okay=False),
+    default=None,
+    help="Directory for the figures [default: next to RESULTS].",
+)
+@click.option(
+    "--format", "fmt", type=click.Choice(["png", "pdf", "svg"]), default="png", show_default=True
+)
+def plot(results: str, output_dir: str | None, fmt: str) -> None:
+    """Draw the figures of a results file (chosen from its study kind)."""
+    from texstab.plots.studies import plot_store
+
+    try:
+        files = plot_store(results, output_dir or Path(results).parent, fmt)
+    except (StoreError, ValueError) as err:
+        raise click.ClickException(str(err)) from None
+    for f in files:
+        console.print(f"wrote {f}")
+
+
+__all__ = ["bisect_unbalance", "info", "plot", "sweep"]

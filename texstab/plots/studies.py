@@ -1,0 +1,192 @@
+"""Figures of stored studies (paper Figs. 4-6), drawn from the HDF5 file alone.
+
+* continuation (Fig. 4): vibration amplitude along each branch, stable segments
+  solid and unstable dashed, located bifurcations marked by kind; and the
+  Floquet multipliers at those bifurcations in the complex plane;
+* bisect-unbalance (Fig. 5): minimum unbalance for a stable orbit vs speed per
+  texture, with the vibration amplitude at that boundary in a second panel;
+* texture-sweep (Fig. 6): boundary amplitude and threshold vs hr/C per texture;
+* grid: amplitude and spectral radius vs the first grid parameter.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+
+from texstab.store import PointRecord, ResultStore
+
+MARKERS = {"neimark-sacker": ("D", "Neimark-Sacker"), "flip": ("s", "flip"), "fold": ("^", "fold")}
+
+
+def _segments(x: np.ndarray, y: np.ndarray, stable: np.ndarray, ax: plt.Axes, color, label):
+    """Solid where stable, dashed where unstable (segments between consecutive points)."""
+    first = True
+    for i in range(len(x) - 1):
+        style = "-" if stable[i] and stable[i + 1] else "--"
+        ax.plot(
+            x[i : i + 2], y[i : i + 2], style, color=color, lw=1.8, label=label if first else None
+        )
+        first = False
+
+
+def continuation_figure(records: list[PointRecord], title: str) -> plt.Figure:
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 4.8), gridspec_kw={"width_ratios": [3, 2]})
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    parameter = "parameter"
+    seen: set[str] = set()
+    for i, r in enumerate(r for r in records if "parameter" in r.arrays):
+        color = colors[i % len(colors)]
+        parameter = r.strings.get("parameter", parameter)
+        x = np.asarray(r.arrays["parameter"])
+        y = np.asarray(r.arrays["orbit_max"])
+        stable = np.asarray(r.arrays.get("stable", np.ones(x.size, dtype=bool)))
+        _segments(x * _scale(parameter), y, stable, ax, color, r.params.get("texture", r.key))
+        bif_p = np.asarray(r.arrays.get("bifurcation_parameter", []))
+        kinds = [k for k in r.strings.get("bifurcation_kinds", "").split(",") if k]
+        mus = r.arrays.get("bifurcation_multipliers")
+        for j, (p, kind) in enumerate(zip(bif_p, kinds, strict=True)):
+            marker, name = MARKERS.get(kind, ("o", kind))
+            yb = np.interp(p, x, y) if x[0] <= x[-1] else np.interp(p, x[::-1], y[::-1])
+            ax.plot(
+                p * _scale(parameter),
+                yb,
+                marker,
+                color=color,
+                ms=9,
+                mfc="white",
+                mew=2,
+                label=name if name not in seen else None,
+            )
+            seen.add(name)
+            if mus is not None:
+                mu = np.asarray(mus[j])
+                bx.plot(mu.real, mu.imag, marker, color=color, ms=6, mfc="none")
+    ax.set_xlabel(_label(parameter))
+    ax.set_ylabel("vibration amplitude max |u - u_mean| / C [-]")
+    ax.set_title("branch: solid stable, dashed unstable")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    th = np.linspace(0, 2 * np.pi, 361)
+    bx.plot(np.cos(th), np.sin(th), "k-", lw=0.8)
+    bx.set_aspect("equal")
+    bx.set_xlim(-1.3, 1.3)
+    bx.set_ylim(-1.3, 1.3)
+    bx.set_xlabel("Re(mu)")
+    bx.set_ylabel("Im(mu)")
+    bx.set_title("Floquet multipliers at the bifurcations")
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def _scale(parameter: str) -> float:
+    return 1e6 if parameter == "unbalance" else 1.0
+
+
+def _label(parameter: str) -> str:
+    return {
+        "speed": "speed [rad/s]",
+        "unbalance": "unbalance [g mm]",
+        "texture_amplitude": "texture amplitude hr/C [-]",
+        "hr": "texture amplitude hr/C [-]",
+    }.get(parameter, parameter)
+
+
+def threshold_figure(store: ResultStore, title: str) -> plt.Figure:
+    """Figs. 5 and 6: threshold unbalance and boundary amplitude vs speed or hr/C."""
+    fig, (ax, bx) = plt.subplots(2, 1, figsize=(7, 7.5), sharex=True)
+    parameter = "speed"
+    for name in store.result_names():
+        if not name.startswith("curve "):
+            continue
+        res = store.result(name)
+        parameter = res.strings["parameter"]
+        x = np.asarray(res.arrays[parameter])
+        label = res.strings["texture"]
+        kinds = [k for k in res.strings.get("bifurcations", "").split(",")]
+        line = ax.plot(x, np.asarray(res.arrays["threshold_kg_m"]) * 1e6, "o-", label=label)[0]
+        bx.plot(x, res.arrays["boundary_orbit_max"], "o-", color=line.get_color(), label=label)
+        for xi, yi, kind in zip(
+            x, np.asarray(res.arrays["threshold_kg_m"]) * 1e6, kinds, strict=False
+        ):
+            marker = MARKERS.get(kind, ("o", ""))[0]
+            ax.plot(xi, yi, marker, color=line.get_color(), mfc="white", ms=7)
+    ax.set_ylabel("minimum unbalance for stability [g mm]")
+    ax.set_title(
+        "markers: bifurcation below the threshold (D Neimark-Sacker, s flip, ^ fold)", fontsize=9
+    )
+    bx.set_ylabel("boundary vibration amplitude / C [-]")
+    bx.set_xlabel(_label(parameter))
+    for a in (ax, bx):
+        a.grid(alpha=0.3)
+        a.legend(fontsize=8)
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def grid_figure(records: list[PointRecord], title: str) -> plt.Figure:
+    fig, (ax, bx) = plt.subplots(2, 1, figsize=(7, 7), sharex=True)
+    ok = [r for r in records if r.ok]
+    if ok:
+        first = next(iter(ok[0].params))
+        others = [p for p in ok[0].params if p != first]
+        groups: dict[str, list[PointRecord]] = {}
+        for r in ok:
+            groups.setdefault(", ".join(f"{p}={r.params[p]}" for p in others), []).append(r)
+        for label, rs in groups.items():
+            x = [_numeric(r.params[first]) for r in rs]
+            ax.plot(x, [r.scalars.get("orbit_max", np.nan) for r in rs], "o-", label=label or None)
+            bx.plot(x, [r.scalars.get("spectral_radius", np.nan) for r in rs], "o-")
+        bx.axhline(1.0, color="k", lw=0.8)
+        bx.set_xlabel(first)
+        if any(groups):
+            ax.legend(fontsize=7)
+    ax.set_ylabel("vibration amplitude / C [-]")
+    bx.set_ylabel("spectral radius [-]")
+    for a in (ax, bx):
+        a.grid(alpha=0.3)
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def _numeric(value) -> float:
+    if isinstance(value, int | float):
+        return float(value)
+    from texstab.config.units import parse_quantity
+
+    for dimension in ("angular_speed", "unbalance", "length", "viscosity", "pressure"):
+        try:
+            return parse_quantity(value, dimension)
+        except ValueError:
+            continue
+    raise ValueError(f"cannot plot the grid value {value!r} on an axis")
+
+
+def plot_store(path: str | Path, out_dir: str | Path, fmt: str = "png") -> list[Path]:
+    """Draw the figures of a study file into ``out_dir``; returns the files written."""
+    path = Path(path)
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    with ResultStore.open_read(path) as store:
+        kind = store.kind
+        title = f"{path.stem} ({kind})"
+        if kind == "continuation":
+            fig = continuation_figure(store.records(), title)
+        elif kind in ("bisect-unbalance", "texture-sweep"):
+            fig = threshold_figure(store, title)
+        elif kind == "grid":
+            fig = grid_figure(store.records(), title)
+        else:
+            raise ValueError(f"no figure for study kind {kind!r}")
+    target = out_dir / f"{path.stem}-{kind}.{fmt}"
+    fig.savefig(target, dpi=150)
+    plt.close(fig)
+    return [target]
