@@ -122,6 +122,7 @@ def threshold_figure(store: ResultStore, title: str) -> plt.Figure:
         "markers: bifurcation below the threshold (D Neimark-Sacker, s flip, ^ fold)", fontsize=9
     )
     bx.set_ylabel("boundary vibration amplitude / C [-]")
+    ax.set_xlabel(_label(parameter))
     bx.set_xlabel(_label(parameter))
     for a in (ax, bx):
         a.grid(alpha=0.3)
@@ -145,10 +146,11 @@ def grid_figure(records: list[PointRecord], title: str) -> plt.Figure:
             ax.plot(x, [r.scalars.get("orbit_max", np.nan) for r in rs], "o-", label=label or None)
             bx.plot(x, [r.scalars.get("spectral_radius", np.nan) for r in rs], "o-")
         bx.axhline(1.0, color="k", lw=0.8)
+        ax.set_xlabel(first)
         bx.set_xlabel(first)
         if any(groups):
             ax.legend(fontsize=7)
-    ax.set_ylabel("vibration amplitude / C [-]")
+    ax.set_ylabel("vibration amplitude max |u - u_mean| / C [-]")
     bx.set_ylabel("spectral radius [-]")
     for a in (ax, bx):
         a.grid(alpha=0.3)
