@@ -1,0 +1,880 @@
+"""Pseudo-arclength continuation of ``R(X, p) = 0`` with fold and stability-change location.
+
+Problem-agnostic: the caller supplies ``evaluate(X, p) -> (R, dR/dX, dR/dp)`` with
+``X`` of shape ``(n,)``, ``R`` ``(n,)``, ``dR/dX`` ``(n, n)``, ``dR/dp`` ``(n,)``, and
+optionally ``stability(X, p) -> (multipliers, spectral_radius, stable,
+critical_type)``. Adapters build both for a harmonic-balance problem
+(:func:`hbm_frequency_evaluator`, :func:`hbm_parameter_evaluator`,
+:func:`hbm_floquet_stability`).
+
+Scaling. The continuation works in the scaled unknowns ``u = (X / x_scale, p / p_scale)``
+(``n+1``): ``x_scale`` (default the RMS of the initial ``X``) and ``p_scale``
+(default ``|p0|``) make both parts dimensionless and of order one, so the
+arclength ``ds^2 = |dX / x_scale|^2 + (dp / p_scale)^2`` weighs a relative change
+of the solution like a relative change of the parameter. Step sizes
+``ds, ds_min, ds_max`` and the location tolerance are in these units.
+
+Step. Predictor ``u_pred = u_i + ds t_i`` along the unit tangent ``t_i`` (the null
+vector of the augmented Jacobian ``[R_u]`` of shape ``(n, n+1)``, from the bordered
+system ``[[R_u], [t_{i-1}^T]] t = e_{n+1}``, which orients it so that
+``t_i . t_{i-1} > 0``; at the first point from the SVD, oriented by ``direction``).
+Corrector: Newton on ``R(u) = 0``, ``t_i . (u - u_i) = ds`` (pseudo-arclength
+hyperplane), converged when the scaled Newton update is ``<= tol`` in the infinity
+norm; a diverging update, ``max_corrector_iterations`` reached, a singular matrix, a
+tangent turning by more than ``max_angle`` or an evaluation error rejects the step
+(``ds`` halved, down to ``ds_min``). After an accepted step
+``ds <- clip(ds * clip(target_iterations / iterations, 0.5, 2), ds_min, ds_max)``
+(no growth right after a rejection).
+
+Bounds. A corrected point beyond ``p_min``/``p_max`` is replaced by the point exactly
+on the bound (Newton at fixed ``p`` from the chord interpolation), which ends the
+branch.
+
+Folds (turning points): sign change of ``dp/ds`` (the ``p`` component of the tangent)
+between consecutive points. Stability changes: the number ``k`` of multipliers with
+``|mu| > 1 + crossing_tol`` changes (from ``k_a`` to ``k_b``; ``k = 0`` stable), or
+else the verdict ``stable`` flips. Both are located on the arc between the two
+points, parametrised by ``sigma = t_i . (u - u_i)`` (one corrector solve per trial,
+predictor on the chord), by the Illinois variant of regula falsi on ``dp/ds`` resp.
+``|mu|_(r) - 1``, the modulus of rank ``r = min(k_a, k_b)`` in decreasing order
+(``r = 0``: the spectral radius; ``r > 0``: a further multiplier leaving an already
+unstable branch), or pure bisection on the verdict, to ``locate_tol`` in ``sigma``.
+The crossing is classified from the multiplier of rank ``r`` on the side with more
+multipliers outside at the end of the final bracket: real positive ``'fold'``, real
+negative ``'flip'``, complex ``'neimark-sacker'`` (:func:`classify_crossing`). Only
+one crossing per interval is located; steps are kept small by ``ds_max``.
+
+Evaluation errors: ``evaluate`` and ``stability`` may raise any exception in
+``EVALUATION_ERRORS`` (:class:`~texstab.hbm.nonlinear.ForceEvaluationError`,
+``numpy.linalg.LinAlgError`` and its subclass
+:class:`~texstab.hbm.condensation.SingularDynamicStiffnessError`) or return
+non-finite values: in ``evaluate`` it rejects the step, in ``stability`` it ends
+the branch; the reason is kept. Nothing raises on failure; :class:`Branch` says why
+it ended.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from texstab.hbm.floquet import floquet_hbm
+from texstab.hbm.nonlinear import ForceEvaluationError, NonlinearForce
+from texstab.hbm.solver import HBMProblem, build_problem, residual
+from texstab.hbm.system import Excitation, LinearSystem
+
+#: Exceptions of ``evaluate``/``stability`` turned into a rejected step / branch end.
+EVALUATION_ERRORS: tuple[type[Exception], ...] = (ForceEvaluationError, np.linalg.LinAlgError)
+
+#: ``evaluate(X, p) -> (R (n,), dR/dX (n, n), dR/dp (n,))``.
+Evaluate = Callable[[np.ndarray, float], tuple[np.ndarray, np.ndarray, np.ndarray]]
+#: ``stability(X, p) -> (multipliers (k,) complex, spectral_radius, stable, critical_type)``.
+StabilityFunction = Callable[[np.ndarray, float], tuple[np.ndarray, float, bool, str | None]]
+
+
+@dataclass(frozen=True, eq=False)
+class BifurcationPoint:
+    """A located turning point or stability change.
+
+    Attributes
+    ----------
+    kind : str
+        ``'fold'``, ``'flip'`` or ``'neimark-sacker'``. Turning points (from ``dp/ds``)
+        are ``'fold'``; stability changes are classified from the critical multiplier.
+    detected_by : str
+        ``'turning point'`` (sign change of ``dp/ds``) or ``'stability'``.
+    p : float
+        Parameter at the located point [units of p].
+    X : ndarray, shape (n,)
+        Solution there.
+    arclength : float
+        Scaled arclength from the start of the branch.
+    multipliers : ndarray, shape (k,), complex
+        Multipliers at the located point (empty without a stability function).
+    spectral_radius : float or None
+        ``max |multipliers|`` (``None`` without a stability function).
+    index : int
+        The point lies between branch points ``index`` and ``index + 1``.
+    located : bool
+        The bracket was reduced to ``locate_tol`` (or the function vanished).
+    arclength_tolerance : float
+        Width of the final bracket in scaled arclength.
+    tolerance : float
+        ``max |p_end - p|`` over the two ends of the final bracket [units of p]:
+        a bound on the error in ``p`` (for a turning point, much larger than it).
+    """
+
+    kind: str
+    detected_by: str
+    p: float
+    X: np.ndarray
+    arclength: float
+    multipliers: np.ndarray
+    spectral_radius: float | None
+    index: int
+    located: bool
+    arclength_tolerance: float
+    tolerance: float
+
+
+@dataclass(frozen=True, eq=False)
+class Branch:
+    """A computed solution branch (check ``success``, read ``reason``).
+
+    Attributes
+    ----------
+    X : ndarray, shape (m, n)
+        Solutions at the accepted points.
+    p : ndarray, shape (m,)
+        Parameter values.
+    arclength : ndarray, shape (m,)
+        Scaled pseudo-arclength from the first point (sum of the accepted steps
+        ``t_i . (u_{i+1} - u_i)``, increasing).
+    dp_ds : ndarray, shape (m,)
+        ``p`` component of the unit tangent in unscaled ``p`` units per unit scaled
+        arclength (``p_scale * t_p``); changes sign at folds.
+    stable : ndarray of bool, shape (m,), or None
+        Verdict of the stability function (``None`` without one).
+    spectral_radius : ndarray, shape (m,), or None
+    multipliers : ndarray, shape (m, k), complex, or None
+    critical_type : tuple of (str or None), length m, or None
+    bifurcations : tuple of BifurcationPoint
+        Located stability changes, in branch order.
+    folds : tuple of BifurcationPoint
+        Located turning points (``kind='fold'``), in branch order.
+    success : bool
+        Ended at a parameter bound or after ``max_points`` points.
+    reason : str
+        Why the branch ended.
+    n_evaluations : int
+        Calls of ``evaluate``.
+    n_stability_evaluations : int
+        Calls of ``stability``.
+    n_rejected_steps : int
+    n_corrector_iterations : int
+        Newton iterations over all corrector solves (including location).
+    x_scale : ndarray, shape (n,)
+    p_scale : float
+        Scales of the arclength (see module docstring).
+    """
+
+    X: np.ndarray
+    p: np.ndarray
+    arclength: np.ndarray
+    dp_ds: np.ndarray
+    stable: np.ndarray | None
+    spectral_radius: np.ndarray | None
+    multipliers: np.ndarray | None
+    critical_type: tuple[str | None, ...] | None
+    bifurcations: tuple[BifurcationPoint, ...]
+    folds: tuple[BifurcationPoint, ...]
+    success: bool
+    reason: str
+    n_evaluations: int
+    n_stability_evaluations: int
+    n_rejected_steps: int
+    n_corrector_iterations: int
+    x_scale: np.ndarray
+    p_scale: float
+
+    @property
+    def n_points(self) -> int:
+        """``m``."""
+        return self.p.size
+
+
+def classify_crossing(multipliers: np.ndarray, imag_tol: float = 1e-6) -> str:
+    """Type of a loss of stability from the critical (largest-modulus) multiplier.
+
+    Parameters
+    ----------
+    multipliers : ndarray, shape (k,), complex
+        Multipliers just on the unstable side of the crossing (``k >= 1``).
+    imag_tol : float
+        The critical multiplier is real if ``|Im mu| <= imag_tol * max(1, |mu|)``.
+
+    Returns
+    -------
+    str
+        ``'fold'`` (real, > 0), ``'flip'`` (real, < 0) or ``'neimark-sacker'`` (complex).
+    """
+    mu = np.asarray(multipliers, dtype=complex).ravel()
+    if mu.size == 0:
+        raise ValueError("at least one multiplier is needed")
+    crit = mu[np.argmax(np.abs(mu))]
+    if abs(crit.imag) <= imag_tol * max(1.0, abs(crit)):
+        return "fold" if crit.real > 0 else "flip"
+    return "neimark-sacker"
+
+
+class _EvaluationFailure(Exception):
+    """Internal: a point could not be evaluated (reason in ``args[0]``)."""
+
+
+@dataclass(frozen=True, eq=False)
+class _Stab:
+    multipliers: np.ndarray
+    rho: float
+    stable: bool
+    critical: str | None
+
+
+@dataclass(frozen=True, eq=False)
+class _Correction:
+    ok: bool
+    u: np.ndarray
+    jac: np.ndarray | None
+    iterations: int
+    reason: str
+
+
+class _Model:
+    """Scaled residual ``G(u)`` and ``dG/du`` (n, n+1), with counters (internal)."""
+
+    def __init__(
+        self,
+        evaluate: Evaluate,
+        stability: StabilityFunction | None,
+        x_scale: np.ndarray,
+        p_scale: float,
+        errors: tuple[type[Exception], ...],
+    ) -> None:
+        self.evaluate = evaluate
+        self.stability = stability
+        self.sx = x_scale
+        self.sp = p_scale
+        self.errors = errors
+        self.n = x_scale.size
+        self.n_eval = 0
+        self.n_stab = 0
+        self.n_iter = 0
+        self.n_mult: int | None = None
+
+    def unscale(self, u: np.ndarray) -> tuple[np.ndarray, float]:
+        return self.sx * u[: self.n], float(self.sp * u[self.n])
+
+    def __call__(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        x, p = self.unscale(u)
+        self.n_eval += 1
+        try:
+            r, jx, jp = self.evaluate(x, p)
+        except self.errors as err:
+            raise _EvaluationFailure(f"evaluation failed at p={p:.10g}: {err}") from err
+        n = self.n
+        r = np.asarray(r, dtype=float).ravel()
+        jx = np.asarray(jx, dtype=float)
+        jp = np.asarray(jp, dtype=float).ravel()
+        if r.shape != (n,) or jx.shape != (n, n) or jp.shape != (n,):
+            raise ValueError(
+                f"evaluate returned shapes {r.shape}, {jx.shape}, {jp.shape}; "
+                f"expected ({n},), ({n}, {n}), ({n},)"
+            )
+        if not (np.all(np.isfinite(r)) and np.all(np.isfinite(jx)) and np.all(np.isfinite(jp))):
+            raise _EvaluationFailure(f"evaluate returned non-finite values at p={p:.10g}")
+        jac = np.empty((n, n + 1))
+        jac[:, :n] = jx * self.sx[None, :]
+        jac[:, n] = jp * self.sp
+        return r, jac
+
+    def stab(self, u: np.ndarray) -> _Stab:
+        x, p = self.unscale(u)
+        self.n_stab += 1
+        try:
+            mu, rho, stable, crit = self.stability(x, p)  # type: ignore[misc]
+        except self.errors as err:
+            raise _EvaluationFailure(f"stability failed at p={p:.10g}: {err}") from err
+        mu = np.asarray(mu, dtype=complex).ravel()
+        rho = float(rho)
+        if not (np.all(np.isfinite(mu)) and math.isfinite(rho)):
+            raise _EvaluationFailure(f"stability returned non-finite values at p={p:.10g}")
+        if self.n_mult is None:
+            self.n_mult = mu.size
+        elif mu.size != self.n_mult:
+            raise ValueError(f"stability returned {mu.size} multipliers, before {self.n_mult}")
+        return _Stab(mu, rho, bool(stable), None if crit is None else str(crit))
+
+
+def _correct(
+    model: _Model, u0: np.ndarray, c: np.ndarray, b: float, tol: float, max_iter: int
+) -> _Correction:
+    """Newton on ``G(u) = 0``, ``c . u = b`` from ``u0``."""
+    u = u0.copy()
+    previous = math.inf
+    for it in range(max_iter):
+        try:
+            g, jac = model(u)
+        except _EvaluationFailure as err:
+            return _Correction(False, u, None, it, str(err))
+        mat = np.vstack([jac, c[None, :]])
+        rhs = -np.append(g, c @ u - b)
+        model.n_iter += 1
+        try:
+            du = np.linalg.solve(mat, rhs)
+        except np.linalg.LinAlgError:
+            return _Correction(False, u, None, it + 1, "singular augmented Jacobian")
+        size = float(np.max(np.abs(du)))
+        if not math.isfinite(size):
+            return _Correction(False, u, None, it + 1, "non-finite corrector update")
+        if it > 0 and size > previous and size > tol:
+            return _Correction(False, u, None, it + 1, f"corrector diverging (update {size:.2e})")
+        u = u + du
+        if size <= tol:
+            # Jacobian of the last iterate: differs from the one at u by O(tol).
+            return _Correction(True, u, jac, it + 1, "")
+        previous = size
+    return _Correction(
+        False, u, None, max_iter, f"corrector not converged in {max_iter} iterations"
+    )
+
+
+def _tangent(jac: np.ndarray, reference: np.ndarray | None, direction: float = 1.0) -> np.ndarray:
+    """Unit null vector of ``jac`` (n, n+1), with ``t . reference > 0`` when given."""
+    if reference is not None:
+        try:
+            t = np.linalg.solve(np.vstack([jac, reference[None, :]]), np.eye(jac.shape[1])[-1])
+            if np.all(np.isfinite(t)):
+                return t / np.linalg.norm(t)
+        except np.linalg.LinAlgError:
+            pass
+    t = np.linalg.svd(jac)[2][-1]
+    sign = np.sign(t @ reference) if reference is not None else np.sign(t[-1] * direction)
+    return t * (sign if sign != 0 else 1.0)
+
+
+@dataclass(frozen=True, eq=False)
+class _End:
+    u: np.ndarray
+    stab: _Stab | None
+    f: float
+
+
+@dataclass(frozen=True, eq=False)
+class _Located:
+    u: np.ndarray
+    sigma: float
+    stab: _Stab | None
+    located: bool
+    width: float
+    ends: tuple[_End, _End]
+
+
+def _locate(
+    model: _Model,
+    a: _End,
+    t_a: np.ndarray,
+    b: _End,
+    value: Callable[[np.ndarray, _Stab | None], float],
+    want_stab: bool,
+    tol: float,
+    newton_tol: float,
+    max_newton: int,
+    max_iter: int,
+    bisect: bool = False,
+) -> _Located:
+    """Root of ``value`` on the arc between the ends ``a`` and ``b`` (Illinois, bracketing).
+
+    The arc is parametrised by ``sigma = t_a . (u - u_a)`` in ``[0, sigma_b]``;
+    ``value(t, stab)`` (unit tangent and stability at a corrected point) has opposite
+    signs ``a.f``, ``b.f`` at the ends. Returns the trial point with the smallest
+    ``|value|``; with ``bisect`` (a value that is only a sign, or flat on one side)
+    the trials are midpoints and the last one is returned.
+    """
+    sigma_b = float(t_a @ (b.u - a.u))
+    lo, hi = (0.0, a), (sigma_b, b)
+    f_lo, f_hi = a.f, b.f
+    side = 0
+    best: tuple[np.ndarray, float, _Stab | None] | None = None
+    best_f = math.inf
+    located = False
+    for _ in range(max_iter):
+        width = hi[0] - lo[0]
+        if abs(width) <= tol:
+            located = True
+            break
+        sigma = (lo[0] * f_hi - hi[0] * f_lo) / (f_hi - f_lo) if not bisect else math.nan
+        if not (math.isfinite(sigma) and min(lo[0], hi[0]) < sigma < max(lo[0], hi[0])):
+            sigma = 0.5 * (lo[0] + hi[0])
+        # keep the trial at least tol/2 inside so that the bracket can close to tol
+        margin = math.copysign(0.5 * tol, width)
+        if abs(sigma - lo[0]) < 0.5 * tol:
+            sigma = lo[0] + margin
+        elif abs(hi[0] - sigma) < 0.5 * tol:
+            sigma = hi[0] - margin
+        guess = a.u + (sigma / sigma_b) * (b.u - a.u)
+        corr = _correct(model, guess, t_a, float(t_a @ a.u) + sigma, newton_tol, max_newton)
+        if not corr.ok:
+            break
+        try:
+            stab = model.stab(corr.u) if want_stab else None
+        except _EvaluationFailure:
+            break
+        f = value(_tangent(corr.jac, t_a), stab)
+        if abs(f) < best_f or bisect:
+            best, best_f = (corr.u, sigma, stab), abs(f)
+        end = _End(corr.u, stab, f)
+        if f == 0.0:
+            lo = hi = (sigma, end)
+            located = True
+            break
+        if (f > 0) == (f_lo > 0):
+            lo, f_lo = (sigma, end), f
+            if side == -1:
+                f_hi *= 0.5
+            side = -1
+        else:
+            hi, f_hi = (sigma, end), f
+            if side == 1:
+                f_lo *= 0.5
+            side = 1
+    else:
+        located = abs(hi[0] - lo[0]) <= tol
+    ends = (lo[1], hi[1])
+    if best is None:
+        frac = a.f / (a.f - b.f)
+        u = a.u + frac * (b.u - a.u)
+        return _Located(u, frac * sigma_b, None, False, abs(sigma_b), ends)
+    u, sigma, stab = best
+    return _Located(u, sigma, stab, located, abs(hi[0] - lo[0]), ends)
+
+
+def continue_branch(
+    evaluate: Evaluate,
+    x0: np.ndarray,
+    p0: float,
+    *,
+    stability: StabilityFunction | None = None,
+    direction: float = 1.0,
+    ds: float = 0.05,
+    ds_min: float = 1e-6,
+    ds_max: float = 0.1,
+    p_min: float = -math.inf,
+    p_max: float = math.inf,
+    max_points: int = 1000,
+    x_scale: float | np.ndarray | None = None,
+    p_scale: float | None = None,
+    tol: float = 1e-10,
+    max_corrector_iterations: int = 8,
+    target_iterations: int = 4,
+    max_angle: float = 0.5,
+    locate_tol: float = 1e-8,
+    max_locate_iterations: int = 40,
+    locate_folds: bool = True,
+    crossing_tol: float = 1e-6,
+    errors: tuple[type[Exception], ...] = EVALUATION_ERRORS,
+) -> Branch:
+    """Pseudo-arclength continuation of ``R(X, p) = 0`` from ``(x0, p0)``.
+
+    Parameters
+    ----------
+    evaluate : callable
+        ``evaluate(X, p) -> (R (n,), dR/dX (n, n), dR/dp (n,))``; may raise one of
+        ``errors`` (the step is then rejected).
+    x0 : ndarray, shape (n,)
+        Initial guess at ``p0`` (corrected at fixed ``p0`` first).
+    p0 : float
+        Initial parameter, within ``[p_min, p_max]``.
+    stability : callable, optional
+        ``stability(X, p) -> (multipliers (k,), spectral_radius, stable, critical_type)``
+        at every accepted point (e.g. :func:`hbm_floquet_stability`).
+    direction : float
+        Sign of ``dp/ds`` at the start (``+1``: increasing ``p``).
+    ds, ds_min, ds_max : float
+        Initial, smallest and largest step in scaled arclength.
+    p_min, p_max : float
+        Parameter bounds; the branch ends exactly on them.
+    max_points : int
+        Largest number of points (including the first).
+    x_scale : float or ndarray (n,), optional
+        Scale of ``X`` [units of X]; default the RMS of ``x0`` (1 if zero).
+    p_scale : float, optional
+        Scale of ``p``; default ``|p0|`` (1 if zero).
+    tol : float
+        Corrector convergence on the scaled Newton update (infinity norm).
+    max_corrector_iterations, target_iterations : int
+        Corrector iteration limit; iterations aimed at by the step adaptation.
+    max_angle : float
+        Largest angle [rad] between consecutive tangents before a step is rejected.
+    locate_tol : float
+        Bracket width in scaled arclength at which a fold / stability change is located.
+    max_locate_iterations : int
+        Trial points per location.
+    locate_folds : bool
+        Locate turning points (``dp/ds = 0``).
+    crossing_tol : float
+        A multiplier counts as outside the unit circle if ``|mu| > 1 + crossing_tol``
+        (as ``floquet_hbm``'s ``tol``): round-off on a conservative system's unit
+        circle does not trigger crossings. The crossing is located at ``|mu| = 1``,
+        or at ``1 + crossing_tol / 2`` when an end has neutral multipliers
+        (``||mu| - 1| <= crossing_tol``), whose round-off would otherwise confuse
+        the location.
+    errors : tuple of exception types
+        Exceptions of ``evaluate``/``stability`` treated as failed evaluations.
+
+    Returns
+    -------
+    Branch
+        Never raises on a failed evaluation or corrector; invalid input raises ``ValueError``.
+    """
+    x0 = np.asarray(x0, dtype=float).ravel()
+    n = x0.size
+    if not np.all(np.isfinite(x0)) or not math.isfinite(p0):
+        raise ValueError("x0 and p0 must be finite")
+    if not p_min <= p0 <= p_max:
+        raise ValueError(f"p0={p0} outside [{p_min}, {p_max}]")
+    if not 0 < ds_min <= ds <= ds_max:
+        raise ValueError("need 0 < ds_min <= ds <= ds_max")
+    if direction == 0 or max_points < 1:
+        raise ValueError("direction must be nonzero and max_points >= 1")
+    if x_scale is None:
+        rms = float(np.sqrt(np.mean(x0**2))) if n else 0.0
+        sx = np.full(n, rms if rms > 0 else 1.0)
+    else:
+        sx = np.broadcast_to(np.asarray(x_scale, dtype=float), (n,)).copy()
+        if np.any(~np.isfinite(sx)) or np.any(sx <= 0):
+            raise ValueError("x_scale must be positive and finite")
+    sp = float(p_scale) if p_scale is not None else (abs(p0) if p0 != 0 else 1.0)
+    if not (math.isfinite(sp) and sp > 0):
+        raise ValueError("p_scale must be positive and finite")
+    model = _Model(evaluate, stability, sx, sp, errors)
+    e_p = np.zeros(n + 1)
+    e_p[n] = 1.0
+
+    us: list[np.ndarray] = []
+    ps: list[float] = []  # exact parameter values (p0 and bounds are kept bit-exact)
+    ts: list[np.ndarray] = []
+    ss: list[float] = []
+    stabs: list[_Stab] = []
+    bifs: list[BifurcationPoint] = []
+    folds: list[BifurcationPoint] = []
+    n_rejected = 0
+
+    def finish(success: bool, reason: str) -> Branch:
+        m = len(us)
+        u_arr = np.array(us).reshape(m, n + 1)
+        has_stab = stability is not None
+        return Branch(
+            X=u_arr[:, :n] * sx[None, :],
+            p=np.array(ps, dtype=float),
+            arclength=np.array(ss, dtype=float),
+            dp_ds=np.array([t[n] * sp for t in ts], dtype=float),
+            stable=np.array([s.stable for s in stabs], dtype=bool) if has_stab else None,
+            spectral_radius=np.array([s.rho for s in stabs], dtype=float) if has_stab else None,
+            multipliers=(
+                np.array([s.multipliers for s in stabs], dtype=complex).reshape(
+                    m, model.n_mult or 0
+                )
+                if has_stab
+                else None
+            ),
+            critical_type=tuple(s.critical for s in stabs) if has_stab else None,
+            bifurcations=tuple(bifs),
+            folds=tuple(folds),
+            success=success,
+            reason=reason,
+            n_evaluations=model.n_eval,
+            n_stability_evaluations=model.n_stab,
+            n_rejected_steps=n_rejected,
+            n_corrector_iterations=model.n_iter,
+            x_scale=sx,
+            p_scale=sp,
+        )
+
+    def point(index: int, kind: str, by: str, loc: _Located) -> BifurcationPoint:
+        x, p = model.unscale(loc.u)
+        stab = loc.stab
+        return BifurcationPoint(
+            kind=kind,
+            detected_by=by,
+            p=p,
+            X=x,
+            arclength=ss[index] + loc.sigma,
+            multipliers=stab.multipliers if stab is not None else np.zeros(0, dtype=complex),
+            spectral_radius=stab.rho if stab is not None else None,
+            index=index,
+            located=loc.located,
+            arclength_tolerance=loc.width,
+            tolerance=max(abs(model.unscale(e.u)[1] - p) for e in loc.ends),
+        )
+
+    def locate_events(i: int, u_b: np.ndarray, t_b: np.ndarray, stab_b: _Stab | None) -> None:
+        """Folds and stability changes between accepted point ``i`` and ``(u_b, t_b)``."""
+        u_a, t_a = us[i], ts[i]
+        stab_a = stabs[i] if stabs else None
+        opts = (locate_tol, tol, max_corrector_iterations, max_locate_iterations)
+        if locate_folds and t_a[n] * t_b[n] < 0:
+            loc = _locate(
+                model,
+                _End(u_a, stab_a, float(t_a[n])),
+                t_a,
+                _End(u_b, stab_b, float(t_b[n])),
+                lambda t, s: float(t[n]),
+                False,
+                *opts,
+            )
+            if stability is not None:
+                # multipliers at the located turning point only (not at every trial)
+                try:
+                    loc = replace(loc, stab=model.stab(loc.u))
+                except _EvaluationFailure:
+                    pass
+            folds.append(point(i, "fold", "turning point", loc))
+        if stab_a is None or stab_b is None:
+            return
+        n_a, n_b = _n_outside(stab_a, crossing_tol), _n_outside(stab_b, crossing_tol)
+        if n_a != n_b:
+            # the multiplier of modulus rank min(n_a, n_b) crosses the unit circle
+            # (rank 0: the spectral radius; rank > 0: on an already unstable branch);
+            # root of |mu| - 1; of |mu| - 1 - crossing_tol / 2 when neutral multipliers
+            # (||mu| - 1| <= crossing_tol) at an end may take rank r and carry noise
+            rank = min(n_a, n_b)
+            # (then flat on one side: bisection)
+            neutral = any(_has_neutral(s, crossing_tol) for s in (stab_a, stab_b))
+            value = _modulus_minus_one(rank, 0.5 * crossing_tol if neutral else 0.0)
+        elif stab_a.stable != stab_b.stable:
+            rank, value, neutral = 0, _verdict, True
+        else:
+            return
+        end_a = _End(u_a, stab_a, value(t_a, stab_a))
+        end_b = _End(u_b, stab_b, value(t_b, stab_b))
+        loc = _locate(model, end_a, t_a, end_b, value, True, *opts, bisect=neutral)
+        # classify on the side of the final bracket with more multipliers outside
+        # (positive value; if the root was hit exactly, the larger value)
+        ends = [e for e in loc.ends if e.stab is not None]
+        unstable = max(ends, key=lambda e: e.f).stab
+        mu = unstable.multipliers
+        crit = mu[np.argsort(-np.abs(mu), kind="stable")[rank : rank + 1]] if mu.size else mu
+        kind = classify_crossing(crit) if crit.size else unstable.critical or "fold"
+        bifs.append(point(i, kind, "stability", loc))
+
+    # initial correction at fixed p0
+    u0 = np.append(x0 / sx, p0 / sp)
+    corr = _correct(model, u0, e_p, p0 / sp, tol, max(max_corrector_iterations, 20))
+    if not corr.ok:
+        return finish(False, f"initial point not converged: {corr.reason}")
+    t = _tangent(corr.jac, None, direction)
+    try:
+        stab0 = model.stab(corr.u) if stability is not None else None
+    except _EvaluationFailure as err:
+        return finish(False, str(err))
+    us.append(corr.u)
+    ps.append(float(p0))
+    ts.append(t)
+    ss.append(0.0)
+    if stab0 is not None:
+        stabs.append(stab0)
+
+    cos_max = math.cos(max_angle)
+    step = ds
+    grow = True
+    last_reason = ""
+    while len(us) < max_points:
+        u_i, t_i = us[-1], ts[-1]
+        corr = _correct(
+            model, u_i + step * t_i, t_i, float(t_i @ u_i) + step, tol, max_corrector_iterations
+        )
+        reason = corr.reason
+        t_new = None
+        landed = False
+        bound = math.nan
+        if corr.ok:
+            t_new = _tangent(corr.jac, t_i)
+            p_new = corr.u[n] * sp
+            if t_new @ t_i < cos_max and step > ds_min:
+                corr = _Correction(False, corr.u, None, corr.iterations, "tangent turned too fast")
+                reason = corr.reason
+            elif p_new > p_max or p_new < p_min:
+                bound = p_max if p_new > p_max else p_min
+                lam = (bound / sp - u_i[n]) / (corr.u[n] - u_i[n])
+                if lam <= 1e-12:
+                    return finish(True, f"reached parameter bound p={bound:.10g}")
+                guess = u_i + lam * (corr.u - u_i)
+                corr = _correct(model, guess, e_p, bound / sp, tol, max_corrector_iterations)
+                reason = f"landing on p={bound:.10g} failed: {corr.reason}"
+                if corr.ok:
+                    t_new = _tangent(corr.jac, t_i)
+                    landed = True
+        if not corr.ok:
+            n_rejected += 1
+            last_reason = reason
+            if step <= ds_min:
+                return finish(False, f"step size at ds_min={ds_min:.3g}: {last_reason}")
+            step = max(0.5 * step, ds_min)
+            grow = False
+            continue
+        try:
+            stab_new = model.stab(corr.u) if stability is not None else None
+        except _EvaluationFailure as err:
+            return finish(False, str(err))
+        locate_events(len(us) - 1, corr.u, t_new, stab_new)
+        ss.append(ss[-1] + float(t_i @ (corr.u - u_i)))
+        us.append(corr.u)
+        ps.append(bound if landed else model.unscale(corr.u)[1])
+        ts.append(t_new)
+        if stab_new is not None:
+            stabs.append(stab_new)
+        if landed:
+            return finish(True, f"reached parameter bound p={bound:.10g}")
+        factor = min(max(target_iterations / max(corr.iterations, 1), 0.5), 2.0)
+        if not grow:
+            factor = min(factor, 1.0)
+        step = min(max(step * factor, ds_min), ds_max)
+        grow = True
+    return finish(True, f"reached max_points={max_points}")
+
+
+def _n_outside(stab: _Stab, tol: float) -> int:
+    """Number of multipliers of modulus > 1 + tol (from ``rho`` without multipliers)."""
+    if stab.multipliers.size == 0:
+        return int(stab.rho > 1.0 + tol)
+    return int(np.count_nonzero(np.abs(stab.multipliers) > 1.0 + tol))
+
+
+def _has_neutral(stab: _Stab, tol: float) -> bool:
+    """Some multiplier lies on the unit circle within ``tol``."""
+    return bool(np.any(np.abs(np.abs(stab.multipliers) - 1.0) <= tol))
+
+
+def _modulus_minus_one(rank: int, offset: float) -> Callable[[np.ndarray, _Stab | None], float]:
+    """Location function: (``rank``-th largest modulus) - 1 - offset (rank 0: ``rho``)."""
+
+    def value(t: np.ndarray, stab: _Stab | None) -> float:
+        mu = stab.multipliers  # type: ignore[union-attr]
+        if mu.size == 0:
+            return stab.rho - 1.0 - offset  # type: ignore[union-attr]
+        return float(np.sort(np.abs(mu))[::-1][rank]) - 1.0 - offset
+
+    return value
+
+
+def _verdict(t: np.ndarray, stab: _Stab | None) -> float:
+    """Location function when ``rho - 1`` keeps its sign: ``+1`` unstable, ``-1`` stable."""
+    return -1.0 if stab.stable else 1.0  # type: ignore[union-attr]
+
+
+# --------------------------------------------------------------------------------------
+# Adapters for harmonic-balance problems
+
+
+def hbm_frequency_evaluator(
+    system: LinearSystem,
+    excitation: Excitation,
+    nonlinear: NonlinearForce,
+    n_harmonics: int,
+    n_samples: int,
+    *,
+    nl_dofs: np.ndarray | None = None,
+    condense_linear: bool = True,
+) -> Evaluate:
+    """``evaluate(X, w)`` for a continuation in the base frequency ``w`` [rad/s].
+
+    The problem (condensation at ``w``) is rebuilt at each new ``w``; ``dR/dw`` is
+    exact (``Residual.d_dw``: matrices and excitation harmonics independent of ``w``).
+    ``X`` is the flattened retained harmonics ``((2Nh+1) nr,)`` (harmonic-major).
+    Raises ``ForceEvaluationError`` / ``SingularDynamicStiffnessError`` as the solver does.
+    """
+    cache: dict[float, HBMProblem] = {}
+
+    def evaluate(x: np.ndarray, w: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        problem = cache.get(w)
+        if problem is None:
+            problem = build_problem(
+                system,
+                excitation,
+                nonlinear,
+                w,
+                n_harmonics,
+                n_samples,
+                nl_dofs=nl_dofs,
+                condense_linear=condense_linear,
+            )
+            cache.clear()
+            cache[w] = problem
+        res = residual(x, problem)
+        return res.value.ravel(), res.jacobian, res.d_dw.ravel()
+
+    return evaluate
+
+
+def hbm_parameter_evaluator(
+    problem_at: Callable[[float], HBMProblem],
+    *,
+    d_residual_dp: Callable[[np.ndarray, float, HBMProblem], np.ndarray] | None = None,
+    fd_step: float = 1e-6,
+    fd_floor: float = 1e-6,
+) -> Evaluate:
+    """``evaluate(X, p)`` for a parameter entering the linear system, excitation or force.
+
+    Parameters
+    ----------
+    problem_at : callable
+        ``problem_at(p) -> HBMProblem`` rebuilds the problem at ``p`` (e.g. matrices,
+        unbalance, base frequency and nonlinear force at a speed ``p``).
+    d_residual_dp : callable, optional
+        Exact ``dR/dp (X, p, problem) -> (2Nh+1, nr)`` when available (e.g. from
+        :func:`~texstab.hbm.solver.linear_parameter_derivative` plus ``Residual.d_dw``
+        ``dw/dp``).
+    fd_step, fd_floor : float
+        Otherwise ``dR/dp`` is the central difference
+        ``(R(X, p + h) - R(X, p - h)) / (2 h)``, ``h = max(fd_step |p|, fd_floor)``
+        (two rebuilds and two residuals; error ``O(h^2)``). Central rather than
+        one-sided: the ``O(h^2)`` error keeps the tangent, hence the predictor and
+        fold location, accurate to ~1e-10 relative at ``fd_step = 1e-6`` while the
+        round-off stays ~1e-10. ``dR/dp`` enters only the tangent and the corrector
+        matrix, never the residual, so it does not affect the converged points.
+    """
+
+    def evaluate(x: np.ndarray, p: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        problem = problem_at(p)
+        res = residual(x, problem)
+        if d_residual_dp is not None:
+            dp = np.asarray(d_residual_dp(x, p, problem), dtype=float).ravel()
+        else:
+            h = max(fd_step * abs(p), fd_floor)
+            r_plus = residual(x, problem_at(p + h)).value
+            r_minus = residual(x, problem_at(p - h)).value
+            dp = ((r_plus - r_minus) / (2.0 * h)).ravel()
+        return res.value.ravel(), res.jacobian, dp
+
+    return evaluate
+
+
+def hbm_floquet_stability(
+    model_at: Callable[[float], tuple[LinearSystem, NonlinearForce, np.ndarray, float]],
+    n_harmonics: int,
+    n_samples: int,
+    *,
+    nl_positions: Sequence[int] | None = None,
+    tol: float = 1e-6,
+) -> StabilityFunction:
+    """``stability(X, p)`` by :func:`~texstab.hbm.floquet.floquet_hbm`.
+
+    Parameters
+    ----------
+    model_at : callable
+        ``model_at(p) -> (system, nonlinear, nl_dofs, w)``: full (or reduced) linear
+        system, force, its DOFs and the base frequency at ``p``
+        (frequency continuation: ``lambda w: (system, force, nl_dofs, w)``).
+    n_harmonics : int
+        ``Nh`` of the continued harmonics.
+    n_samples : int
+        ``Nt`` of the exponentials product (>= 128 for < 1e-4 on the multipliers).
+    nl_positions : sequence of int, optional
+        Columns of the nonlinear DOFs among the retained ones in ``X``
+        (default: all columns, i.e. the condensed layout).
+    tol : float
+        Stable if ``spectral_radius <= 1 + tol``.
+    """
+
+    def stability(x: np.ndarray, p: float) -> tuple[np.ndarray, float, bool, str | None]:
+        system, force, nl_dofs, w = model_at(p)
+        h = 2 * n_harmonics + 1
+        harm = np.asarray(x, dtype=float).reshape(h, -1)
+        if nl_positions is not None:
+            harm = harm[:, list(nl_positions)]
+        res = floquet_hbm(system, force, nl_dofs, harm, w, n_samples, tol=tol)
+        return res.multipliers, res.spectral_radius, res.stable, res.bifurcation
+
+    return stability

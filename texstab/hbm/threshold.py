@@ -1,0 +1,441 @@
+"""Smallest parameter value for which a solution is stable (bracketing + refinement).
+
+Generic: the caller supplies ``evaluate(u, warm_payload) -> Outcome(spectral_radius,
+ok, payload, reason)`` (e.g. harmonic balance + Floquet at an unbalance ``u``) and the
+search assumes the paper's dichotomy, unstable below the threshold and stable above.
+A point is stable when ``ok`` and ``spectral_radius <= 1 + stability_tol``; the
+refinement function is ``g(u) = spectral_radius(u) - 1 - stability_tol`` (``> 0``
+unstable, ``<= 0`` stable).
+
+1. **Bracketing.** From a guess ``u0`` (or the ends of a ``bracket``), expand
+   geometrically: upwards ``u <- u * factor`` while every successful point is
+   unstable, downwards ``u <- u / factor`` while the lowest successful point is
+   stable, clamped to ``[u_min, u_max]``; the last of the ``max_expansions`` steps
+   evaluates the limit itself (``u_min``, or ``u_max`` if finite). If the limit is
+   reached or the expansions are exhausted, the result says
+   ``status='all unstable'`` / ``'all stable'`` (no threshold in range), or
+   ``'failed'`` when the points above the unstable ones all failed — never an
+   exception. A failed point during the expansion is recorded and skipped.
+2. **Refinement** of the lowest bracket ``(lo, hi)``: adjacent successful points,
+   ``lo`` unstable and ``hi`` stable, lowest in ``u`` among all evaluated points, to
+   ``hi - lo <= rtol |hi| + atol``:
+
+   * ``method='bisection'`` (the paper's dichotomy): midpoint;
+   * ``method='illinois'``: regula falsi on ``g`` with the Illinois modification
+     (the value kept at an end twice in a row is halved), safeguarded: bisection
+     after a failed point or when three steps did not halve the bracket. Since
+     ``g(lo) > 0 >= g(hi)`` the secant point stays in the bracket (up to round-off);
+     it is kept ``tol/2`` inside so that the bracket closes from both sides.
+     Superlinear (order ~1.44) for smooth ``g``.
+
+   A failed point inside the bracket tells nothing: the next trial is the midpoint
+   of the largest gap between the bracket ends and the failed points; after
+   ``max_failures`` consecutive failures the search stops (``status='failed'``) with
+   the bracket it has.
+3. **Warm start.** Each evaluation receives the payload of the nearest (in ``u``)
+   stable evaluation, else of the nearest successful one, else the caller's
+   ``warm_payload`` (e.g. from the neighbouring speed).
+4. **Non-monotone stability.** A stable point below an unstable one among the
+   evaluated points sets ``non_monotone`` and lists the offending adjacent pairs
+   ``(u_stable, u_unstable)``; the search still refines the lowest
+   unstable-to-stable bracket it has evidence for.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from texstab.hbm.nonlinear import ForceEvaluationError
+
+#: Exceptions of ``evaluate`` recorded as failed points (instead of propagating).
+EVALUATION_ERRORS: tuple[type[Exception], ...] = (ForceEvaluationError, np.linalg.LinAlgError)
+
+METHODS = ("bisection", "illinois")
+
+
+@dataclass(frozen=True, eq=False)
+class Outcome:
+    """What ``evaluate(u, warm_payload)`` returns.
+
+    Attributes
+    ----------
+    spectral_radius : float or None
+        Largest Floquet multiplier modulus (``None`` when ``ok`` is False).
+    ok : bool
+        The point was computed (solution converged, stability known).
+    payload : Any
+        Warm-start data for neighbouring evaluations and anything to keep
+        (harmonics, amplitude, ...).
+    reason : str
+        Why the point failed (when ``ok`` is False).
+    """
+
+    spectral_radius: float | None
+    ok: bool
+    payload: Any = None
+    reason: str = ""
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """One evaluated point, in evaluation order.
+
+    Attributes
+    ----------
+    u : float
+        Parameter value.
+    spectral_radius : float or None
+        ``None`` for a failed point.
+    ok : bool
+    stable : bool or None
+        ``spectral_radius <= 1 + stability_tol`` (``None`` for a failed point).
+    reason : str
+        Failure reason (empty if ok).
+    """
+
+    u: float
+    spectral_radius: float | None
+    ok: bool
+    stable: bool | None
+    reason: str
+
+
+@dataclass(frozen=True, eq=False)
+class ThresholdResult:
+    """Outcome of :func:`find_threshold` (scipy-style: check ``converged``, read ``reason``).
+
+    Attributes
+    ----------
+    threshold : float or None
+        Smallest stable ``u`` found: the upper end of the final bracket (``None`` when
+        no bracket was found).
+    bracket : tuple (lo, hi) or None
+        Final bracket, ``lo`` unstable, ``hi`` stable.
+    converged : bool
+        ``hi - lo <= rtol |hi| + atol``.
+    status : str
+        ``'converged'``, ``'all stable'``, ``'all unstable'`` (no threshold in range),
+        ``'max evaluations'`` or ``'failed'`` (consecutive failed points in the bracket).
+    method : str
+        ``'bisection'`` or ``'illinois'``.
+    n_evaluations : int
+        Calls of ``evaluate``.
+    evaluations : tuple of Evaluation
+        All points in evaluation order.
+    payload : Any
+        Payload of the boundary stable point ``hi`` (``None`` without bracket).
+    reason : str
+        Human-readable account of the outcome.
+    non_monotone : bool
+        A stable point lies below an unstable one among the evaluated points.
+    non_monotone_values : tuple of (u_stable, u_unstable)
+        Offending adjacent pairs (sorted in ``u``, failed points ignored).
+    """
+
+    threshold: float | None
+    bracket: tuple[float, float] | None
+    converged: bool
+    status: str
+    method: str
+    n_evaluations: int
+    evaluations: tuple[Evaluation, ...]
+    payload: Any
+    reason: str
+    non_monotone: bool
+    non_monotone_values: tuple[tuple[float, float], ...]
+
+
+class _Search:
+    """Evaluation records, warm starts and bracket queries (internal)."""
+
+    def __init__(
+        self,
+        evaluate: Callable[[float, Any], Outcome],
+        warm_payload: Any,
+        stability_tol: float,
+        errors: tuple[type[Exception], ...],
+    ) -> None:
+        self.evaluate = evaluate
+        self.warm_payload = warm_payload
+        self.stability_tol = stability_tol
+        self.errors = errors
+        self.records: list[Evaluation] = []
+        self.payloads: list[Any] = []
+
+    def warm(self, u: float) -> Any:
+        for want_stable in (True, False):
+            cand = [i for i, r in enumerate(self.records) if r.ok and (r.stable or not want_stable)]
+            if cand:
+                return self.payloads[min(cand, key=lambda i: abs(self.records[i].u - u))]
+        return self.warm_payload
+
+    def run(self, u: float) -> Evaluation:
+        try:
+            out = self.evaluate(u, self.warm(u))
+        except self.errors as err:
+            out = Outcome(None, False, None, f"{type(err).__name__}: {err}")
+        rho = out.spectral_radius
+        if out.ok and (rho is None or not math.isfinite(float(rho))):
+            out = Outcome(None, False, out.payload, f"non-finite spectral radius {rho}")
+        if out.ok:
+            rho = float(rho)
+            rec = Evaluation(u, rho, True, rho <= 1.0 + self.stability_tol, "")
+        else:
+            rec = Evaluation(u, None, False, None, out.reason or "evaluation failed")
+        self.records.append(rec)
+        self.payloads.append(out.payload)
+        return rec
+
+    def g(self, rec: Evaluation) -> float:
+        return rec.spectral_radius - 1.0 - self.stability_tol  # type: ignore[operator]
+
+    def sorted_ok(self) -> list[int]:
+        idx = [i for i, r in enumerate(self.records) if r.ok]
+        return sorted(idx, key=lambda i: self.records[i].u)
+
+    def lowest_bracket(self) -> tuple[int, int] | None:
+        """Indices of the lowest adjacent (unstable, stable) pair of successful points."""
+        idx = self.sorted_ok()
+        for a, b in itertools.pairwise(idx):
+            if not self.records[a].stable and self.records[b].stable:
+                return a, b
+        return None
+
+    def inversions(self) -> tuple[tuple[float, float], ...]:
+        idx = self.sorted_ok()
+        recs = self.records
+        return tuple(
+            (recs[a].u, recs[b].u)
+            for a, b in itertools.pairwise(idx)
+            if recs[a].stable and not recs[b].stable and recs[a].u < recs[b].u
+        )
+
+
+def find_threshold(
+    evaluate: Callable[[float, Any], Outcome],
+    u0: float | None = None,
+    *,
+    bracket: tuple[float, float] | None = None,
+    warm_payload: Any = None,
+    method: str = "illinois",
+    rtol: float = 1e-4,
+    atol: float = 0.0,
+    factor: float = 2.0,
+    u_min: float = 0.0,
+    u_max: float = math.inf,
+    max_expansions: int = 12,
+    max_evaluations: int = 100,
+    max_failures: int = 3,
+    stability_tol: float = 1e-6,
+    errors: tuple[type[Exception], ...] = EVALUATION_ERRORS,
+) -> ThresholdResult:
+    """Smallest ``u`` with a stable solution, assuming unstable below and stable above.
+
+    Parameters
+    ----------
+    evaluate : callable
+        ``evaluate(u, warm_payload) -> Outcome``; exceptions in ``errors`` are
+        recorded as failed points.
+    u0 : float, optional
+        Initial guess (``> 0`` when an expansion is needed); give ``u0`` or ``bracket``.
+    bracket : (float, float), optional
+        Initial interval ``lo < hi`` (e.g. the threshold at the neighbouring speed
+        widened); both ends are evaluated, then expanded if they do not bracket.
+    warm_payload : Any
+        Passed to the first evaluation (and whenever no successful point exists yet).
+    method : {'illinois', 'bisection'}
+        Refinement: safeguarded Illinois regula falsi on ``rho - 1`` or dichotomy.
+    rtol, atol : float
+        Stop when ``hi - lo <= rtol |hi| + atol`` [units of u].
+    factor : float
+        Geometric expansion factor (> 1).
+    u_min, u_max : float
+        Search limits (``0 <= u_min < u_max``).
+    max_expansions : int
+        Expansion steps before reporting no threshold in range; the last one
+        evaluates the limit itself (``u_min``, or a finite ``u_max``).
+    max_evaluations : int
+        Total budget of calls of ``evaluate``.
+    max_failures : int
+        Consecutive failed points tolerated inside the bracket.
+    stability_tol : float
+        Stable if ``spectral_radius <= 1 + stability_tol``.
+    errors : tuple of exception types
+        Exceptions of ``evaluate`` recorded as failed points.
+
+    Returns
+    -------
+    ThresholdResult
+        Never raises for unstable/stable/failed points; invalid arguments raise ``ValueError``.
+    """
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    if not factor > 1.0:
+        raise ValueError("factor must be > 1")
+    if not (0.0 <= u_min < u_max):
+        raise ValueError("need 0 <= u_min < u_max")
+    if not (rtol >= 0 and atol >= 0 and rtol + atol > 0):
+        raise ValueError("need rtol, atol >= 0, not both zero")
+    if bracket is not None:
+        starts = [float(bracket[0]), float(bracket[1])]
+        if not starts[0] < starts[1]:
+            raise ValueError(f"bracket must satisfy lo < hi, got {bracket}")
+    elif u0 is not None:
+        starts = [float(u0)]
+    else:
+        raise ValueError("give u0 or bracket")
+    if any(not (u_min <= s <= u_max) for s in starts):
+        raise ValueError(f"start {starts} outside [u_min, u_max] = [{u_min}, {u_max}]")
+
+    search = _Search(evaluate, warm_payload, stability_tol, errors)
+
+    def result(status: str, pair: tuple[int, int] | None, reason: str) -> ThresholdResult:
+        inv = search.inversions()
+        recs = search.records
+        br = None if pair is None else (recs[pair[0]].u, recs[pair[1]].u)
+        if inv:
+            reason += f"; non-monotone stability: stable below unstable at {list(inv)}"
+        return ThresholdResult(
+            threshold=None if br is None else br[1],
+            bracket=br,
+            converged=status == "converged",
+            status=status,
+            method=method,
+            n_evaluations=len(recs),
+            evaluations=tuple(recs),
+            payload=None if pair is None else search.payloads[pair[1]],
+            reason=reason,
+            non_monotone=bool(inv),
+            non_monotone_values=inv,
+        )
+
+    for s in starts:
+        search.run(s)
+
+    # 1. bracketing
+    expansions = 0
+    while (pair := search.lowest_bracket()) is None:
+        if len(search.records) >= max_evaluations:
+            return result("max evaluations", None, "evaluation budget spent while bracketing")
+        idx = search.sorted_ok()
+        recs = search.records
+        if idx and recs[idx[0]].stable:
+            lowest = recs[idx[0]].u
+            if lowest <= u_min:
+                return result("all stable", None, f"stable down to u_min={u_min:.6g}")
+            base = min(r.u for r in recs if not r.ok or r.u <= lowest)
+            if base <= u_min:
+                return result("all stable", None, f"stable down to u={lowest:.6g}, failed below it")
+            trial = u_min if expansions == max_expansions - 1 else max(base / factor, u_min)
+            direction = "down"
+        else:
+            top_rec = max(recs, key=lambda r: r.u)
+            ok_recs = [r for r in recs if r.ok]
+            top_ok = max(ok_recs, key=lambda r: r.u) if ok_recs else None
+            ceiling = min(
+                (r.u for r in recs if not r.ok and (top_ok is None or r.u > top_ok.u)), default=None
+            )
+            if ceiling is not None and top_ok is not None:
+                # points fail above the highest unstable one (e.g. the orbit touches the
+                # bearing): look for the stable band below the failures, not beyond them
+                if ceiling - top_ok.u <= rtol * ceiling + atol:
+                    return result(
+                        "failed",
+                        None,
+                        f"no stable point below u={ceiling:.6g}, "
+                        f"where the evaluations fail: unstable up to {top_ok.u:.6g}",
+                    )
+                search.run(
+                    math.sqrt(top_ok.u * ceiling) if top_ok.u > 0 else 0.5 * (top_ok.u + ceiling)
+                )
+                expansions += 1
+                if expansions > max_expansions + 60:
+                    return result("failed", None, "no bracket below the failing points")
+                continue
+            if top_rec.u >= u_max:
+                if not top_rec.ok:
+                    return result(
+                        "failed", None, f"no stable point: evaluations failed up to u={u_max:.6g}"
+                    )
+                return result("all unstable", None, f"unstable up to u_max={u_max:.6g}")
+            if top_rec.u <= 0.0:
+                raise ValueError("expansion upwards needs a positive start")
+            last = expansions == max_expansions - 1 and math.isfinite(u_max)
+            trial = u_max if last else min(top_rec.u * factor, u_max)
+            direction = "up"
+        if expansions >= max_expansions:
+            status = "all stable" if direction == "down" else "all unstable"
+            failed_top = direction == "up" and not max(recs, key=lambda r: r.u).ok
+            status = "failed" if failed_top else status
+            return result(status, None, f"no bracket after {max_expansions} expansions")
+        search.run(trial)
+        expansions += 1
+
+    # 2. refinement
+    lo_i, hi_i = pair
+    recs = search.records
+    f_lo, f_hi = search.g(recs[lo_i]), search.g(recs[hi_i])
+    side = 0
+    widths = [recs[hi_i].u - recs[lo_i].u]
+    bisect_next = method == "bisection"
+    failed: list[float] = []
+    n_fail = 0
+    while True:
+        lo, hi = recs[lo_i].u, recs[hi_i].u
+        tol_u = rtol * abs(hi) + atol
+        if hi - lo <= tol_u:
+            return result(
+                "converged", (lo_i, hi_i), f"threshold in [{lo:.10g}, {hi:.10g}] ({method})"
+            )
+        if len(recs) >= max_evaluations:
+            return result(
+                "max evaluations", (lo_i, hi_i), f"budget of {max_evaluations} evaluations spent"
+            )
+        inside = sorted(f for f in failed if lo < f < hi)
+        if inside or bisect_next:
+            knots = [lo, *inside, hi]
+            gaps = np.diff(knots)
+            k = int(np.argmax(gaps))
+            trial = 0.5 * (knots[k] + knots[k + 1])
+        else:
+            # f_lo > 0 >= f_hi: the secant point lies in [lo, hi] up to round-off; keep
+            # it tol/2 inside (a root hit exactly at hi is then closed from below)
+            trial = hi - f_hi * (hi - lo) / (f_hi - f_lo)
+            if not math.isfinite(trial):
+                trial = 0.5 * (lo + hi)
+            half = 0.5 * tol_u
+            trial = min(max(trial, lo + half), hi - half)
+        rec = search.run(trial)
+        if not rec.ok:
+            failed.append(trial)
+            n_fail += 1
+            if n_fail >= max_failures:
+                return result(
+                    "failed",
+                    (lo_i, hi_i),
+                    f"{n_fail} consecutive failed points in the bracket, last at "
+                    f"u={trial:.10g}: {rec.reason}",
+                )
+            continue
+        n_fail = 0
+        new = len(recs) - 1
+        g_new = search.g(rec)
+        if rec.stable:
+            hi_i, f_hi = new, g_new
+            if side == 1:
+                f_lo *= 0.5
+            side = 1
+        else:
+            lo_i, f_lo = new, g_new
+            if side == -1:
+                f_hi *= 0.5
+            side = -1
+        widths.append(recs[hi_i].u - recs[lo_i].u)
+        if method == "illinois":
+            bisect_next = len(widths) >= 4 and widths[-1] > 0.5 * widths[-4]
