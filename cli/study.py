@@ -231,4 +231,41 @@ def plot(results: str, output_dir: str | None, fmt: str) -> None:
         console.print(f"wrote {f}")
 
 
-__all__ = ["bisect_unbalance", "info", "plot", "sweep"]
+__all__ = ["bisect_unbalance", "compare", "info", "plot", "sweep"]
+
+
+@click.command()
+@click.argument("a", type=click.Path(dir_okay=False, exists=True))
+@click.argument("b", type=click.Path(dir_okay=False, exists=True))
+@click.option(
+    "--rtol",
+    type=float,
+    default=1e-6,
+    show_default=True,
+    help="Relative tolerance on every stored number.",
+)
+@click.option(
+    "--atol",
+    type=float,
+    default=0.0,
+    show_default=True,
+    help="Absolute differences below this are ignored.",
+)
+def compare(a: str, b: str, rtol: float, atol: float) -> None:
+    """Compare two results files point by point; exit 1 and list what moved if they differ."""
+    from texstab.store.compare import compare_stores
+
+    try:
+        diffs = compare_stores(a, b, rtol, atol)
+    except StoreError as err:
+        raise click.ClickException(str(err)) from None
+    if not diffs:
+        console.print(f"{a} and {b} agree (rtol {rtol:g}, atol {atol:g})")
+        return
+    t = Table(title=f"{len(diffs)} differences (rtol {rtol:g})")
+    for col in ("point", "quantity", a, b, "relative"):
+        t.add_column(col)
+    for d in diffs:
+        t.add_row(d.key, d.quantity, d.a, d.b, "" if d.relative is None else f"{d.relative:.2e}")
+    console.print(t)
+    raise SystemExit(1)

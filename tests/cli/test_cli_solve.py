@@ -51,3 +51,20 @@ def test_simulate_json_and_plot(tmp_path):
     assert abs(rel) < 5e-3
     assert len(d["poincare"]["A"]) == 4
     assert plot.stat().st_size > 10_000
+
+
+def test_compare_detects_drift(tmp_path):
+    """A re-run matches the committed reference store; a changed clearance is reported."""
+    from pathlib import Path
+
+    ref = Path(__file__).resolve().parents[2] / "results" / "reference" / "quick-grid.h5"
+    study = Path(__file__).resolve().parents[2] / "studies" / "quick-grid.yaml"
+    same, moved = tmp_path / "same.h5", tmp_path / "moved.h5"
+    first = run("sweep", str(study), "-o", str(same), "--quiet", "--backend", "serial")
+    assert first.exit_code == 0
+    assert run("compare", str(same), str(ref)).exit_code == 0
+    assert run("sweep", str(study), "-o", str(moved), "--quiet", "--backend", "serial",
+               "--set", "bearings[*].clearance=10.1 um").exit_code == 0
+    result = run("compare", str(moved), str(ref), "--rtol", "1e-4")
+    assert result.exit_code == 1
+    assert "orbit_max" in result.output and "differences" in result.output
