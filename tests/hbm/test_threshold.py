@@ -1,11 +1,16 @@
 """Threshold search: bracketing, dichotomy vs safeguarded Illinois, failures, warm start.
 
-Synthetic ``rho(u)`` with known roots, then a real harmonic-balance case: the
-smallest forcing amplitude that stabilises (entrains) the forced van der Pol
-oscillator at a fixed frequency — the 1-DOF analogue of the minimum unbalance that
-stabilises a whirling rotor — against ``brentq`` on the spectral radius of the
-monodromy integrated by ``solve_ivp`` along the HBM orbit (a Floquet computation
-and a root finder independent of the code under test).
+Synthetic ``rho(u)`` with known roots, then two real harmonic-balance cases:
+
+* the smallest forcing amplitude that stabilises (entrains) the forced van der Pol
+  oscillator at a fixed frequency, against ``brentq`` on the spectral radius of the
+  monodromy integrated by ``solve_ivp`` along the HBM orbit;
+* the minimum unbalance that stabilises a whirling 2-DOF rotor (circulatory
+  cross-coupling, radial cubic stiffness), against the eigenvalues of its circular
+  orbit in the rotating frame.
+
+Both references use a Floquet computation and a root finder independent of the
+code under test.
 """
 
 import math
@@ -275,3 +280,67 @@ def test_forced_van_der_pol_stabilising_forcing_matches_ivp_floquet_reference():
     assert abs(out["bisection"].threshold / out["illinois"].threshold - 1) < 3e-7
     assert counts["illinois"] < counts["bisection"]
     assert 1.4 < amp < 1.5
+
+
+# --- real harmonic-balance case 2: minimum unbalance stabilising a whirling rotor
+#
+# Isotropic 2-DOF rotor (x, y) with damping c, stiffness k, circulatory
+# cross-coupling q (destabilises the equilibrium: oil-whirl analogue) and a radial
+# cubic spring -a r^2 (x, y), driven by an unbalance U W^2 (cos W t, sin W t). The
+# synchronous orbit is a circle, exact at Nh = 1, and in the frame rotating at W it
+# is an equilibrium: |mu| = exp(Re(lambda) 2 pi / W) with lambda the eigenvalues of
+# the autonomous linearisation there, an analytic reference for Floquet.
+
+RC, RK, RQ, RA, RW = 0.1, 1.0, 0.12, 0.5, 0.8
+ROTOR = LinearSystem(np.eye(2), RC * np.eye(2), [[RK, RQ], [-RQ, RK]])
+RADIAL = PolynomialForce(
+    [[-RA, 0.0], [-RA, 0.0], [0.0, -RA], [0.0, -RA]],
+    [[3, 0], [1, 2], [2, 1], [0, 3]],
+    np.zeros((4, 2), dtype=int),
+)
+
+
+def rotating_frame_growth_rate(u):
+    """max Re(lambda) of the circular orbit linearised in the rotating frame."""
+    b, d = RK - RW**2, RC * RW - RQ
+    roots = np.roots([RA**2, 2 * RA * b, b * b + d * d, -((u * RW**2) ** 2)])
+    r2 = roots[(np.abs(roots.imag) < 1e-12) & (roots.real > 0)].real
+    assert r2.size == 1  # below the linear resonance: a single orbit
+    orbit = u * RW**2 / (b + RA * r2[0] + 1j * d)
+    stiff = RK - RW**2 + 1j * (RC * RW - RQ) + 2 * RA * r2[0]
+    conj_stiff = RA * orbit**2  # coefficient of conj(eta)
+    k_real = np.array([[stiff.real, -stiff.imag], [stiff.imag, stiff.real]]) + np.array(
+        [[conj_stiff.real, conj_stiff.imag], [conj_stiff.imag, -conj_stiff.real]]
+    )
+    damp = RC + 2j * RW
+    c_real = np.array([[damp.real, -damp.imag], [damp.imag, damp.real]])
+    state = np.block([[np.zeros((2, 2)), np.eye(2)], [-k_real, -c_real]])
+    return float(np.max(np.linalg.eigvals(state).real))
+
+
+def rotor_outcome(u, warm):
+    exc = Excitation.from_components(2, cos={1: [u * RW**2, 0.0]}, sin={1: [0.0, u * RW**2]})
+    res = solve_hbm(ROTOR, exc, RADIAL, RW, 3, 16, warm)
+    if not res.converged:
+        return Outcome(None, False, None, res.message)
+    flo = floquet_hbm(ROTOR, RADIAL, [0, 1], res.harmonics_nl, RW, 256)
+    return Outcome(flo.spectral_radius, True, res.harmonics)
+
+
+def test_minimum_unbalance_of_a_whirling_rotor_matches_the_rotating_frame_eigenvalues():
+    ref = brentq(rotating_frame_growth_rate, 0.1, 2.0, xtol=1e-14)
+    assert rotating_frame_growth_rate(1e-6) > 0  # the balanced rotor whirls
+    out = {
+        m: find_threshold(rotor_outcome, 0.05, method=m, rtol=1e-7, stability_tol=0.0)
+        for m in ("bisection", "illinois")
+    }
+    err = {m: abs(r.threshold / ref - 1) for m, r in out.items()}
+    counts = {m: r.n_evaluations for m, r in out.items()}
+    radius = np.hypot(*out["illinois"].payload[1:3, 0])
+    print(f"rotor minimum unbalance: reference {ref:.9f}, ", end="")
+    print({m: f"{r.threshold:.9f}" for m, r in out.items()}, "rel. errors", err)
+    print("evaluations", counts, f"boundary orbit radius {radius:.6f}")
+    assert all(r.converged and not r.non_monotone for r in out.values())
+    assert max(err.values()) < 1e-4  # Floquet Nt = 256 vs exact eigenvalues
+    assert abs(out["bisection"].threshold / out["illinois"].threshold - 1) < 3e-7
+    assert counts["illinois"] < counts["bisection"]

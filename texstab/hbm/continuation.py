@@ -39,6 +39,9 @@ predictor on the chord), by the Illinois variant of regula falsi on ``dp/ds`` re
 ``|mu|_(r) - 1``, the modulus of rank ``r = min(k_a, k_b)`` in decreasing order
 (``r = 0``: the spectral radius; ``r > 0``: a further multiplier leaving an already
 unstable branch), or pure bisection on the verdict, to ``locate_tol`` in ``sigma``.
+When an end has neutral multipliers (``||mu| - 1| <= crossing_tol``, e.g. a
+conservative part), whose round-off could take rank ``r``, the root of
+``|mu|_(r) - 1 - crossing_tol / 2`` is bisected instead.
 The crossing is classified from the multiplier of rank ``r`` on the side with more
 multipliers outside at the end of the final bracket: real positive ``'fold'``, real
 negative ``'flip'``, complex ``'neimark-sacker'`` (:func:`classify_crossing`). Only
