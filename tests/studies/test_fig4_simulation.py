@@ -6,6 +6,7 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+import pytest
 
 from texstab.config import load_config
 from texstab.hbm.floquet import floquet_hbm
@@ -34,6 +35,7 @@ def _growth_per_revolution(system, speed: float) -> tuple[float, float]:
     return op.spectral_radius, float(np.exp(np.polyfit(np.arange(d.size), np.log(d), 1)[0]))
 
 
+@pytest.mark.slow
 def test_continuation_bifurcation_agrees_with_simulation_either_side():
     cfg = load_config()
     job = BranchJob(config=cfg, parameter="speed", start=2500.0, stop=3000.0, step=25.0,

@@ -25,14 +25,16 @@ MARKERS = {"neimark-sacker": ("D", "Neimark-Sacker"), "flip": ("s", "flip"), "fo
 
 
 def _segments(x: np.ndarray, y: np.ndarray, stable: np.ndarray, ax: plt.Axes, color, label):
-    """Solid where stable, dashed where unstable (segments between consecutive points)."""
+    """Solid where stable, dashed where unstable: one polyline per run of equal stability."""
+    start = 0
     first = True
-    for i in range(len(x) - 1):
-        style = "-" if stable[i] and stable[i + 1] else "--"
-        ax.plot(
-            x[i : i + 2], y[i : i + 2], style, color=color, lw=1.8, label=label if first else None
-        )
-        first = False
+    for i in range(1, len(x) + 1):
+        if i == len(x) or stable[i] != stable[start]:
+            stop = min(i + 1, len(x))  # overlap one point so the runs join
+            ax.plot(x[start:stop], y[start:stop], "-" if stable[start] else "--", color=color,
+                    lw=1.8, label=label if first else None)
+            first = False
+            start = i
 
 
 def continuation_figure(records: list[PointRecord], title: str) -> plt.Figure:
@@ -69,7 +71,7 @@ def continuation_figure(records: list[PointRecord], title: str) -> plt.Figure:
                 bx.plot(mu.real, mu.imag, marker, color=color, ms=6, mfc="none")
     ax.set_xlabel(_label(parameter))
     ax.set_ylabel("vibration amplitude max |u - u_mean| / C [-]")
-    ax.set_title("branch: solid stable, dashed unstable")
+    ax.set_title("branch: solid stable, dashed unstable; markers: located bifurcations")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     th = np.linspace(0, 2 * np.pi, 361)
