@@ -63,7 +63,7 @@ class Source:
 
 
 def _parent(path: str) -> str:
-    if path.endswith("]"):
+    if path.endswith("]") and "[" in path:
         return path[: path.rindex("[")]
     return path.rpartition(".")[0]
 

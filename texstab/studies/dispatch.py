@@ -348,3 +348,128 @@ def run_study_points(
         todo, function, workers=workers, backend=backend, scheduler=scheduler, on_record=write
     )
     return dataclasses.replace(stats, skipped=len(tasks) - len(todo))
+
+
+def run_chains(
+    chains: Sequence[Callable[[int], Task | None]],
+    lengths: Sequence[int],
+    function: Callable[[Task], PointRecord],
+    *,
+    workers: int = 2,
+    backend: Backend = "loky",
+    scheduler: str | None = None,
+    on_record: Callable[[PointRecord], None],
+    done: Callable[[Task], bool] = lambda task: False,
+) -> RunStats:
+    """Run chains of dependent tasks, the chains in parallel, each chain in order.
+
+    ``chains[c](k)`` builds the k-th task of chain ``c`` (``k < lengths[c]``), after
+    ``on_record`` has seen the record of step ``k - 1`` (so a task can be seeded
+    by its predecessor's stored result).  As soon as a step finishes, the next
+    step of the same chain is submitted: no chain waits for another, so two
+    chains keep two workers busy (waves across chains would wait for the slowest
+    task of each wave).  ``done(task)`` skips finished steps (resume).  Errors in
+    a task become failed records, as in :func:`run_tasks`.
+    """
+    t0 = time.perf_counter()
+    counts = {"computed": 0, "ok": 0, "failed": 0, "skipped": 0}
+
+    def next_task(c: int, k: int) -> tuple[int, Task] | None:
+        while k < lengths[c]:
+            task = chains[c](k)
+            if task is None or done(task):
+                counts["skipped"] += task is not None
+                k += 1
+                continue
+            return k, task
+        return None
+
+    def report(record: PointRecord) -> None:
+        counts["computed"] += 1
+        counts["ok" if record.ok else "failed"] += 1
+        on_record(record)
+
+    if backend == "serial" or workers <= 1:
+        for c in range(len(chains)):
+            k = 0
+            while (item := next_task(c, k)) is not None:
+                k, task = item
+                report(execute_task(function, task))
+                k += 1
+    elif backend == "loky":
+        from concurrent.futures import FIRST_COMPLETED, wait
+
+        from joblib.externals.loky import get_reusable_executor
+
+        executor = get_reusable_executor(max_workers=workers)
+        pending: dict[Any, tuple[int, int, Task]] = {}
+
+        def submit(c: int, k: int) -> None:
+            item = next_task(c, k)
+            if item is not None:
+                k, task = item
+                pending[executor.submit(execute_task, function, task)] = (c, k, task)
+
+        for c in range(len(chains)):
+            submit(c, 0)
+        while pending:
+            finished, _ = wait(list(pending), return_when=FIRST_COMPLETED)
+            for future in finished:
+                c, k, task = pending.pop(future)
+                try:
+                    record = future.result()
+                except Exception as exc:  # a dead worker: this point fails, the study goes on
+                    record = PointRecord.failed(
+                        task.key, task.index, task.params, f"worker error: {failure_reason(exc)}"
+                    )
+                    executor = get_reusable_executor(max_workers=workers)
+                report(record)
+                submit(c, k + 1)
+    elif backend == "dask":
+        import logging
+
+        from distributed import Client, LocalCluster, as_completed
+
+        cluster = None
+        if scheduler is None:
+            cluster = LocalCluster(
+                n_workers=workers,
+                threads_per_worker=1,
+                processes=True,
+                host="127.0.0.1",
+                dashboard_address=None,
+                silence_logs=logging.ERROR,
+            )
+        client = Client(cluster if cluster is not None else scheduler)
+        try:
+            meta: dict[Any, tuple[int, int, Task]] = {}
+            queue = as_completed()
+
+            def submit_dask(c: int, k: int) -> None:
+                item = next_task(c, k)
+                if item is not None:
+                    k, task = item
+                    future = client.submit(execute_task, function, task, pure=False)
+                    meta[future] = (c, k, task)
+                    queue.add(future)
+
+            for c in range(len(chains)):
+                submit_dask(c, 0)
+            for future in queue:
+                c, k, task = meta.pop(future)
+                try:
+                    record = future.result()
+                except Exception as exc:
+                    record = PointRecord.failed(
+                        task.key, task.index, task.params, f"worker error: {failure_reason(exc)}"
+                    )
+                future.release()
+                report(record)
+                submit_dask(c, k + 1)
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+    else:
+        raise ValueError(f"unknown backend {backend!r}")
+    return RunStats(wall_s=time.perf_counter() - t0, **counts)

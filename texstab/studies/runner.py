@@ -2,12 +2,13 @@
 
 * ``grid``: one task per operating point, all independent.
 * ``bisect-unbalance`` and ``texture-sweep``: one threshold search per (texture,
-  speed) or (texture kind, amplitude).  They run in waves along the speeds (or
-  amplitudes): within a wave the textures run in parallel; each search starts
-  from the neighbouring point's answer (bracket and boundary orbit) of the
-  previous wave, as the paper's Fig. 5 procedure does.  Every finished search
-  is written before the next is reported, so an interrupted study resumes at
-  the first unfinished wave.
+  speed) or (texture kind, amplitude).  Each texture is a chain along the
+  speeds (or amplitudes): every search starts from its neighbour's answer
+  (bracket and boundary orbit), as the paper's Fig. 5 procedure does, and the
+  chains run in parallel, each step submitted as soon as its predecessor is
+  stored (:func:`~texstab.studies.dispatch.run_chains`).  Every finished
+  search is written before the next is reported, so an interrupted study
+  resumes at the first unfinished step of each chain.
 * ``continuation``: one branch per texture (see :mod:`texstab.studies.branch`).
 
 The store's fingerprint is that of the validated configuration (canonical SI
@@ -19,6 +20,7 @@ from __future__ import annotations
 import contextlib
 import copy
 import dataclasses
+import functools
 import itertools
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
@@ -31,7 +33,7 @@ from texstab.config.dump import dump_config
 from texstab.config.source import Source, apply_override
 from texstab.config.study import StudyConfig
 from texstab.store import PointRecord, ResultStore, fingerprint, point_key
-from texstab.studies.dispatch import Task, run_tasks
+from texstab.studies.dispatch import Task, run_chains, run_tasks
 from texstab.studies.points import (
     DEFAULT_BRACKET,
     OperatingPointJob,
@@ -108,50 +110,43 @@ def _search_points(cfg: Config) -> tuple[list[tuple[str, Config]], list[float], 
     return [(k.kind, with_texture(cfg, k)) for k in kinds], list(study.amplitudes), "hr"
 
 
-def threshold_wave(cfg: Config, wave_index: int, store: ResultStore) -> list[Task]:
-    """Tasks of one wave, seeded by the stored results of the previous wave."""
+def threshold_task(cfg: Config, variant: int, step: int, store: ResultStore) -> Task:
+    """The threshold search of ``variant`` at sweep point ``step``, seeded by the stored
+    result of the previous point of the same variant (its bracket and boundary orbit)."""
     study = cfg.study
     assert study is not None
     variants, values, name = _search_points(cfg)
-    bracket0 = (
+    label, vcfg = variants[variant]
+    bracket = (
         study.unbalance_low or DEFAULT_BRACKET[0],
         study.unbalance_high or DEFAULT_BRACKET[1],
     )
-    tasks = []
-    for v, (label, vcfg) in enumerate(variants):
-        value = float(values[wave_index])
-        params = {"texture": label, name: value}
-        bracket, warm = bracket0, None
-        if wave_index > 0:
-            prev = _stored(store, {"texture": label, name: float(values[wave_index - 1])})
-            if prev is not None and prev.ok:
-                thr = prev.scalars["threshold_kg_m"]
-                bracket, warm = (0.8 * thr, 1.25 * thr), prev.arrays.get("boundary_harmonics")
-        if name == "speed":
-            speed, point_cfg = value, vcfg
-        else:
-            kind = vcfg.bearings[0].texture
-            texture = dataclasses.replace(kind, amplitude=value)
-            if value == 0.0:
-                texture = TextureConfig(kind="smooth", amplitude=0.0)
-            speed, point_cfg = float(study.speed), with_texture(vcfg, texture)
-        job = ThresholdJob(
-            config=dataclasses.replace(point_cfg, study=None),
-            speed=speed,
-            bracket=bracket,
-            tolerance=study.tolerance,
-            method=study.method,
-            warm=warm,
-        )
-        tasks.append(
-            Task(
-                key=point_key(params),
-                index=wave_index * len(variants) + v,
-                params=params,
-                payload=job,
-            )
-        )
-    return tasks
+    warm = None
+    value = float(values[step])
+    params = {"texture": label, name: value}
+    if step > 0:
+        prev = _stored(store, {"texture": label, name: float(values[step - 1])})
+        if prev is not None and prev.ok:
+            thr = prev.scalars["threshold_kg_m"]
+            bracket, warm = (0.8 * thr, 1.25 * thr), prev.arrays.get("boundary_harmonics")
+    if name == "speed":
+        speed, point_cfg = value, vcfg
+    else:
+        texture = dataclasses.replace(vcfg.bearings[0].texture, amplitude=value)
+        if value == 0.0:
+            texture = TextureConfig(kind="smooth", amplitude=0.0)
+        speed, point_cfg = float(study.speed), with_texture(vcfg, texture)
+    job = ThresholdJob(
+        config=dataclasses.replace(point_cfg, study=None),
+        speed=speed,
+        bracket=bracket,
+        tolerance=study.tolerance,
+        method=study.method,
+        warm=warm,
+    )
+    return Task(
+        key=point_key(params), index=step * len(variants) + variant, params=params, payload=job
+    )
 
 
 def _stored(store: ResultStore, params: dict) -> PointRecord | None:
@@ -264,9 +259,20 @@ def run_study(
                 raise ValueError("a grid study needs the configuration source")
             run(grid_tasks(cfg, src), operating_point_record)
         elif study.kind in ("bisect-unbalance", "texture-sweep"):
-            _, values, _ = _search_points(cfg)
-            for wave in range(len(values)):
-                run(threshold_wave(cfg, wave, store), threshold_record)
+            variants, values, _ = _search_points(cfg)
+            chains = [
+                functools.partial(threshold_task, cfg, v, store=store) for v in range(len(variants))
+            ]
+            run_chains(
+                chains,
+                [len(values)] * len(variants),
+                threshold_record,
+                workers=workers,
+                backend=backend,  # type: ignore[arg-type]
+                scheduler=address,
+                on_record=write,
+                done=lambda task: task.key in store.finished_keys(),
+            )
             _write_threshold_curves(cfg, store)
         else:
             from texstab.studies.branch import branch_record, branch_tasks

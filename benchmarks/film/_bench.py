@@ -1,0 +1,70 @@
+"""Timing helpers of the film benchmarks: interleaved repeats, medians, a machine note.
+
+The candidates of one comparison are timed in alternation (A, B, A, B, ...) so that a
+change of machine load affects all of them alike; each repeat times ``number`` calls;
+ratios are the median of the per-repeat ratios.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import statistics
+import time
+from collections.abc import Callable, Mapping
+from typing import Any
+
+import numpy as np
+import scipy
+
+
+def interleaved(
+    funcs: Mapping[str, Callable[[], Any]], number: int, repeats: int
+) -> dict[str, list[float]]:
+    """Per-call times (s) of each function, one entry per repeat."""
+    for f in funcs.values():  # warm up
+        f()
+    times: dict[str, list[float]] = {k: [] for k in funcs}
+    for _ in range(repeats):
+        for name, f in funcs.items():
+            t0 = time.perf_counter()
+            for _ in range(number):
+                f()
+            times[name].append((time.perf_counter() - t0) / number)
+    return times
+
+
+def median(values: list[float]) -> float:
+    return statistics.median(values)
+
+
+def ratio(times: Mapping[str, list[float]], num: str, den: str) -> float:
+    """Median over repeats of ``num / den``."""
+    return statistics.median(a / b for a, b in zip(times[num], times[den], strict=True))
+
+
+def spread(values: list[float]) -> str:
+    """Interquartile range relative to the median, as text."""
+    q1, _, q3 = np.percentile(values, [25, 50, 75])
+    return f"+-{50 * (q3 - q1) / statistics.median(values):.0f}%"
+
+
+def machine_note() -> str:
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as f:
+            cpu = next(line.split(":", 1)[1].strip() for line in f if "model name" in line)
+    except (OSError, StopIteration):
+        pass
+    return (
+        f"{cpu}, {os.cpu_count()} CPUs, load average {load:.2f}; Python "
+        f"{platform.python_version()}, numpy {np.__version__}, scipy {scipy.__version__}"
+    )
+
+
+def table(rows: list[tuple[str, ...]], header: tuple[str, ...]) -> str:
+    """A plain-text table (Markdown pipe syntax, pasteable into docs/performance.md)."""
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(r) + " |" for r in rows]
+    return "\n".join(lines)

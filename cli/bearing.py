@@ -1,0 +1,682 @@
+"""``texstab bearing``: steady characteristics of one configured journal bearing."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import click
+import numpy as np
+from rich.markup import escape
+from rich.table import Table
+
+from texstab.config import Config, ConfigError, build_config, load_source
+from texstab.config.source import apply_override
+from texstab.film.bearing import FilmBearing
+from texstab.film.characteristics import BearingCharacteristics, characteristics_at, equilibrium
+from texstab.film.errors import FilmContactError, FilmConvergenceError
+from texstab.film.jfo import solve_jfo
+from texstab.film.reynolds import min_plain_film
+from texstab.plots.bearing import design_chart_figure, pressure_figure
+from texstab.plots.campbell import save
+from texstab.system.build import film_bearing
+
+from .common import Quantity, config_label, console, emit_json
+
+COEFFICIENTS = ("Kxx", "Kxy", "Kyx", "Kyy", "Cxx", "Cxy", "Cyx", "Cyy")
+JFO_NO_DAMPING = (
+    "not available with jfo: the steady mass-conserving model has no squeeze term "
+    "(it needs the transient density equation)"
+)
+JFO_STIFFNESS = "jfo (central finite differences of the JFO force, step 1e-5 C)"
+
+HELP = """Steady characteristics of one journal bearing of the configuration.
+
+Place the journal with exactly one of:
+
+\b
+  --eccentricity E     eccentricity ratio e/C; the line of centres at --attitude
+                       DEG from the downward vertical (-y) in the direction of
+                       rotation, or by default where the film load is vertical
+  --load W             a vertical load W (N) on the journal along -y, carried at
+                       the equilibrium found by Newton on the film force
+  --tilt E1:E2         a tilted journal with eccentricity ratios E1 at z = -L/2
+                       and E2 at z = +L/2 along one line of centres
+  --sweep-eccentricity A:B:N
+                       the design chart over N eccentricities from A to B
+
+--json prints bearing, speed_rad_s, cavitation, texture, mesh and
+pressure_scale_Pa (P = 12 mu Omega (R/C)^2), then, per point: eccentricity,
+position_angle_deg (line of centres from x towards y), attitude_deg (load line
+to line of centres, in the direction of rotation), load_N, load_vector_N (the
+external load balanced by the film), sommerfeld (mu N/Pm (R/C)^2, N in rev/s,
+Pm = W/(2RL)), h_min (units of C), h_min_m, p_max_Pa (peak film pressure above
+the cavitation pressure), p_max_gauge_Pa, p_max_theta_deg, p_max_zeta (z/L),
+cavitated_fraction, friction_torque_N_m, petroff_torque_N_m,
+friction_coefficient (torque/(W R)), side_flow_m3_s, stiffness_N_m and
+damping_N_s_m ([[xx, xy], [yx, yy]], K = -dF/du), stiffness_dimensionless
+(K C/W), damping_dimensionless (D C Omega/W), coefficients_dimensionless (the 8
+Lund coefficients by name) and sources (which model produced each output).
+--tilt adds edge_eccentricities, moment_N_m and the 4 x 4 stiffness_full_N_m /
+damping_full (q = u_x, u_y, s_x, s_y). A sweep prints {"points": [...]} with
+the same keys. Outputs a model cannot give are null, with the reason in sources.
+"""
+
+
+def parse_range(text: str, option: str, lo: float, hi: float) -> np.ndarray:
+    """``"A:B:N"`` -> N values from A to B, all in the open interval (lo, hi)."""
+    try:
+        a, b, n = text.split(":")
+        values = np.linspace(float(a), float(b), int(n))
+        if int(n) < 1 or not np.isfinite(values).all():
+            raise ValueError
+    except ValueError:
+        raise click.BadParameter(f"{text!r}: write START:STOP:COUNT", param_hint=option) from None
+    if not ((values > lo) & (values < hi)).all():
+        raise click.BadParameter(
+            f"{text!r}: every value must lie in ({lo:g}, {hi:g})", param_hint=option
+        )
+    return values
+
+
+def _pair(text: str, option: str) -> tuple[float, float]:
+    try:
+        a, b = (float(v) for v in text.split(":"))
+    except ValueError:
+        raise click.BadParameter(f"{text!r}: write E1:E2", param_hint=option) from None
+    if not (0.0 <= a < 1.0 and 0.0 <= b < 1.0):
+        raise click.BadParameter(
+            f"{text!r}: edge eccentricity ratios must lie in [0, 1)", param_hint=option
+        )
+    return a, b
+
+
+def _load(
+    config: str | None, overrides: tuple[str, ...], name: str | None, texture: str | None
+) -> tuple[Config, int]:
+    """The configuration with ``--set`` and then ``--texture KIND[:AMPLITUDE]`` applied to
+    the chosen bearing, validated once, and that bearing's index."""
+    src = load_source(config, overrides)
+    raw = src.data.get("bearings") if isinstance(src.data, dict) else None
+    raw = raw if isinstance(raw, list) else []
+    # the names validate() gives: the configured one, else A, B, C, ... by position
+    names = [
+        (b.get("name") if isinstance(b, dict) else None) or chr(ord("A") + i)
+        for i, b in enumerate(raw)
+    ]
+    if not names:
+        raise click.UsageError("the configuration has no bearings")
+    if name is None:
+        index = 0
+    elif name in names:
+        index = names.index(name)
+    else:
+        raise click.BadParameter(
+            f"no bearing {name!r}; defined: {', '.join(names)}", param_hint="--bearing"
+        )
+    if texture is None:
+        return build_config(src), index
+    kind, _, amp = texture.partition(":")
+    try:
+        apply_override(src, f"bearings[{index}].texture.kind={kind.strip()}")
+        apply_override(src, f"bearings[{index}].texture.amplitude={amp.strip() or 0}")
+    except ConfigError as err:
+        raise click.BadParameter(str(err), param_hint="--texture") from None
+    try:
+        return build_config(src), index
+    except ConfigError as err:
+        if err.path.startswith(f"bearings[{index}].texture"):
+            raise click.BadParameter(f"{err.path}: {err.message}", param_hint="--texture") from None
+        raise
+
+
+def _position(eps_mid: float, angle: float, edges: tuple[float, float] | None, bearing) -> Any:
+    c = bearing.clearance
+    u = eps_mid * c * np.array([np.cos(angle), np.sin(angle)])
+    s = np.zeros(2)
+    if edges is not None:
+        s = (edges[1] - edges[0]) * c / bearing.length * np.array([np.cos(angle), np.sin(angle)])
+    return np.array([u[0], u[1], s[0], s[1]])
+
+
+def _jfo_force(bearing: FilmBearing, q: np.ndarray, omega: float, active=None):
+    sol = solve_jfo(bearing, q, omega, active)
+    if not sol.converged:
+        raise FilmConvergenceError(f"JFO film: {sol.message}")
+    return sol
+
+
+def _film_force(bearing, q, omega, model: str) -> np.ndarray:
+    if model == "jfo":
+        return _jfo_force(bearing, q, omega).force
+    return bearing.force(q, np.zeros(4), omega)
+
+
+def _attitude_deg(q: np.ndarray, force: np.ndarray, omega: float) -> float:
+    w = -force[:2]
+    att = np.sign(omega) * (np.arctan2(q[1], q[0]) - np.arctan2(w[1], w[0]))
+    return float(np.degrees((att + np.pi) % (2 * np.pi) - np.pi))
+
+
+def _vertical_angle(bearing, eps, edges, omega, model, tol=1e-7, max_iter=8) -> float:
+    """Line-of-centres angle (rad) at which the film load is vertical (along -y).
+
+    Starting at -90 deg, the journal is turned by the angle between the film load and the
+    vertical until they agree to ``tol`` rad (one solve per turn; the load direction
+    depends on the angle only through the grid, so two or three turns suffice).
+    """
+    angle = -0.5 * np.pi
+    for _ in range(max_iter):
+        f = _film_force(bearing, _position(eps, angle, edges, bearing), omega, model)
+        miss = (np.arctan2(-f[1], -f[0]) + 0.5 * np.pi + np.pi) % (2 * np.pi) - np.pi
+        angle -= miss
+        if abs(miss) < tol:
+            break
+    return float(angle)
+
+
+def _jfo_equilibrium(bearing, load, omega, q0, tol=1e-9, max_iter=40) -> np.ndarray:
+    """Newton on the JFO force with a forward-difference Jacobian (no exact one exists)."""
+    u = np.array(q0[:2], dtype=float)
+    w = float(np.hypot(*load))
+    h = 1e-6 * bearing.clearance
+    emax = 1.0 - bearing.texture.contact_gap
+    for _ in range(max_iter):
+        q = np.array([u[0], u[1], 0.0, 0.0])
+        sol = _jfo_force(bearing, q, omega)
+        r = sol.force[:2] + load
+        if np.hypot(*r) <= tol * w:
+            return q
+        J = np.empty((2, 2))
+        for j in range(2):
+            dq = q.copy()
+            dq[j] += h
+            J[:, j] = (_jfo_force(bearing, dq, omega, sol.active).force[:2] - sol.force[:2]) / h
+        du = np.linalg.solve(J, -r)
+        lam = 1.0
+        while np.hypot(*(u + lam * du)) / bearing.clearance >= 0.5 * (1.0 + emax) * emax:
+            lam *= 0.5
+            if lam < 1e-6:
+                raise FilmConvergenceError("JFO bearing equilibrium: the load is not carried")
+        u = u + lam * du
+    raise FilmConvergenceError(f"JFO bearing equilibrium not found in {max_iter} Newton steps")
+
+
+def _jfo_stiffness(bearing, q, omega, sol) -> np.ndarray:
+    """``-dF/dq`` (4, 4) of the JFO force by central differences."""
+    k = np.empty((4, 4))
+    scale = np.array([1.0, 1.0, 1.0 / bearing.length, 1.0 / bearing.length])
+    for j in range(4):
+        h = 1e-5 * bearing.clearance * scale[j]
+        dq = np.zeros(4)
+        dq[j] = h
+        fp = _jfo_force(bearing, q + dq, omega, sol.active).force
+        fm = _jfo_force(bearing, q - dq, omega, sol.active).force
+        k[:, j] = -(fp - fm) / (2 * h)
+    return k
+
+
+def _matrix(m: np.ndarray | None) -> Any:
+    return None if m is None else np.asarray(m).tolist()
+
+
+def _dimensionless(k, d, bearing, omega, w) -> dict[str, Any]:
+    c = bearing.clearance
+    kd = np.asarray(k) * c / w
+    dd = None if d is None else np.asarray(d) * c * abs(omega) / w
+    names = dict(zip(COEFFICIENTS[:4], kd.ravel().tolist(), strict=True))
+    names.update(
+        dict(zip(COEFFICIENTS[4:], [None] * 4 if dd is None else dd.ravel().tolist(), strict=True))
+    )
+    return {
+        "stiffness_dimensionless": kd.tolist(),
+        "damping_dimensionless": _matrix(dd),
+        "coefficients_dimensionless": names,
+    }
+
+
+def _require_load(load: float, bearing: FilmBearing, omega: float) -> None:
+    """Per-load quantities (S, attitude, K C/W) need a load above round-off."""
+    if not load > 1e-9 * bearing.force_scale(omega):
+        raise FilmConvergenceError(
+            f"the film carries no load here ({load:.3g} N, below round-off of the force "
+            f"scale P R L = {bearing.force_scale(omega):.3g} N): the journal is centred"
+        )
+
+
+def _from_characteristics(ch: BearingCharacteristics, bearing, omega) -> dict[str, Any]:
+    _require_load(ch.load_magnitude, bearing, omega)
+    out = {
+        "eccentricity": ch.eccentricity,
+        "position_angle_deg": ch.position_angle_deg,
+        "attitude_deg": ch.attitude_deg,
+        "load_N": ch.load_magnitude,
+        "load_vector_N": ch.load.tolist(),
+        "sommerfeld": ch.sommerfeld,
+        "h_min": ch.h_min_ratio,
+        "h_min_m": ch.h_min,
+        "p_max_Pa": ch.p_max,
+        "p_max_gauge_Pa": ch.p_max_absolute,
+        "p_max_theta_deg": float(np.degrees(ch.p_max_theta)),
+        "p_max_zeta": ch.p_max_zeta,
+        "cavitated_fraction": ch.cavitated_fraction,
+        "friction_torque_N_m": ch.friction_torque,
+        "petroff_torque_N_m": ch.petroff_torque,
+        "friction_coefficient": ch.friction_coefficient,
+        "side_flow_m3_s": ch.side_flow,
+        "stiffness_N_m": ch.stiffness.tolist(),
+        "damping_N_s_m": ch.damping.tolist(),
+    }
+    out.update(_dimensionless(ch.stiffness, ch.damping, bearing, omega, ch.load_magnitude))
+    return out
+
+
+def _field_outputs(bearing, q, omega, force, pressure, cavitated) -> dict[str, Any]:
+    """Outputs computed here from a film force and pressure (JFO or tilted journal)."""
+    m = bearing.mesh
+    w = -force[:2]
+    wmag = float(np.hypot(*w))
+    _require_load(wmag, bearing, omega)
+    r, length, c = bearing.radius, bearing.length, bearing.clearance
+    P = bearing.pressure_scale(omega)
+    kmax = np.unravel_index(int(np.argmax(pressure)), pressure.shape)
+    area = m.weights[1:-1]
+    e = bearing.eccentricity_state(q)
+    return {
+        "eccentricity": float(np.hypot(q[0], q[1]) / c),
+        "position_angle_deg": float(np.degrees(np.arctan2(q[1], q[0]))),
+        "attitude_deg": _attitude_deg(q, force, omega),
+        "load_N": wmag,
+        "load_vector_N": w.tolist(),
+        "sommerfeld": float(
+            bearing.viscosity * abs(omega) / (2 * np.pi) / (wmag / (2 * r * length)) * (r / c) ** 2
+        ),
+        "h_min": float(min_plain_film(e)),
+        "h_min_m": float(min_plain_film(e) * c),
+        "p_max_Pa": float(P * pressure[kmax]),
+        "p_max_gauge_Pa": float(P * pressure[kmax] + bearing.p_cavitation),
+        "p_max_theta_deg": float(np.degrees(m.theta[kmax[1]])),
+        "p_max_zeta": float(m.zeta[kmax[0]]),
+        "cavitated_fraction": float(np.sum(area * cavitated) / np.sum(m.weights)),
+    }
+
+
+def evaluate(
+    bearing: FilmBearing,
+    q: np.ndarray,
+    omega: float,
+    model: str,
+    edges: tuple[float, float] | None = None,
+) -> tuple[dict[str, Any], np.ndarray, np.ndarray]:
+    """All outputs at journal state ``q``, the pressure (M+1, N) in units of P and the
+    cavitated interior mask (M-1, N)."""
+    zero = np.zeros(4)
+    if model == "reynolds" and edges is None:
+        ch = characteristics_at(bearing, q, omega)
+        out = _from_characteristics(ch, bearing, omega)
+        out["sources"] = {"all": "reynolds (Swift-Stieber LCP); exact film Jacobian"}
+        return out, ch.solution.pressure, ~ch.solution.active
+    if model == "reynolds":
+        f, jq, jd, act = bearing.force_and_jacobian(q, zero, omega)
+        sol = bearing.solve(q, zero, omega, act)
+        k4, d4 = -jq, -jd
+        pressure, cav = sol.pressure, ~sol.active
+        sources = {"all but friction and side flow": "reynolds (Swift-Stieber LCP)"}
+    else:
+        sol = _jfo_force(bearing, q, omega)
+        f, pressure, cav = sol.force, sol.pressure, ~sol.active
+        k4, d4 = _jfo_stiffness(bearing, q, omega, sol), None
+        sources = {
+            "load, attitude, sommerfeld, pressure, cavitated_fraction": "jfo (mass-conserving)",
+            "stiffness": JFO_STIFFNESS,
+            "damping": JFO_NO_DAMPING,
+        }
+    out = _field_outputs(bearing, q, omega, f, pressure, cav)
+    if edges is None:  # aligned JFO journal: friction and side flow of the Reynolds film
+        ch = characteristics_at(bearing, q, omega)
+        for key, value in (
+            ("friction_torque_N_m", ch.friction_torque),
+            ("petroff_torque_N_m", ch.petroff_torque),
+            ("friction_coefficient", ch.friction_torque / (out["load_N"] * bearing.radius)),
+            ("side_flow_m3_s", ch.side_flow),
+        ):
+            out[key] = value
+        sources["friction_torque_N_m, side_flow_m3_s"] = (
+            "reynolds film at the same journal position (friction coefficient with the jfo load)"
+        )
+    else:
+        for key in ("friction_torque_N_m", "friction_coefficient", "side_flow_m3_s"):
+            out[key] = None
+        out["petroff_torque_N_m"] = (
+            2
+            * np.pi
+            * bearing.viscosity
+            * abs(omega)
+            * (bearing.radius**3 * bearing.length / bearing.clearance)
+        )
+        sources["friction_torque_N_m, friction_coefficient, side_flow_m3_s"] = (
+            "not available for a tilted journal (aligned characteristics only)"
+        )
+        out["edge_eccentricities"] = list(edges)
+        out["moment_N_m"] = f[2:].tolist()
+        out["stiffness_full_N_m"] = k4.tolist()
+        out["damping_full"] = _matrix(d4)
+    k2 = k4[:2, :2]
+    d2 = None if d4 is None else d4[:2, :2]
+    out["stiffness_N_m"] = k2.tolist()
+    out["damping_N_s_m"] = _matrix(d2)
+    out.update(_dimensionless(k2, d2, bearing, omega, out["load_N"]))
+    out["sources"] = sources
+    return out, pressure, cav
+
+
+def _check_finite(data: Any, what: str) -> None:
+    flat = []
+
+    def walk(v: Any) -> None:
+        if isinstance(v, dict):
+            for x in v.values():
+                walk(x)
+        elif isinstance(v, list | tuple):
+            for x in v:
+                walk(x)
+        elif isinstance(v, float):
+            flat.append(v)
+
+    walk(data)
+    if not np.isfinite(flat).all():
+        raise click.UsageError(f"{what}: non-finite result (the film carries no load?)")
+
+
+def _fail(option: str, err: Exception) -> click.UsageError:
+    return click.UsageError(f"{option}: {err}")
+
+
+@click.command(help=HELP)
+@click.argument("config", required=False, type=click.Path(dir_okay=False))
+@click.option(
+    "--set",
+    "overrides",
+    multiple=True,
+    metavar="PATH=VALUE",
+    help="Override one configuration value, e.g. --set bearings[0].clearance=12um "
+    "(repeatable; validated like the file; applied before --texture).",
+)
+@click.option("--bearing", "name", default=None, help="Bearing name (default: the first one).")
+@click.option("--eccentricity", type=float, default=None, help="Eccentricity ratio e/C in (0, 1).")
+@click.option(
+    "--attitude",
+    type=float,
+    default=None,
+    metavar="DEG",
+    help="With --eccentricity or --tilt: line of centres at DEG from the downward vertical, "
+    "in the direction of rotation (default: where the film load is vertical).",
+)
+@click.option(
+    "--load",
+    type=Quantity("force", "N"),
+    default=None,
+    help="Vertical load on the journal along -y, in N (or with a unit).",
+)
+@click.option("--tilt", default=None, metavar="E1:E2", help="Edge eccentricity ratios.")
+@click.option(
+    "--sweep-eccentricity",
+    "sweep",
+    default=None,
+    metavar="A:B:N",
+    help="Design chart over N eccentricity ratios from A to B.",
+)
+@click.option(
+    "--speed",
+    type=Quantity("angular_speed", "rad/s"),
+    default=None,
+    help="Shaft speed in rad/s (or with a unit, e.g. 24000rpm); default: config speed.",
+)
+@click.option(
+    "--cavitation",
+    type=click.Choice(("reynolds", "jfo")),
+    default=None,
+    help="Cavitation model (default: the bearing's `cavitation`). jfo: mass-conserving "
+    "steady film; its stiffness by finite differences, no damping.",
+)
+@click.option(
+    "--texture",
+    default=None,
+    metavar="KIND[:AMPLITUDE]",
+    help="Replace the bearing's texture kind and amplitude hr/C, e.g. transverse:0.5.",
+)
+@click.option("--json", "as_json", is_flag=True, help="Print the results as JSON.")
+@click.option(
+    "--plot",
+    type=click.Path(dir_okay=False),
+    default=None,
+    help="Write the pressure field (or, with a sweep, the design chart) to this file.",
+)
+def bearing(
+    config: str | None,
+    overrides: tuple[str, ...],
+    name: str | None,
+    eccentricity: float | None,
+    attitude: float | None,
+    load: float | None,
+    tilt: str | None,
+    sweep: str | None,
+    speed: float | None,
+    cavitation: str | None,
+    texture: str | None,
+    as_json: bool,
+    plot: str | None,
+) -> None:
+    chosen = [
+        k
+        for k, v in (
+            ("--eccentricity", eccentricity),
+            ("--load", load),
+            ("--tilt", tilt),
+            ("--sweep-eccentricity", sweep),
+        )
+        if v is not None
+    ]
+    if len(chosen) != 1:
+        raise click.UsageError(
+            "give exactly one of --eccentricity, --load, --tilt, --sweep-eccentricity"
+            + (f" (got {', '.join(chosen)})" if chosen else "")
+        )
+    if attitude is not None and (load is not None or sweep is not None):
+        raise click.BadParameter("goes with --eccentricity or --tilt only", param_hint="--attitude")
+    cfg, index = _load(config, overrides, name, texture)
+    omega = speed if speed is not None else cfg.speed
+    if omega is None:
+        raise click.UsageError("no speed: give --speed or set `speed` in the configuration")
+    if not omega > 0:
+        raise click.BadParameter("must be positive", param_hint="--speed")
+    bc = cfg.bearings[index]
+    model = cavitation or bc.cavitation
+    try:
+        film = film_bearing(cfg, index)
+    except ValueError as err:
+        raise click.UsageError(f"bearings[{index}].texture: {err}") from None
+    head = {
+        "bearing": bc.name,
+        "speed_rad_s": omega,
+        "cavitation": model,
+        "texture": {"kind": bc.texture.kind, "amplitude": bc.texture.amplitude},
+        "mesh": {"n_theta": bc.mesh.n_theta, "n_zeta": bc.mesh.n_zeta},
+        "pressure_scale_Pa": film.pressure_scale(omega),
+    }
+    label = f"{config_label(cfg)}, bearing {bc.name}, {omega:g} rad/s, {model}"
+    if bc.texture.kind != "smooth":
+        label += f", {bc.texture.kind} texture {bc.texture.amplitude:g}"
+    if tilt is not None:
+        label += f", tilted journal e1:e2 = {tilt}"
+    if sweep is not None:
+        _sweep(
+            film,
+            parse_range(sweep, "--sweep-eccentricity", 0.0, 1.0),
+            omega,
+            model,
+            head,
+            label,
+            as_json,
+            plot,
+        )
+        return
+    option = chosen[0]
+    try:
+        edges = _pair(tilt, "--tilt") if tilt is not None else None
+        if load is not None:
+            if not load > 0:
+                raise click.BadParameter("must be positive", param_hint="--load")
+            w = np.array([0.0, -load])
+            q = equilibrium(film, w, omega)
+            if model == "jfo":
+                q = _jfo_equilibrium(film, w, omega, q)
+        else:
+            if eccentricity is not None and not 0.0 < eccentricity < 1.0:
+                raise click.BadParameter("must lie in (0, 1)", param_hint="--eccentricity")
+            eps = eccentricity if edges is None else 0.5 * (edges[0] + edges[1])
+            if attitude is not None:
+                angle = np.radians(attitude) - 0.5 * np.pi
+            else:
+                angle = _vertical_angle(film, eps, edges, omega, model)
+            q = _position(eps, angle, edges, film)
+        point, pressure, cav = evaluate(film, q, omega, model, edges)
+    except (FilmContactError, FilmConvergenceError) as err:
+        raise _fail(option, err) from None
+    _check_finite(point, option)
+    if plot:
+        _pressure_plot(film, pressure, cav, omega, label, plot)
+    if as_json:
+        emit_json({**head, **point})
+        return
+    _print_point(head, point, label)
+    if plot:
+        console.print(f"pressure field written to {plot}")
+
+
+def _pressure_plot(film, pressure, cav, omega, label, plot) -> None:
+    m = film.mesh
+    full = np.zeros(pressure.shape, dtype=bool)
+    full[1:-1] = cav
+    gauge = (film.pressure_scale(omega) * pressure + film.p_cavitation) / 1e5
+    z = (m.zeta * film.length) * 1e3
+    save(
+        pressure_figure(
+            m.theta, z, gauge, full, title=label, pressure_label="gauge pressure [bar]"
+        ),
+        plot,
+    )
+
+
+def _sweep(film, values, omega, model, head, label, as_json, plot) -> None:
+    points = []
+    for eps in values:
+        try:
+            angle = _vertical_angle(film, float(eps), None, omega, model)
+            point, _, _ = evaluate(film, _position(float(eps), angle, None, film), omega, model)
+        except (FilmContactError, FilmConvergenceError) as err:
+            raise _fail("--sweep-eccentricity", f"at eccentricity {eps:.4g}: {err}") from None
+        _check_finite(point, f"--sweep-eccentricity at {eps:.4g}")
+        points.append(point)
+    if plot:
+        damping = None if model == "jfo" else [p["damping_dimensionless"] for p in points]
+        save(
+            design_chart_figure(
+                values,
+                [p["sommerfeld"] for p in points],
+                [p["attitude_deg"] for p in points],
+                [p["stiffness_dimensionless"] for p in points],
+                damping,
+                title=f"{label}: design chart",
+            ),
+            plot,
+        )
+    if as_json:
+        emit_json({**head, "points": points})
+        return
+    console.print(f"[bold]{label}[/bold]: design chart (load vertical, along -y)")
+    main = Table()
+    for c in ("e/C", "S", "W [N]", "attitude [deg]", "h_min/C", "p_max [MPa]", "f"):
+        main.add_column(escape(c), justify="right")
+    for p in points:
+        main.add_row(
+            f"{p['eccentricity']:.3f}",
+            f"{p['sommerfeld']:.4g}",
+            f"{p['load_N']:.4g}",
+            f"{p['attitude_deg']:.2f}",
+            f"{p['h_min']:.3f}",
+            f"{p['p_max_Pa'] / 1e6:.4g}",
+            f"{p['friction_coefficient']:.4g}",
+        )
+    console.print(main)
+    for title, names in (
+        ("stiffness K C/W", COEFFICIENTS[:4]),
+        ("damping D C Omega/W", COEFFICIENTS[4:]),
+    ):
+        t = Table(title=title)
+        t.add_column("e/C", justify="right")
+        for n in names:
+            t.add_column(n, justify="right")
+        for p in points:
+            co = p["coefficients_dimensionless"]
+            t.add_row(f"{p['eccentricity']:.3f}", *(_fmt(co[n], ".4g") for n in names))
+        console.print(t)
+    console.print("f = friction torque / (W R); p_max above the cavitation pressure")
+    _print_sources(points[0]["sources"])
+    if plot:
+        console.print(f"design chart written to {plot}")
+
+
+def _print_sources(sources: dict[str, str]) -> None:
+    for what, src in sources.items():
+        console.print(f"[dim]{escape(what)}: {escape(src)}[/dim]")
+
+
+def _fmt(v: Any, spec: str) -> str:
+    return "n/a" if v is None else format(v, spec)
+
+
+def _print_point(head: dict[str, Any], p: dict[str, Any], label: str) -> None:
+    console.print(
+        f"[bold]{label}[/bold] (texture {head['texture']['kind']}"
+        f" {head['texture']['amplitude']:g}, grid {head['mesh']['n_theta']} x "
+        f"{head['mesh']['n_zeta']})"
+    )
+    t = Table(show_header=False)
+    t.add_column("quantity")
+    t.add_column("value", justify="right")
+    rows = [
+        ("eccentricity ratio e/C", _fmt(p["eccentricity"], ".4f")),
+        ("position angle [deg]", _fmt(p["position_angle_deg"], ".2f")),
+        ("attitude angle [deg]", _fmt(p["attitude_deg"], ".2f")),
+        ("load W [N]", _fmt(p["load_N"], ".5g")),
+        ("Sommerfeld number S", _fmt(p["sommerfeld"], ".5g")),
+        ("h_min / C", _fmt(p["h_min"], ".4f")),
+        ("h_min [um]", _fmt(p["h_min_m"] * 1e6, ".4g")),
+        ("p_max above cavitation [MPa]", _fmt(p["p_max_Pa"] / 1e6, ".5g")),
+        ("p_max gauge [MPa]", _fmt(p["p_max_gauge_Pa"] / 1e6, ".5g")),
+        ("cavitated area fraction", _fmt(p["cavitated_fraction"], ".3f")),
+        ("friction torque [N m]", _fmt(p["friction_torque_N_m"], ".5g")),
+        ("friction coefficient", _fmt(p["friction_coefficient"], ".5g")),
+        (
+            "side flow [mm^3/s]",
+            _fmt(None if p["side_flow_m3_s"] is None else p["side_flow_m3_s"] * 1e9, ".5g"),
+        ),
+    ]
+    if "edge_eccentricities" in p:
+        rows.insert(1, ("edge eccentricities", "{:.3g}, {:.3g}".format(*p["edge_eccentricities"])))
+        rows.append(("moments M_sx, M_sy [N m]", "{:.4g}, {:.4g}".format(*p["moment_N_m"])))
+    for what, value in rows:
+        t.add_row(escape(what), value)
+    console.print(t)
+    c = Table(title="linear coefficients (K = -dF/du, D = -dF/du_dot)")
+    for col in ("", "xx", "xy", "yx", "yy"):
+        c.add_column(col, justify="right")
+    k, d = np.asarray(p["stiffness_N_m"]).ravel(), p["damping_N_s_m"]
+    c.add_row(escape("K [N/m]"), *(f"{v:.5g}" for v in k))
+    dv = ("n/a",) * 4 if d is None else tuple(f"{v:.5g}" for v in np.ravel(d))
+    c.add_row(escape("D [N s/m]"), *dv)
+    co = p["coefficients_dimensionless"]
+    c.add_row("K C/W", *(f"{co[n]:.5g}" for n in COEFFICIENTS[:4]))
+    c.add_row("D C Omega/W", *(_fmt(co[n], ".5g") for n in COEFFICIENTS[4:]))
+    console.print(c)
+    _print_sources(p["sources"])
