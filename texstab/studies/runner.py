@@ -2,11 +2,12 @@
 
 * ``grid``: one task per operating point, all independent.
 * ``bisect-unbalance`` and ``texture-sweep``: one threshold search per (texture,
-  speed) or (texture kind, amplitude).  Each texture is a chain along the
-  speeds (or amplitudes): every search starts from its neighbour's answer
-  (bracket and boundary orbit), as the paper's Fig. 5 procedure does, and the
-  chains run in parallel, each step submitted as soon as its predecessor is
-  stored (:func:`~texstab.studies.dispatch.run_chains`).  Every finished
+  speed) or (texture kind, amplitude).  Each texture is searched in two chains
+  along the speeds (or amplitudes), one up from the first point and one down
+  from the last, meeting in the middle: every search starts from its chain
+  neighbour's answer (bracket and boundary orbit), as the paper's Fig. 5
+  procedure does, and all chains run in parallel, each step submitted as soon
+  as its predecessor is stored (:func:`~texstab.studies.dispatch.run_chains`).  Every finished
   search is written before the next is reported, so an interrupted study
   resumes at the first unfinished step of each chain.
 * ``continuation``: one branch per texture (see :mod:`texstab.studies.branch`).
@@ -110,9 +111,24 @@ def _search_points(cfg: Config) -> tuple[list[tuple[str, Config]], list[float], 
     return [(k.kind, with_texture(cfg, k)) for k in kinds], list(study.amplitudes), "hr"
 
 
-def threshold_task(cfg: Config, variant: int, step: int, store: ResultStore) -> Task:
-    """The threshold search of ``variant`` at sweep point ``step``, seeded by the stored
-    result of the previous point of the same variant (its bracket and boundary orbit)."""
+def search_chains(n_values: int) -> list[list[int]]:
+    """Orders in which the sweep points of one texture are searched, each seeded by the last.
+
+    Two chains meet in the middle: one up from the first point, one down from the
+    last, so the texture's work splits into two similar halves that run in parallel
+    (one chain per texture would leave a worker idle whenever the textures' costs
+    differ).  A sweep of one point is one chain.
+    """
+    half = (n_values + 1) // 2
+    chains = [list(range(half)), list(range(n_values - 1, half - 1, -1))]
+    return [c for c in chains if c]
+
+
+def threshold_task(
+    cfg: Config, variant: int, order: list[int], step: int, store: ResultStore
+) -> Task:
+    """The threshold search of ``variant`` at sweep point ``order[step]``, seeded by the
+    stored result of the previous point of the chain (its bracket and boundary orbit)."""
     study = cfg.study
     assert study is not None
     variants, values, name = _search_points(cfg)
@@ -122,10 +138,11 @@ def threshold_task(cfg: Config, variant: int, step: int, store: ResultStore) -> 
         study.unbalance_high or DEFAULT_BRACKET[1],
     )
     warm = None
-    value = float(values[step])
+    index = order[step]
+    value = float(values[index])
     params = {"texture": label, name: value}
     if step > 0:
-        prev = _stored(store, {"texture": label, name: float(values[step - 1])})
+        prev = _stored(store, {"texture": label, name: float(values[order[step - 1]])})
         if prev is not None and prev.ok:
             thr = prev.scalars["threshold_kg_m"]
             bracket, warm = (0.8 * thr, 1.25 * thr), prev.arrays.get("boundary_harmonics")
@@ -145,7 +162,7 @@ def threshold_task(cfg: Config, variant: int, step: int, store: ResultStore) -> 
         warm=warm,
     )
     return Task(
-        key=point_key(params), index=step * len(variants) + variant, params=params, payload=job
+        key=point_key(params), index=index * len(variants) + variant, params=params, payload=job
     )
 
 
@@ -260,12 +277,15 @@ def run_study(
             run(grid_tasks(cfg, src), operating_point_record)
         elif study.kind in ("bisect-unbalance", "texture-sweep"):
             variants, values, _ = _search_points(cfg)
+            orders = [
+                (v, order) for v in range(len(variants)) for order in search_chains(len(values))
+            ]
             chains = [
-                functools.partial(threshold_task, cfg, v, store=store) for v in range(len(variants))
+                functools.partial(threshold_task, cfg, v, order, store=store) for v, order in orders
             ]
             run_chains(
                 chains,
-                [len(values)] * len(variants),
+                [len(order) for _, order in orders],
                 threshold_record,
                 workers=workers,
                 backend=backend,  # type: ignore[arg-type]
