@@ -21,19 +21,18 @@ from texstab.system.operating_point import solve_operating_point
 matplotlib.use("Agg")
 ROOT = Path(__file__).resolve().parents[2]
 REFERENCE = ROOT / "results" / "reference"
-QUICK = dict(harmonics=3, samples=16, floquet_modes=8)
-
-
-def _quick_config():
-    cfg = load_config()
-    return dataclasses.replace(cfg, solver=dataclasses.replace(cfg.solver, **QUICK))
-
-
 def test_threshold_search_matches_brute_force_grid():
-    """At 2500 rad/s: the first stable unbalance of a fine grid vs both search methods."""
-    cfg = _quick_config()
+    """At 2500 rad/s: the first stable unbalance of a fine grid vs both search methods.
+
+    Floquet with 128 exponentials: with the default 32 the spectral radius of the
+    discrete model jumps across the threshold (the cavitated set of the film changes
+    at one of the few samples) and regula falsi ties with dichotomy (13 solves each,
+    docs/performance.md); with 128 the jump is four times smaller and it wins.
+    """
+    base = load_config()
+    cfg = dataclasses.replace(base, solver=dataclasses.replace(base.solver, floquet_samples=128))
     system = RotorBearingSystem.from_config(cfg)
-    grid = np.linspace(0.70e-6, 0.95e-6, 26)  # 0.01 g mm spacing
+    grid = np.linspace(0.80e-6, 0.845e-6, 19)  # 0.0025 g mm spacing
     stable = [solve_operating_point(system, 2500.0, u, cfg.solver).stable for u in grid]
     first = int(np.argmax(stable))
     assert stable[first] and not any(stable[:first]), "stability must be monotone here"
@@ -48,13 +47,10 @@ def test_threshold_search_matches_brute_force_grid():
         found[method] = result.threshold
         counts[method] = result.n_evaluations
         assert brute[0] - 1e-3 * brute[1] <= result.threshold <= brute[1] + 1e-3 * brute[1]
-    print(f"brute force bracket {brute[0] * 1e6:.3f}-{brute[1] * 1e6:.3f} g mm; "
+    print(f"brute force bracket {brute[0] * 1e6:.4f}-{brute[1] * 1e6:.4f} g mm; "
           f"thresholds {found}; solves {counts}")
     assert found["illinois"] == pytest.approx(found["dichotomy"], rel=2e-3)
-    # No assertion on which method needs fewer solves here: on this rotor the spectral
-    # radius jumps at the boundary (the cavitated set of the discrete film changes
-    # there), so regula falsi has no smooth root to exploit; both counts are printed and
-    # recorded in docs/performance.md.  The smooth case is tested in tests/hbm.
+    assert counts["illinois"] < counts["dichotomy"]
 
 
 GRID_STUDY = ["study={kind: grid, parameters: {speed: [2500 rad/s, 3000 rad/s]}}",
