@@ -37,3 +37,7 @@ main.add_command(plot)
 main.add_command(compare)
 main.add_command(bearing)
 main.add_command(flow_factors_command)
+
+
+if __name__ == "__main__":
+    main()
