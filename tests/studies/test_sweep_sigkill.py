@@ -1,6 +1,6 @@
 """`texstab sweep` killed with SIGKILL at random moments, resumed: nothing lost, nothing redone.
 
-The study is the quick grid (4 operating points).  Four runs are killed at
+The study is quick-fig5 (4 threshold searches, about 10 s).  Four runs are killed at
 random times, each resumed run continuing the same file; the last one runs to
 the end.  The final file must hold exactly the points and values of the
 committed reference store of an uninterrupted run (compared with `texstab
@@ -21,8 +21,8 @@ from texstab.store import ResultStore
 from texstab.store.compare import compare_stores
 
 ROOT = Path(__file__).resolve().parents[2]
-STUDY = ROOT / "studies" / "quick-grid.yaml"
-REFERENCE = ROOT / "results" / "reference" / "quick-grid.h5"
+STUDY = ROOT / "studies" / "quick-fig5.yaml"
+REFERENCE = ROOT / "results" / "reference" / "quick-fig5.h5"
 
 
 def _sweep(output: Path, resume: bool) -> subprocess.Popen:
@@ -41,7 +41,7 @@ def test_sigkilled_sweep_resumes_to_the_uninterrupted_result(tmp_path):
     seen = []
     for attempt in range(4):
         proc = _sweep(output, resume=output.exists())
-        time.sleep(rng.uniform(1.0, 2.5))  # start-up ~1.3 s, then ~0.3 s per point
+        time.sleep(rng.uniform(2.0, 6.0))  # start-up ~1.5 s, then ~2-4 s per search
         if proc.poll() is None:
             proc.send_signal(signal.SIGKILL)
             kills += 1
@@ -55,6 +55,7 @@ def test_sigkilled_sweep_resumes_to_the_uninterrupted_result(tmp_path):
     assert final.returncode == 0, err.decode()
     print(f"{kills} SIGKILLs; points stored after each run: {seen}")
     assert kills >= 2
+    assert seen == sorted(seen)  # finished points are never lost
     assert compare_stores(output, REFERENCE, rtol=1e-12) == []
     with ResultStore.open_read(output) as store:
         assert len(store.records()) == 4 and store.finished
