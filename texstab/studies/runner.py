@@ -249,12 +249,12 @@ def run_study(
 
         def write(record: PointRecord) -> None:
             store.write(record)
-            progress.update(record)
             if record.ok and "threshold_kg_m" in record.scalars:
+                label = ", ".join(f"{k}={v}" for k, v in record.params.items())
                 progress.set_status(
-                    f"last threshold {record.params.get('texture')}: "
-                    f"{record.scalars['threshold_kg_m'] * 1e6:.4g} g mm"
+                    f"threshold at {label}: {record.scalars['threshold_kg_m'] * 1e6:.4g} g mm"
                 )
+            progress.update(record)
             if on_record is not None:
                 on_record(record)
 
