@@ -9,6 +9,7 @@ from texstab.film.bearing import FilmBearing
 from texstab.film.characteristics import characteristics, equilibrium
 from texstab.film.errors import FilmConvergenceError
 from texstab.film.flow_factors import Texture
+from texstab.testing import record_validation
 
 from . import refs
 
@@ -47,6 +48,7 @@ def test_stiffness_damping_tend_to_short_bearing(eps: float) -> None:
         )
     assert errs[1] < errs[0]
     assert errs[1] < 0.02
+    record_validation(float(errs[1]))
 
 
 def test_side_flow_and_sommerfeld_short_bearing() -> None:

@@ -14,6 +14,7 @@ from scipy.sparse.linalg import spsolve
 
 from texstab.film.bearing import FilmBearing
 from texstab.film.flow_factors import Texture
+from texstab.testing import record_validation
 
 R, L, C, MU, OM = 2.5e-3, 5e-3, 1e-5, 0.002, 2500.0
 
@@ -89,3 +90,4 @@ def test_many_periods_converge_to_homogenized(kind: str) -> None:
     # texture effect is large compared with the homogenization error
     smooth = homogenized_force(ex, Texture(), 192, 48, p_a)
     assert np.hypot(*(smooth - ref)) / np.hypot(*ref) > 5 * errs[2]
+    record_validation(float(errs[2]))

@@ -8,6 +8,7 @@ import pytest
 from texstab.film.bearing import FilmBearing
 from texstab.film.flow_factors import Texture, flow_factors
 from texstab.film.jfo import reynolds_mass_defect, solve_jfo
+from texstab.testing import record_validation
 
 from .test_lcp import dense_fv_system
 
@@ -70,6 +71,7 @@ def test_jfo_matches_dense_reference(sign: float, texture: Texture) -> None:
     r = 1 - sol.saturation.ravel()
     assert np.max(np.abs(p - p_ref)) < 1e-8 * p_ref.max()
     assert np.max(np.abs(r - r_ref)) < 1e-8
+    record_validation(float(np.max(np.abs(p - p_ref)) / p_ref.max()))
 
 
 def test_jfo_conserves_mass_reynolds_does_not() -> None:

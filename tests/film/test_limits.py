@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from texstab.film.bearing import FilmBearing
+from texstab.testing import record_validation
 
 from . import refs
 
@@ -67,6 +68,7 @@ def test_long_bearing_midplane_pressure_is_sommerfeld() -> None:
     err = np.max(np.abs(mid - ref)) / np.max(np.abs(ref))
     assert err < 0.01
     assert phi == pytest.approx(90.0, abs=1e-8)
+    record_validation(float(err))
 
 
 def test_long_bearing_load_tends_to_sommerfeld() -> None:
@@ -92,6 +94,7 @@ def test_small_eccentricity_finite_bearing_exact(l_over_d: float) -> None:
     ref = refs.linear_finite_load(eps, 1 / (2 * l_over_d))
     assert w == pytest.approx(ref, rel=3e-3)
     assert phi == pytest.approx(90.0, abs=1e-6)
+    record_validation(abs(w / ref - 1))
 
 
 def test_short_bearing_tends_to_ocvirk() -> None:
@@ -105,6 +108,7 @@ def test_short_bearing_tends_to_ocvirk() -> None:
     assert errs_w[0] > errs_w[1] > errs_w[2] > errs_w[3]
     assert errs_w[-1] < 0.02
     assert errs_phi[-1] < 0.5
+    record_validation(abs(errs_w[-1]))
 
 
 def test_short_bearing_fine_mesh() -> None:

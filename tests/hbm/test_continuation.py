@@ -38,6 +38,7 @@ from texstab.hbm.continuation import (
     hbm_frequency_evaluator,
     hbm_parameter_evaluator,
 )
+from texstab.testing import record_validation
 
 C, A, F = 0.05, 0.1, 0.1
 DUFFING = LinearSystem([[1.0]], [[C]], [[1.0]])
@@ -89,6 +90,7 @@ def test_duffing_folds_match_the_one_harmonic_amplitude_equation():
     np.testing.assert_allclose(lhs, F**2, rtol=1e-9)
     assert np.all(np.abs(branch.X[:, 0]) < 1e-12)  # no mean for the symmetric spring
     assert branch.n_rejected_steps == 0
+    record_validation(float(np.max(err)))
 
 
 @pytest.fixture(scope="module")

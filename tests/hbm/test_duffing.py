@@ -16,6 +16,7 @@ from scipy.integrate import solve_ivp
 
 from texstab.hbm import CubicSprings, Excitation, FourierBasis, LinearSystem, floquet_hbm, solve_hbm
 from texstab.hbm.fourier import amplitudes, synthesis_matrix
+from texstab.testing import record_validation
 
 C, K, A, F, W = 0.05, 1.0, 0.1, 0.1, 1.08
 NH, NT = 7, 32
@@ -76,6 +77,7 @@ def test_stable_branch_amplitude_matches_time_integration(branches, branch):
     np.testing.assert_allclose(res.harmonics[:, 0], ref, atol=1e-5 * amp_ref)
     flo = floquet_hbm(SYSTEM, FORCE, [0], res.harmonics_nl, W, 256)
     assert flo.stable and flo.bifurcation is None
+    record_validation(abs(amp_hbm / amp_ref - 1))
 
 
 def variational_monodromy(harmonics, t0, period):

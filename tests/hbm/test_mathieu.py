@@ -16,6 +16,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from texstab.hbm import LinearSystem, floquet_from_jacobians
+from texstab.testing import record_validation
 
 
 def mathieu(delta, eps, nt, damping=0.0):
@@ -101,3 +102,4 @@ def test_monodromy_matches_integrated_variational_equation_second_order():
     rates = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
     np.testing.assert_allclose(rates, 2.0, atol=0.05)
     assert errors[-1] < 1e-5  # measured 5.6e-6 at Nt = 512 (< 1e-4 from Nt = 128)
+    record_validation(float(errors[-1]))

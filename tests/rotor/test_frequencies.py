@@ -14,6 +14,7 @@ import numpy as np
 import scipy.optimize
 
 from texstab.rotor import Material, ShaftSection, assemble_rotor, modes
+from texstab.testing import record_validation
 
 STEEL = Material(E=2.11e11, nu=0.3, rho=7800.0)
 
@@ -63,6 +64,7 @@ def test_free_free_euler_bernoulli() -> None:
     err = np.abs(got / ref - 1.0)
     print("free-free relative errors vs Euler-Bernoulli:", err)
     assert np.all(err < 1e-4)
+    record_validation(float(np.max(err)))
 
 
 def test_pinned_pinned_euler_bernoulli() -> None:
@@ -90,6 +92,7 @@ def test_stubby_pinned_pinned_timoshenko() -> None:
     print("stubby Timoshenko relative errors:", err, "EB would be off by", eb / ref - 1.0)
     assert np.all(err < 1e-3)
     assert np.all(eb / ref - 1.0 > 0.02)  # the check is sensitive to shear/rotary inertia
+    record_validation(float(np.max(err)))
 
 
 def _pinned_errors(L: float, r: float, n_el: tuple[int, ...]) -> np.ndarray:

@@ -27,6 +27,7 @@ from texstab.rotor import (
     disk_from_geometry,
     modes,
 )
+from texstab.testing import record_validation
 
 L, R = 0.3, 0.01
 LIGHT = Material(E=2.11e11, nu=0.3, rho=7800.0 * 1e-5)  # shaft mass 1e-5 of steel
@@ -83,6 +84,7 @@ def test_overhung_disk_gyroscopic_splitting(n_el: int) -> None:
         fw_prev, bw_prev = fw, bw
     print(f"overhung disk ({n_el} el.): worst relative error vs analytic 2-DOF whirl:", worst)
     assert worst < 1e-4
+    record_validation(float(worst))
 
 
 def test_overhung_disk_critical_speed() -> None:

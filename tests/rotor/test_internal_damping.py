@@ -18,6 +18,7 @@ import pytest
 import scipy.optimize
 
 from texstab.rotor import GroundSpring, Material, RigidDisk, ShaftSection, assemble_rotor, modes
+from texstab.testing import record_validation
 
 L, R = 0.5, 0.01
 ETA = 3e-5  # s
@@ -53,6 +54,7 @@ def test_onset_at_first_critical_speed_without_external_damping() -> None:
     onset = scipy.optimize.brentq(f, 0.95 * wn, 1.05 * wn, xtol=1e-6 * wn)
     print("internal damping only: onset / omega_n - 1 =", onset / wn - 1)
     assert onset == pytest.approx(wn, rel=5e-3)
+    record_validation(abs(onset / wn - 1))
 
 
 def test_external_damping_raises_onset() -> None:
@@ -68,3 +70,4 @@ def test_external_damping_raises_onset() -> None:
     # is second order; observed agreement is far better than the bound.
     print("with c_e = c_i/2: onset / (omega_n (1 + c_e/c_i)) - 1 =", onset / expected - 1)
     assert onset == pytest.approx(expected, rel=0.03)
+    record_validation(abs(onset / expected - 1))

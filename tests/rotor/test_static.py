@@ -15,6 +15,7 @@ from texstab.rotor import (
     assemble_rotor,
     static_reactions,
 )
+from texstab.testing import record_validation
 
 STEEL = Material(E=2.11e11, nu=0.3, rho=7800.0)
 G_ACC = 9.81
@@ -41,6 +42,7 @@ def test_self_weight_slender_euler_bernoulli() -> None:
     print("slender self-weight deflection, relative error vs 5wL^4/384EI:", err)
     assert got < 0.0  # sags along -y
     assert err < 1e-4  # shear correction is ~ 5e-5 here
+    record_validation(float(err))
 
 
 def test_self_weight_stubby_with_shear() -> None:

@@ -24,6 +24,7 @@ from scipy.optimize import brentq
 from texstab.config import loads_config
 from texstab.system.equilibrium import static_equilibrium, whirl_onset
 from texstab.system.model import RotorBearingSystem
+from texstab.testing import record_validation
 
 RIGID_ROTOR = """
 name: rigid-rotor-short-bearings
@@ -73,3 +74,4 @@ def test_rigid_rotor_onset_matches_lund_criterion():
         f"eccentricity there {eq.eccentricity[0]:.3f}"
     )
     assert onset[0] == pytest.approx(lund, rel=2e-3)
+    record_validation(abs(onset[0] / lund - 1))

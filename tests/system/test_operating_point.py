@@ -10,6 +10,7 @@ import pytest
 from texstab.hbm.floquet import floquet_hbm
 from texstab.hbm.solver import solve_hbm
 from texstab.system.operating_point import solve_operating_point
+from texstab.testing import record_validation
 
 SPEED = 2500.0
 STABLE_U = 1.0e-6  # kg m = 1 g mm: Floquet says stable (rho ~ 0.76)
@@ -32,6 +33,7 @@ def test_condensed_hbm_equals_hbm_on_all_dofs(reference_system):
     assert reduced.converged and full.converged
     scale = np.abs(full.harmonics).max()
     assert np.abs(reduced.harmonics - full.harmonics).max() < 1e-8 * scale
+    record_validation(float(np.abs(reduced.harmonics - full.harmonics).max() / scale))
 
 
 def test_craig_bampton_multipliers_converge_to_full(reference_system):
@@ -51,6 +53,7 @@ def test_craig_bampton_multipliers_converge_to_full(reference_system):
     assert errors[16] < 1e-5 * full.spectral_radius
     assert errors[16] <= errors[4] and errors[8] <= errors[0]
     assert abs(op.spectral_radius - full.spectral_radius) < 1e-5
+    record_validation(errors[16] / full.spectral_radius)
 
 
 def test_floquet_multipliers_converge_in_samples(reference_system):
@@ -86,6 +89,7 @@ def test_orbit_converges_in_harmonics_and_samples(reference_system):
     print("Nh -> rel. error:", by_nh, "\nNt (Nh=5) -> rel. error:", by_nt)
     assert by_nh[1] > by_nh[3] > by_nh[7]
     assert by_nt[32] < 1e-3 and by_nh[5] < 1e-3
+    record_validation(by_nt[32])
 
 
 def test_contact_is_a_failed_point_with_reason(reference_system):

@@ -13,6 +13,7 @@ from texstab.system.equilibrium import linear_modes, static_equilibrium, whirl_o
 from texstab.system.model import RotorBearingSystem
 from texstab.system.operating_point import solve_operating_point
 from texstab.system.simulate import initial_state, simulate
+from texstab.testing import record_validation
 
 SPEED = 2500.0
 
@@ -30,6 +31,7 @@ def test_stable_orbit_attracts_the_simulation(reference_system):
         print(f"bearing {name}: simulated / HBM orbit radius - 1 = {rel:.2e}")
         assert abs(rel) < 5e-3
     assert sim.periodicity_defect() < 1e-3
+    record_validation(abs(rel))
 
 
 def test_unstable_orbit_repels_at_the_floquet_rate(reference_system):
@@ -62,6 +64,7 @@ def test_unstable_orbit_repels_at_the_floquet_rate(reference_system):
     print(f"growth per revolution {rate:.5f}, Floquet spectral radius {op.spectral_radius:.5f}")
     assert d[-1] > 1.5 * d[0]
     assert rate == pytest.approx(op.spectral_radius, abs=1e-3)
+    record_validation(abs(rate - op.spectral_radius))
 
 
 def _simulated_growth_rate(system, speed: float) -> tuple[float, float]:
@@ -101,6 +104,7 @@ def test_whirl_onset_from_eigenvalues_agrees_with_simulation(reference_system):
         print(f"{w:.1f} rad/s: growth rate eigenvalue {eig:+.5f} 1/s, simulation {sim:+.5f} 1/s")
         assert np.sign(eig) == sign and np.sign(sim) == sign
         assert sim == pytest.approx(eig, rel=0.05)
+    record_validation(abs(sim / eig - 1))
 
 
 def _radau_reference(system, speed, unbalance, x0, v0, t_end):
@@ -167,3 +171,4 @@ def test_generalized_alpha_matches_radau():
         errors[steps] = np.abs(sim.bearings[:, 0, :2] - z).max() / s.films[0].clearance
     print("steps per revolution -> max |generalized-alpha - Radau| / C:", errors)
     assert errors[128] < errors[64] and errors[128] < 5e-4
+    record_validation(errors[128])
