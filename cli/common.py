@@ -101,3 +101,20 @@ class Quantity(click.ParamType):
             return parse_quantity(text, self.dimension)
         except UnitError as err:
             self.fail(str(err), param, ctx)
+
+
+def operating_point_options(func: Callable[..., Any]) -> Callable[..., Any]:
+    """``--speed`` (rad/s or with a unit) and ``--unbalance`` (with its unit), both optional."""
+    func = click.option(
+        "--unbalance",
+        type=Quantity("unbalance"),
+        default=None,
+        help="Magnitude of the first unbalance, with its unit (e.g. 0.8g*mm); "
+        "default: as configured.",
+    )(func)
+    return click.option(
+        "--speed",
+        type=Quantity("angular_speed", "rad/s"),
+        default=None,
+        help="Shaft speed in rad/s (or with a unit, e.g. 24000rpm); default: config speed.",
+    )(func)

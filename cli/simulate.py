@@ -13,23 +13,12 @@ from texstab.system.model import RotorBearingSystem
 from texstab.system.operating_point import journal_orbits, solve_operating_point
 from texstab.system.simulate import simulate as run_simulation
 
-from .common import Quantity, config_label, config_options, console, emit_json
+from .common import config_label, config_options, console, emit_json, operating_point_options
 
 
 @click.command()
 @config_options
-@click.option(
-    "--speed",
-    type=Quantity("angular_speed", "rad/s"),
-    default=None,
-    help="Shaft speed in rad/s (default: config speed).",
-)
-@click.option(
-    "--unbalance",
-    type=Quantity("unbalance"),
-    default=None,
-    help="Magnitude of the first unbalance with its unit (default: as configured).",
-)
+@operating_point_options
 @click.option(
     "--revolutions",
     type=int,

@@ -13,7 +13,7 @@ from texstab.plots.orbit import orbit_figure
 from texstab.system.model import RotorBearingSystem
 from texstab.system.operating_point import journal_orbits, solve_operating_point
 
-from .common import Quantity, config_label, config_options, console, emit_json
+from .common import config_label, config_options, console, emit_json, operating_point_options
 
 
 def solver_options(func):
@@ -43,18 +43,7 @@ def resolved_solver(cfg: Config, harmonics: int | None, samples: int | None):
 
 @click.command()
 @config_options
-@click.option(
-    "--speed",
-    type=Quantity("angular_speed", "rad/s"),
-    default=None,
-    help="Shaft speed in rad/s (or with a unit, e.g. 24000rpm); default: config speed.",
-)
-@click.option(
-    "--unbalance",
-    type=Quantity("unbalance"),
-    default=None,
-    help="Magnitude of the first unbalance, with its unit (e.g. 0.8g*mm); default: as configured.",
-)
+@operating_point_options
 @solver_options
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
 @click.option(

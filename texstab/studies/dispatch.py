@@ -185,34 +185,37 @@ def _loky(
             outputs.close()
 
 
+def local_cluster(workers: int) -> Any:
+    """A Dask ``LocalCluster`` on loopback: ``workers`` processes of one thread, no dashboard."""
+    import logging
+
+    from distributed import LocalCluster
+
+    return LocalCluster(
+        n_workers=workers,
+        threads_per_worker=1,
+        processes=True,
+        host="127.0.0.1",
+        dashboard_address=None,
+        silence_logs=logging.ERROR,
+    )
+
+
 def _dask(
     tasks: Sequence[Task],
     function: Callable[[Task], PointRecord],
     workers: int,
     scheduler: str | None,
 ) -> Iterable[PointRecord]:
-    import logging
-
     try:
-        from distributed import Client, LocalCluster, as_completed
+        from distributed import Client, as_completed
     except ImportError as exc:  # an optional dependency
         raise ImportError(
             "backend 'dask' needs dask.distributed: pip install 'texstab[dask]'"
         ) from exc
 
-    cluster = None
-    if scheduler is None:
-        cluster = LocalCluster(
-            n_workers=workers,
-            threads_per_worker=1,
-            processes=True,
-            host="127.0.0.1",
-            dashboard_address=None,
-            silence_logs=logging.ERROR,
-        )
-        client = Client(cluster)
-    else:
-        client = Client(scheduler)
+    cluster = local_cluster(workers) if scheduler is None else None
+    client = Client(cluster if cluster is not None else scheduler)
     futures: dict[Any, Task] = {}
     try:
         futures = {client.submit(execute_task, function, task, pure=False): task for task in tasks}
@@ -426,20 +429,9 @@ def run_chains(
                 report(record)
                 submit(c, k + 1)
     elif backend == "dask":
-        import logging
+        from distributed import Client, as_completed
 
-        from distributed import Client, LocalCluster, as_completed
-
-        cluster = None
-        if scheduler is None:
-            cluster = LocalCluster(
-                n_workers=workers,
-                threads_per_worker=1,
-                processes=True,
-                host="127.0.0.1",
-                dashboard_address=None,
-                silence_logs=logging.ERROR,
-            )
+        cluster = local_cluster(workers) if scheduler is None else None
         client = Client(cluster if cluster is not None else scheduler)
         try:
             meta: dict[Any, tuple[int, int, Task]] = {}

@@ -34,7 +34,7 @@ from texstab.config.dump import dump_config
 from texstab.config.source import Source, apply_override
 from texstab.config.study import StudyConfig
 from texstab.store import PointRecord, ResultStore, fingerprint, point_key
-from texstab.studies.dispatch import Task, run_chains, run_tasks
+from texstab.studies.dispatch import Task, local_cluster, run_chains, run_tasks
 from texstab.studies.points import (
     DEFAULT_BRACKET,
     OperatingPointJob,
@@ -189,15 +189,7 @@ def _backend(backend: str, workers: int, scheduler: str | None) -> Iterator[str 
     if backend != "dask" or scheduler is not None:
         yield scheduler
         return
-    from distributed import LocalCluster
-
-    with LocalCluster(
-        n_workers=workers,
-        processes=True,
-        host="127.0.0.1",
-        dashboard_address=None,
-        threads_per_worker=1,
-    ) as cluster:
+    with local_cluster(workers) as cluster:
         yield cluster.scheduler_address
 
 
