@@ -20,7 +20,7 @@ from texstab.plots.bearing import design_chart_figure, pressure_figure
 from texstab.plots.campbell import save
 from texstab.system.build import film_bearing
 
-from .common import Quantity, config_label, console, emit_json
+from .common import Quantity, config_label, console, emit_json, set_option
 
 COEFFICIENTS = ("Kxx", "Kxy", "Kyx", "Kyy", "Cxx", "Cxy", "Cyx", "Cyy")
 JFO_NO_DAMPING = (
@@ -393,14 +393,7 @@ def _fail(option: str, err: Exception) -> click.UsageError:
 
 @click.command(help=HELP)
 @click.argument("config", required=False, type=click.Path(dir_okay=False))
-@click.option(
-    "--set",
-    "overrides",
-    multiple=True,
-    metavar="PATH=VALUE",
-    help="Override one configuration value, e.g. --set bearings[0].clearance=12um "
-    "(repeatable; validated like the file; applied before --texture).",
-)
+@set_option
 @click.option("--bearing", "name", default=None, help="Bearing name (default: the first one).")
 @click.option("--eccentricity", type=float, default=None, help="Eccentricity ratio e/C in (0, 1).")
 @click.option(
@@ -442,7 +435,8 @@ def _fail(option: str, err: Exception) -> click.UsageError:
     "--texture",
     default=None,
     metavar="KIND[:AMPLITUDE]",
-    help="Replace the bearing's texture kind and amplitude hr/C, e.g. transverse:0.5.",
+    help="Replace the bearing's texture kind and amplitude hr/C, e.g. transverse:0.5 "
+    "(applied after --set, so --set can give the texture's other parameters).",
 )
 @click.option("--json", "as_json", is_flag=True, help="Print the results as JSON.")
 @click.option(

@@ -17,18 +17,22 @@ from texstab.config import Config, ConfigError, UnitError, load_config, parse_qu
 console = Console(highlight=False)
 
 
+#: The repeatable ``--set PATH=VALUE`` override option, passed as ``overrides``.
+set_option = click.option(
+    "--set",
+    "overrides",
+    multiple=True,
+    metavar="PATH=VALUE",
+    help="Override one configuration value, e.g. --set bearings[0].clearance=12um "
+    "(repeatable, [*] for every list item; validated like the file).",
+)
+
+
 def config_options(func: Callable[..., Any]) -> Callable[..., Any]:
     """Add ``[CONFIG]`` and repeatable ``--set PATH=VALUE``; pass a loaded ``cfg``."""
 
     @click.argument("config", required=False, type=click.Path(dir_okay=False))
-    @click.option(
-        "--set",
-        "overrides",
-        multiple=True,
-        metavar="PATH=VALUE",
-        help="Override one configuration value, e.g. --set bearings[0].clearance=12um "
-        "(repeatable; validated like the file).",
-    )
+    @set_option
     @functools.wraps(func)
     def wrapper(config: str | None, overrides: tuple[str, ...], **kwargs: Any) -> Any:
         cfg = load_config(config, overrides)

@@ -11,7 +11,7 @@ from texstab.config.build import build_config, load_source, reference_rotor_text
 from texstab.store import ResultStore, StoreError, describe
 from texstab.studies.runner import run_study
 
-from .common import console
+from .common import console, set_option
 from .modes import parse_speeds
 
 
@@ -49,13 +49,7 @@ def execution_options(func):
             click.option("--resume", is_flag=True, help="Continue an interrupted study in OUTPUT."),
             click.option("--overwrite", is_flag=True, help="Replace an existing OUTPUT."),
             click.option("--quiet", is_flag=True, help="No progress output."),
-            click.option(
-                "--set",
-                "overrides",
-                multiple=True,
-                metavar="PATH=VALUE",
-                help="Override one configuration value (repeatable).",
-            ),
+            set_option,
         ]
     ):
         func = option(func)
