@@ -67,13 +67,17 @@ def main() -> None:
         (name, f"{median(v) * 1e6:.0f}", spread(v), f"{ratio(t, name, ref[name]):.2f}")
         for name, v in t.items()
     ]
-    print(f"grid {b.n_theta} x {b.n_zeta}; exact vs central-FD Jacobian: max deviation "
-          f"{err:.1e} of the largest entry")
+    print(
+        f"grid {b.n_theta} x {b.n_zeta}; exact vs central-FD Jacobian: max deviation "
+        f"{err:.1e} of the largest entry"
+    )
     print(f"median over {args.repeats} repeats of {args.number} calls")
     print(table(rows, ("operation", "time [us]", "IQR", "ratio to force alone (same start)")))
     r = ratio(t, "force + exact Jacobians, warm", "force alone, warm")
-    print(f"target force + Jacobian <= 2 x force alone (warm): {'met' if r <= 2 else 'MISSED'}"
-          f" ({r:.2f} x)")
+    print(
+        f"target force + Jacobian <= 2 x force alone (warm): {'met' if r <= 2 else 'MISSED'}"
+        f" ({r:.2f} x)"
+    )
     print("machine:", machine_note())
 
 

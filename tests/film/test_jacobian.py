@@ -102,12 +102,15 @@ def test_lockstep_batch_equals_sequential(texture) -> None:
     Qd = OM * np.stack([-amp * np.sin(t), amp * np.cos(t), -1e-4 * np.sin(t), 0 * t], 1)
     first = b.batch_full(Q, Qd, OM)
     Q2, Qd2 = 1.02 * Q, 0.98 * Qd  # the next Newton iterate, say
-    seq = b.batch_full(Q2, Qd2, OM, active=first.active, lockstep=False)
     lock = b.batch_full(Q2, Qd2, OM, active=first.active)
-    np.testing.assert_array_equal(seq.iterations, lock.iterations)
-    np.testing.assert_array_equal(seq.active, lock.active)
-    for a, c in zip(seq[:3], lock[:3], strict=True):
-        np.testing.assert_allclose(c, a, rtol=1e-12, atol=1e-12 * np.abs(a).max())
+    assert lock.iterations.max() > 1  # some samples change their sets
+    for i in range(nt):
+        one = b.solve(Q2[i], Qd2[i], OM, first.active[i])
+        assert one.iterations == lock.iterations[i]
+        np.testing.assert_array_equal(one.active, lock.active[i])
+        F, Jq, Jd, _ = b.force_and_jacobian(Q2[i], Qd2[i], OM, first.active[i])
+        for a, c in zip((F, Jq, Jd), (lock.force[i], lock.dF_dq[i], lock.dF_dqdot[i]), strict=True):
+            np.testing.assert_allclose(c, a, rtol=1e-12, atol=1e-12 * np.abs(a).max())
     with pytest.raises(FilmContactError, match="hr/C") as info:
         b.batch_full(Q2 * np.array([[300.0, 1, 1, 1]]), Qd2, OM, active=first.active)
     assert any("time sample 0" in note for note in info.value.__notes__)

@@ -113,22 +113,37 @@ def test_non_convergence_is_reported() -> None:
         b.force([6e-6, 0, 0, 0], np.zeros(4), OM)
 
 
-def test_generic_active_set_on_random_m_matrix() -> None:
+def test_generic_active_set_on_random_m_matrices_in_lock_step() -> None:
+    """Three random M-matrix LCPs solved together vs PSOR one by one; the samples need
+    different numbers of solves, so the lock step drops the converged ones."""
     rng = np.random.default_rng(3)
     n = 40
-    off = -rng.random((n, n)) * (rng.random((n, n)) < 0.2)
-    off = 0.5 * (off + off.T)
-    np.fill_diagonal(off, 0)
-    H = off + np.diag(-off.sum(axis=1) + rng.random(n) + 0.1)
-    f = rng.normal(size=n)
-    res = active_set_lcp(
-        lambda a: (_solve_restricted(H, f, a), None),
-        lambda p: H @ p - f,
-        np.diag(H),
-        np.ones(n, bool),
-    )
-    assert res.converged
-    np.testing.assert_allclose(res.p, psor_lcp(H, f), atol=1e-10)
+    problems = []
+    for _ in range(3):
+        off = -rng.random((n, n)) * (rng.random((n, n)) < 0.2)
+        off = 0.5 * (off + off.T)
+        np.fill_diagonal(off, 0)
+        H = off + np.diag(-off.sum(axis=1) + rng.random(n) + 0.1)
+        problems.append((H, rng.normal(size=n)))
+
+    def solve(rows, act):
+        return np.stack(
+            [_solve_restricted(*problems[r], a) for r, a in zip(rows, act, strict=True)]
+        )
+
+    def slack(rows, p):
+        return np.stack(
+            [problems[r][0] @ pr - problems[r][1] for r, pr in zip(rows, p, strict=True)]
+        )
+
+    start = np.ones((3, n), bool)
+    start[2] = psor_lcp(*problems[2]) > 0  # the exact set: one solve
+    res = active_set_lcp(solve, slack, np.stack([np.diag(H) for H, _ in problems]), start)
+    assert res.converged.all() and res.iterations[2] == 1 and res.iterations.max() > 1
+    for r, (H, f) in enumerate(problems):
+        np.testing.assert_allclose(res.p[r], psor_lcp(H, f), atol=1e-10)
+    capped = active_set_lcp(solve, slack, res.p * 0 + 1, np.ones((3, n), bool), max_iter=1)
+    assert not capped.converged[:2].all() and np.all(capped.violation[~capped.converged] > 0)
 
 
 def _solve_restricted(H, f, a):

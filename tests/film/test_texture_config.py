@@ -55,22 +55,46 @@ def test_valid_textures(value: str, expected: dict) -> None:
     [
         ("{kind: dimple, amplitude: 0.4}", "texture.kind", "did you mean 'dimples'"),
         ("{kind: dimples, amplitude: 1.2}", "texture.amplitude", "below 1"),
-        ("{kind: dimples, amplitude: 0.4, dimple_radius: 0.5}", "texture.dimple_radius",
-         "strictly between 0 and 0.5"),
-        ("{kind: grooves, amplitude: 0.4, groove_width: 1.0}", "texture.groove_width",
-         "strictly between 0 and 1"),
-        ("{kind: grooves, amplitude: 0.4, groove_direction: axial}", "texture.groove_direction",
-         "not one of transverse, longitudinal"),
-        ("{kind: grooves, amplitude: 0.4, dimple_radius: 0.2}", "texture.dimple_radius",
-         "applies only to texture kind dimples"),
-        ("{kind: dimples, amplitude: 0.4, groove_width: 0.2}", "texture.groove_width",
-         "applies only to texture kind grooves"),
-        ("{kind: transverse, amplitude: 0.4, cell_resolution: 32}", "texture.cell_resolution",
-         "applies only to texture kind dimples"),
-        ("{kind: sinusoid_2d, amplitude: 0.4, cell_resolution: 4}", "texture.cell_resolution",
-         "at least 8"),
-        ("{kind: dimples, amplitude: 0.4, dimple_radius: big}", "texture.dimple_radius",
-         "expected a number"),
+        (
+            "{kind: dimples, amplitude: 0.4, dimple_radius: 0.5}",
+            "texture.dimple_radius",
+            "strictly between 0 and 0.5",
+        ),
+        (
+            "{kind: grooves, amplitude: 0.4, groove_width: 1.0}",
+            "texture.groove_width",
+            "strictly between 0 and 1",
+        ),
+        (
+            "{kind: grooves, amplitude: 0.4, groove_direction: axial}",
+            "texture.groove_direction",
+            "not one of transverse, longitudinal",
+        ),
+        (
+            "{kind: grooves, amplitude: 0.4, dimple_radius: 0.2}",
+            "texture.dimple_radius",
+            "applies only to texture kind dimples",
+        ),
+        (
+            "{kind: dimples, amplitude: 0.4, groove_width: 0.2}",
+            "texture.groove_width",
+            "applies only to texture kind grooves",
+        ),
+        (
+            "{kind: transverse, amplitude: 0.4, cell_resolution: 32}",
+            "texture.cell_resolution",
+            "applies only to texture kind dimples",
+        ),
+        (
+            "{kind: sinusoid_2d, amplitude: 0.4, cell_resolution: 4}",
+            "texture.cell_resolution",
+            "at least 8",
+        ),
+        (
+            "{kind: dimples, amplitude: 0.4, dimple_radius: big}",
+            "texture.dimple_radius",
+            "expected a number",
+        ),
         ("{kind: smooth, amplitude: 0.1}", "texture.amplitude", "no texture amplitude"),
         ("{kind: dimples, amplitude: 0.4, radius: 0.2}", "texture.radius", "unknown key"),
     ],
@@ -125,8 +149,11 @@ def test_sinusoid_cell_texture_matches_closed_form() -> None:
 def test_contact_at_run_time_is_an_error() -> None:
     """Dimples of depth 0.6 and radius 0.45 touch at h0 = 0.6 pi 0.45^2 = 0.38."""
     cfg = load_config(
-        None, ["bearings[0].texture={kind: dimples, amplitude: 0.6, dimple_radius: 0.45, "
-               "cell_resolution: 16}"]
+        None,
+        [
+            "bearings[0].texture={kind: dimples, amplitude: 0.6, dimple_radius: 0.45, "
+            "cell_resolution: 16}"
+        ],
     )
     film = build.film_bearing(cfg, 0)
     assert 0.38 < film.texture.contact_gap < 0.43
@@ -141,8 +168,9 @@ def test_unwritable_cache_warns_and_computes(tmp_path, monkeypatch) -> None:
     monkeypatch.setenv(build.CACHE_ENV, str(blocker))
     with pytest.warns(UserWarning, match="TEXSTAB_CACHE"):
         assert build.texture_cache_dir() is None
-    cfg = load_config(None, ["bearings[0].texture={kind: sinusoid_2d, amplitude: 0.3, "
-                             "cell_resolution: 8}"])
+    cfg = load_config(
+        None, ["bearings[0].texture={kind: sinusoid_2d, amplitude: 0.3, cell_resolution: 8}"]
+    )
     with pytest.warns(UserWarning):
         assert build.film_bearing(cfg, 0).texture.kind == "tabulated"
 

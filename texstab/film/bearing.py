@@ -20,21 +20,17 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from texstab.film.batch import batch_lockstep
 from texstab.film.errors import FilmContactError, FilmConvergenceError
 from texstab.film.flow_factors import Texture
-from texstab.film.lcp import LcpResult, active_set_lcp
 from texstab.film.mesh import FilmMesh
-from texstab.film.reynolds import (
-    Coefficients,
-    adjoint_rate_sensitivity,
-    adjoint_state_sensitivity,
-    assemble,
-    band_matrix,
-    cholesky_banded,
-    min_plain_film,
-    residual,
-    solve_cholesky,
+from texstab.film.reynolds import min_plain_film
+from texstab.film.solver import (
+    FaceOperator,
+    FilmStates,
+    coefficients,
+    forces,
+    jacobians,
+    solve_states,
 )
 
 
@@ -91,8 +87,7 @@ class BatchResult(NamedTuple):
 
 class _Solved(NamedTuple):
     solution: FilmSolution
-    coef: Coefficients
-    lcp: LcpResult
+    states: FilmStates  # the same solve, one state, band order
 
 
 @dataclass(frozen=True, eq=False)
@@ -128,6 +123,7 @@ class FilmBearing:
     max_iter: int = 50
     tol: float = 1e-10
     mesh: FilmMesh = field(init=False, repr=False)
+    operator: FaceOperator = field(init=False, repr=False)
     _scale: NDArray[np.float64] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -147,6 +143,7 @@ class FilmBearing:
         if not isinstance(self.texture, Texture):
             raise TypeError("texture must be a texstab.film.Texture")
         object.__setattr__(self, "mesh", FilmMesh.build(self.n_theta, self.n_zeta))
+        object.__setattr__(self, "operator", FaceOperator.build(self.mesh, self.beta))
         object.__setattr__(self, "_scale", self._state_scale())
 
     # ------------------------------------------------------------------ scales
@@ -187,8 +184,47 @@ class FilmBearing:
         return qa * self._scale
 
     # ------------------------------------------------------------------ solve
+    def _states(
+        self,
+        q: NDArray[np.float64],
+        qdot: NDArray[np.float64],
+        omega: float,
+        active: NDArray[np.bool_],
+        derivatives: bool,
+    ) -> FilmStates:
+        """LCPs at journal states ``q``, ``qdot`` (S, 4) from the starting sets ``active``
+        (S, n_zeta-1, n_theta); contact and argument checks are the caller's."""
+        sc = self._scale
+        p_a = self.edge_pressure(omega)
+        coef = coefficients(
+            self.operator,
+            self.texture,
+            q * sc,
+            qdot * (sc / abs(omega)),
+            1.0 if omega > 0 else -1.0,
+            p_a,
+            derivatives,
+        )
+        act = active.reshape(active.shape[0], -1)[:, self.mesh.perm]
+        return solve_states(self.operator, coef, act, self.tol, self.max_iter)
+
+    def _generalised(self, f: NDArray[np.float64], omega: float) -> NDArray[np.float64]:
+        """Dimensionless pressure integrals (S, 4) -> generalised forces (N, N, N m, N m)."""
+        f *= -self.force_scale(omega)
+        f[:, 2:] *= self.length
+        return f
+
+    def _force_from_pressure(self, pressure: NDArray[np.float64], omega: float) -> NDArray:
+        """Generalised force (4,) of a grid pressure (n_zeta+1, n_theta) (units of P)."""
+        return self._generalised((self.mesh.force_matrix @ pressure.ravel())[None], omega)[0]
+
     def _solve(
-        self, q: ArrayLike, qdot: ArrayLike, omega: float, active: NDArray[np.bool_] | None
+        self,
+        q: ArrayLike,
+        qdot: ArrayLike,
+        omega: float,
+        active: NDArray[np.bool_] | None,
+        derivatives: bool = False,
     ) -> _Solved:
         om = float(omega)
         if not (np.isfinite(om) and om != 0.0):
@@ -197,63 +233,48 @@ class FilmBearing:
         qd = np.asarray(qdot, dtype=float)
         if qd.shape != (4,) or not np.isfinite(qd).all():
             raise ValueError(f"qdot must be a finite array of shape (4,), got {qd!r}")
-        edot = qd * (self._scale / abs(om))
         hmin = min_plain_film(e)
         if not hmin > self.texture.contact_gap:
             raise FilmContactError(hmin, self.texture.contact_gap)
         mesh = self.mesh
-        p_a = self.edge_pressure(om)
-        coef = assemble(mesh, self.texture, self.beta, p_a, e, edot, float(np.sign(om)))
-        rhs_vec = mesh.to_vector(coef.rhs)
-
-        def solve_active(act: NDArray[np.bool_]):
-            c = cholesky_banded(band_matrix(mesh, coef, act))
-            b = np.where(mesh.to_vector(act), rhs_vec, 0.0)
-            return mesh.to_grid(solve_cholesky(c, b)), c
-
         shape = (mesh.n_zeta - 1, mesh.n_theta)
         if active is None:
-            act0 = np.ones(shape, dtype=bool)
+            act0 = np.ones((1, *shape), dtype=bool)
         else:
             act0 = np.asarray(active, dtype=bool)
             if act0.shape != shape:
                 raise ValueError(f"active must have shape {shape}, got {act0.shape}")
-        res = active_set_lcp(
-            solve_active,
-            lambda p: residual(mesh, coef, p),
-            coef.diag,
-            act0,
-            max_iter=self.max_iter,
-            tol=self.tol,
-        )
+            act0 = act0[None]
+        st = self._states(e[None] / self._scale, qd[None], om, act0, derivatives)
         pressure = np.empty((mesh.n_zeta + 1, mesh.n_theta))
-        pressure[0] = p_a
-        pressure[-1] = p_a
-        pressure[1:-1] = res.p
-        force = self._force_from_pressure(pressure, om)
-        converged, message = res.converged, res.message
-        if not (np.all(np.isfinite(pressure)) and np.all(np.isfinite(force))):
+        pressure[0] = pressure[-1] = st.coef.p_a
+        pressure[1:-1] = st.p[0][mesh.pos]
+        force = self._generalised(forces(self.operator, st), om)[0]
+        converged = bool(st.converged[0])
+        its = int(st.iterations[0])
+        if converged:
+            message = f"converged in {its} solve(s)"
+        else:
+            message = (
+                f"active-set LCP not converged after {its} solves (complementarity "
+                f"violation {st.violation[0]:.3g} relative to max p)"
+            )
+        if not np.isfinite(force).all():  # any non-finite pressure reaches the force
             converged = False
             message = f"non-finite film pressure (h0_min = {hmin:.3g}); {message}"
             pressure = np.where(np.isfinite(pressure), pressure, 0.0)
             force = np.where(np.isfinite(force), force, 0.0)
         sol = FilmSolution(
             pressure=pressure,
-            active=res.active,
+            active=st.active[0][mesh.pos],
             force=force,
-            iterations=res.iterations,
+            iterations=its,
             converged=converged,
             message=message,
             pressure_scale=self.pressure_scale(om),
             h0_min=hmin,
         )
-        return _Solved(sol, coef, res)
-
-    def _force_from_pressure(self, pressure: NDArray[np.float64], omega: float) -> NDArray:
-        f = self.mesh.force_matrix @ pressure.ravel()
-        f *= -self.force_scale(omega)
-        f[2:] *= self.length
-        return f
+        return _Solved(sol, st)
 
     def solve(
         self,
@@ -293,26 +314,20 @@ class FilmBearing:
         held fixed (adjoint solves with the four force functionals on the same banded
         Cholesky factor). ``[i, j] = dF_i / dq_j``.
         """
-        solved = self._solve(q, qdot, omega, active)
+        solved = self._solve(q, qdot, omega, active, derivatives=True)
         sol = solved.solution
         self._require(sol)
-        dq, dqd = self._jacobians(solved, float(omega))
-        return sol.force, dq, dqd, sol.active
+        dq, dqd = self._jacobians(solved.states, float(omega))
+        return sol.force, dq[0], dqd[0], sol.active
 
-    def _jacobians(self, solved: _Solved, omega: float) -> tuple[NDArray, NDArray]:
-        m = self.mesh
-        act = solved.lcp.active
-        g = m.adjoint_rhs * act[None]
-        rhs = m.to_vector(g).T  # (n, 4)
-        lam_vec = solve_cholesky(solved.lcp.state, rhs)
-        lam = np.moveaxis(lam_vec[m.pos], -1, 0)  # (4, M-1, N)
-        ds = adjoint_state_sensitivity(m, solved.coef, solved.lcp.p, lam)
-        dr = adjoint_rate_sensitivity(m, lam)
+    def _jacobians(self, states: FilmStates, omega: float) -> tuple[NDArray, NDArray]:
+        """Dimensional ``dF/dq``, ``dF/dqdot`` (S, 4, 4) of solved states."""
+        ds, dr = jacobians(self.operator, states)
         scale_f = np.array([1.0, 1.0, self.length, self.length]) * self.force_scale(omega)
         sq = self._scale
-        dq = scale_f[:, None] * ds * sq[None, :]
-        dqd = scale_f[:, None] * dr * (sq / abs(omega))[None, :]
-        return dq, dqd
+        ds *= scale_f[None, :, None] * sq[None, None, :]
+        dr *= scale_f[None, :, None] * (sq / abs(omega))[None, None, :]
+        return ds, dr
 
     def batch_full(
         self,
@@ -320,16 +335,14 @@ class FilmBearing:
         Qdot: ArrayLike,
         omega: float,
         active: NDArray[np.bool_] | None = None,
-        lockstep: bool = True,
     ) -> BatchResult:
         """Forces and exact Jacobians at ``Nt`` samples ``Q``, ``Qdot`` (Nt, 4).
 
-        Without ``active``, each sample's LCP is warm-started from the previous sample's
-        final active set (sequential). With ``active`` (Nt, n_zeta-1, n_theta), e.g.
-        ``BatchResult.active`` of a previous call at nearby states (the next Newton
-        iterate), every sample starts from its cached set and, with ``lockstep`` (default),
-        all samples are solved together with the per-node work vectorised across samples
-        (:mod:`texstab.film.batch`; same results to round-off, about twice faster).
+        With ``active`` (Nt, n_zeta-1, n_theta), e.g. ``BatchResult.active`` of a previous
+        call at nearby states (the next Newton iterate), every sample starts from its
+        cached set and all samples are solved in lock step, the per-node work vectorised
+        across samples (:mod:`texstab.film.solver`). Without it, each sample's LCP is
+        warm-started from the previous sample's final set (sequential, for a first call).
         Raises :class:`FilmConvergenceError` / :class:`FilmContactError` on failure.
         """
         Qa = np.asarray(Q, dtype=float)
@@ -338,36 +351,62 @@ class FilmBearing:
             raise ValueError(f"Q and Qdot must both have shape (Nt, 4), got {Qa.shape}, {Qd.shape}")
         nt = Qa.shape[0]
         shape = (self.mesh.n_zeta - 1, self.mesh.n_theta)
-        if active is not None:
-            cache = np.asarray(active, dtype=bool)
-            if cache.shape != (nt, *shape):
-                raise ValueError(f"active must have shape {(nt, *shape)}, got {cache.shape}")
-            if lockstep:
-                return batch_lockstep(self, Qa, Qd, omega, cache)
-        else:
-            cache = None
-        F = np.empty((nt, 4))
-        Jq = np.empty((nt, 4, 4))
-        Jd = np.empty((nt, 4, 4))
-        acts = np.empty((nt, *shape), dtype=bool)
-        its = np.empty(nt, dtype=np.intp)
-        prev: NDArray[np.bool_] | None = None
-        for t in range(nt):
-            start = cache[t] if cache is not None else prev
-            try:
-                solved = self._solve(Qa[t], Qd[t], omega, start)
-            except FilmContactError as exc:
-                exc.add_note(f"at time sample {t} of {nt}")
-                raise
-            sol = solved.solution
-            if not sol.converged:
-                raise FilmConvergenceError(f"sample {t}: {sol.message}")
-            F[t] = sol.force
-            Jq[t], Jd[t] = self._jacobians(solved, float(omega))
-            acts[t] = sol.active
-            its[t] = sol.iterations
-            prev = sol.active
-        return BatchResult(F, Jq, Jd, acts, its)
+        om = float(omega)
+        if not (np.isfinite(om) and om != 0.0):
+            raise ValueError(f"omega must be finite and non-zero, got {omega!r}")
+        if not (np.isfinite(Qa).all() and np.isfinite(Qd).all()):
+            raise ValueError("Q and Qdot must be finite")
+        if active is None:
+            F = np.empty((nt, 4))
+            Jq = np.empty((nt, 4, 4))
+            Jd = np.empty((nt, 4, 4))
+            acts = np.empty((nt, *shape), dtype=bool)
+            its = np.empty(nt, dtype=np.intp)
+            prev: NDArray[np.bool_] | None = None
+            for t in range(nt):
+                try:
+                    solved = self._solve(Qa[t], Qd[t], om, prev, derivatives=True)
+                except FilmContactError as exc:
+                    exc.add_note(f"at time sample {t} of {nt}")
+                    raise
+                sol = solved.solution
+                if not sol.converged:
+                    raise FilmConvergenceError(f"sample {t}: {sol.message}")
+                F[t] = sol.force
+                jq, jd = self._jacobians(solved.states, om)
+                Jq[t], Jd[t] = jq[0], jd[0]
+                acts[t] = prev = sol.active
+                its[t] = sol.iterations
+            return BatchResult(F, Jq, Jd, acts, its)
+        cache = np.asarray(active, dtype=bool)
+        if cache.shape != (nt, *shape):
+            raise ValueError(f"active must have shape {(nt, *shape)}, got {cache.shape}")
+        e = Qa * self._scale
+        lo = np.hypot(e[:, 0] - 0.5 * e[:, 2], e[:, 1] - 0.5 * e[:, 3])
+        hi = np.hypot(e[:, 0] + 0.5 * e[:, 2], e[:, 1] + 0.5 * e[:, 3])
+        hmin = 1.0 - np.maximum(lo, hi)
+        bad = ~(hmin > self.texture.contact_gap)
+        if bad.any():
+            t = int(np.flatnonzero(bad)[0])
+            exc = FilmContactError(float(hmin[t]), self.texture.contact_gap)
+            exc.add_note(f"at time sample {t} of {nt}")
+            raise exc
+        st = self._states(Qa, Qd, om, cache, derivatives=True)
+        if not st.converged.all():
+            bad_t = np.flatnonzero(~st.converged)
+            raise FilmConvergenceError(
+                f"active-set LCP not converged after {self.max_iter} solves at samples "
+                f"{bad_t.tolist()[:10]} (violation {st.violation[bad_t].max():.3g} of max p)"
+            )
+        F = self._generalised(forces(self.operator, st), om)
+        if not np.isfinite(F).all():
+            raise FilmConvergenceError(
+                f"non-finite film force at samples "
+                f"{np.flatnonzero(~np.isfinite(F).all(axis=1)).tolist()[:10]}"
+            )
+        Jq, Jd = self._jacobians(st, om)
+        acts = st.active[:, self.mesh.pos]
+        return BatchResult(F, Jq, Jd, acts, st.iterations)
 
     def batch(
         self,
@@ -375,8 +414,7 @@ class FilmBearing:
         Qdot: ArrayLike,
         omega: float,
         active: NDArray[np.bool_] | None = None,
-        lockstep: bool = True,
     ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         """``(F (Nt, 4), dF_dq (Nt, 4, 4), dF_dqdot (Nt, 4, 4))``; see :meth:`batch_full`."""
-        r = self.batch_full(Q, Qdot, omega, active, lockstep)
+        r = self.batch_full(Q, Qdot, omega, active)
         return r.force, r.dF_dq, r.dF_dqdot

@@ -138,12 +138,12 @@ def characteristics_at(bearing: FilmBearing, q: ArrayLike, omega: float) -> Bear
     if q.shape != (4,) or q[2] != 0.0 or q[3] != 0.0:
         raise ValueError("characteristics need an aligned journal q = (u_x, u_y, 0, 0)")
     om = float(omega)
-    solved = bearing._solve(q, np.zeros(4), om, None)
+    solved = bearing._solve(q, np.zeros(4), om, None, derivatives=True)
     sol = solved.solution
     if not sol.converged:
         raise FilmConvergenceError(sol.message)
     F = sol.force
-    jq, jd = bearing._jacobians(solved, om)
+    jq, jd = (a[0] for a in bearing._jacobians(solved.states, om))
     R, L, C, mu = bearing.radius, bearing.length, bearing.clearance, bearing.viscosity
     m = bearing.mesh
     W = -F[:2]

@@ -14,95 +14,111 @@ Problem: find ``p`` with ``w = H p - f``, ``p >= 0``, ``w >= 0``, ``p . w = 0``.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
-from typing import Any
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
 
 
-@dataclass(frozen=True, eq=False)
-class LcpResult:
-    """Outcome of an LCP solve.
+class LcpResult(NamedTuple):
+    """Outcome of ``S`` LCP solves, arrays with a leading sample axis.
 
     Attributes
     ----------
     p, w:
-        Solution and complementary slack, arrays of the problem's shape.
+        Solutions (``p >= 0``) and complementary slacks ``w = H p - f``, shape (S, n).
     active:
-        Boolean array, true where the node is pressurised (``w = 0`` imposed).
+        Boolean (S, n), true where the node is pressurised (``w = 0`` imposed).
     iterations:
-        Number of linear solves performed.
+        Linear solves per sample, (S,).
     converged:
-        Whether complementarity holds to the tolerance.
-    message:
-        Human-readable status.
-    state:
-        Opaque data returned by the last restricted solve (e.g. its factorisation).
+        Whether complementarity holds to the tolerance, (S,).
+    violation:
+        Complementarity violation relative to ``max p`` of each sample, (S,) (0 where
+        converged).
     """
 
     p: NDArray[np.float64]
     w: NDArray[np.float64]
     active: NDArray[np.bool_]
-    iterations: int
-    converged: bool
-    message: str
-    state: Any = None
+    iterations: NDArray[np.intp]
+    converged: NDArray[np.bool_]
+    violation: NDArray[np.float64]
 
 
 def active_set_lcp(
-    solve_active: Callable[[NDArray[np.bool_]], tuple[NDArray[np.float64], Any]],
-    slack: Callable[[NDArray[np.float64]], NDArray[np.float64]],
+    solve_active: Callable[[NDArray[np.intp], NDArray[np.bool_]], NDArray[np.float64]],
+    slack: Callable[[NDArray[np.intp], NDArray[np.float64]], NDArray[np.float64]],
     scale: NDArray[np.float64],
     active0: NDArray[np.bool_],
     max_iter: int = 50,
     tol: float = 1e-10,
 ) -> LcpResult:
-    """Primal-dual active set solution of the LCP.
+    """Primal-dual active set solution of ``S`` independent LCPs in lock step.
+
+    All samples iterate together from their own starting sets; a sample whose set did
+    not change leaves the iteration.
 
     Parameters
     ----------
     solve_active:
-        ``solve_active(A) -> (p, state)`` returns ``p`` with ``p = 0`` off ``A`` and
-        ``(H p - f)_A = 0``.
+        ``solve_active(rows, A) -> p``: for the samples ``rows`` (k,) and their sets
+        ``A`` (k, n), ``p`` (k, n) with ``p = 0`` off ``A`` and ``(H p - f)_A = 0``.
     slack:
-        ``slack(p) -> H p - f``.
+        ``slack(rows, p) -> H p - f`` (k, n) for the samples ``rows``.
     scale:
-        Positive array (the diagonal of ``H``) used to compare ``p`` and ``w``.
+        Positive (S, n) (the diagonal of ``H``) used to compare ``p`` and ``w``.
     active0:
-        Initial guess of the pressurised set (warm start).
+        Initial guesses of the pressurised sets (S, n) (warm start).
     max_iter:
-        Maximum number of linear solves.
+        Maximum number of linear solves per sample.
     tol:
         Relative tolerance on the complementarity violation, in units of ``max(p)``.
     """
     active = np.array(active0, dtype=bool, copy=True)
-    scale_p = 0.0
+    s = active.shape[0]
+    every = np.arange(s)
+    iterations = np.zeros(s, dtype=np.intp)
+    converged = np.zeros(s, dtype=bool)
+    violation = np.zeros(s)
+    todo = every
     p = w = np.zeros(active.shape)
-    state = None
-    for it in range(1, max_iter + 1):
-        p, state = solve_active(active)
-        w = slack(p)
-        wd = w / scale
-        scale_p = max(float(np.max(p, initial=0.0)), np.finfo(float).tiny)
-        thr = tol * scale_p
-        leave = active & (p < -thr)
-        join = ~active & (wd < -thr)
-        if not (leave.any() or join.any()):
-            p = np.where(active, np.maximum(p, 0.0), 0.0)
-            return LcpResult(p, w, active, it, True, f"converged in {it} solve(s)", state)
-        active = (active & ~leave) | join
-    viol = max(float(np.max(-p, initial=0.0)), float(np.max(np.where(active, 0.0, -wd))))
-    return LcpResult(
-        p,
-        w,
-        active,
-        max_iter,
-        False,
-        f"active-set LCP not converged after {max_iter} solves "
-        f"(complementarity violation {viol:.3g} relative to max p {scale_p:.3g})",
-        state,
-    )
+    for it in range(max_iter):
+        full = todo.size == s
+        at = active if full else active[todo]
+        pt = solve_active(todo, at)
+        wt = slack(todo, pt)
+        if it == 0:
+            p, w = pt, wt  # the first iteration covers every sample
+        else:
+            p[todo] = pt
+            w[todo] = wt
+        if full:
+            iterations += 1
+        else:
+            iterations[todo] += 1
+        # complementarity violations: p < 0 on the pressurised set, w / d < 0 off it
+        st = np.where(at, pt, wt / (scale if full else scale[todo]))
+        thr = pt.max(axis=1)
+        np.maximum(thr, _TINY, out=thr)
+        thr *= -tol
+        bad = st < thr[:, None]
+        changed = bad.any(axis=1)
+        if not changed.any():
+            converged[todo] = True
+            todo = todo[:0]
+            break
+        violation[todo] = np.where(changed, st.min(axis=1) / thr, 0.0) * tol
+        active[todo] = at ^ bad  # a violated node switches sides
+        converged[todo[~changed]] = True
+        todo = todo[changed]
+    violation[converged] = 0.0
+    np.maximum(p, 0.0, out=p)
+    p *= active
+    return LcpResult(p, w, active, iterations, converged, violation)
+
+
+_TINY = np.finfo(float).tiny
 
 
 def psor_lcp(
