@@ -114,3 +114,36 @@ def test_lockstep_batch_equals_sequential(texture) -> None:
     with pytest.raises(FilmContactError, match="hr/C") as info:
         b.batch_full(Q2 * np.array([[300.0, 1, 1, 1]]), Qd2, OM, active=first.active)
     assert any("time sample 0" in note for note in info.value.__notes__)
+
+
+def test_first_batch_starts_from_the_rotated_set_of_the_first_sample() -> None:
+    """Axisymmetry: a journal whirling on a centred circle, sampled at multiples of the
+    grid angle, has the same film at every sample rotated with it, so the rotated set of
+    sample 0 is exact and every other sample converges in one solve; the forces rotate
+    with the journal."""
+    b = FilmBearing(R, L, C, MU, 1e5, 0.0, texture=Texture("transverse", 0.2))
+    nt = b.n_theta
+    t = 2 * np.pi * np.arange(nt) / nt
+    amp = 5e-6
+    Q = np.stack([amp * np.cos(t), amp * np.sin(t), 0 * t, 0 * t], 1)
+    Qd = 0.3 * OM * np.stack([-amp * np.sin(t), amp * np.cos(t), 0 * t, 0 * t], 1)
+    res = b.batch_full(Q, Qd, OM)
+    assert res.iterations[0] > 2 and np.all(res.iterations[1:] == 1)
+    cold = b.solve(Q[7], Qd[7], OM)
+    np.testing.assert_allclose(res.force[7], cold.force, rtol=1e-10, atol=1e-12)
+    np.testing.assert_array_equal(res.active[7], cold.active)
+    c, s = np.cos(t), np.sin(t)
+    radial = res.force[:, 0] * c + res.force[:, 1] * s
+    np.testing.assert_allclose(radial, radial[0], rtol=1e-9)
+
+
+def test_batch_of_one_repeated_state_is_solved_once() -> None:
+    b = FilmBearing(R, L, C, MU, 1e5, 0.0)
+    Q = np.tile([3e-6, -2e-6, 1e-4, 0.0], (16, 1))
+    Qd = np.zeros_like(Q)
+    res = b.batch_full(Q, Qd, OM)
+    assert res.iterations[0] > 1 and np.all(res.iterations[1:] == 0)
+    F, Jq, Jd, act = b.force_and_jacobian(Q[0], Qd[0], OM)
+    np.testing.assert_allclose(res.force, np.tile(F, (16, 1)), rtol=1e-12)
+    np.testing.assert_allclose(res.dF_dq[5], Jq, rtol=1e-12, atol=1e-12 * np.abs(Jq).max())
+    np.testing.assert_array_equal(res.active[9], act)

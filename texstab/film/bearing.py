@@ -186,23 +186,22 @@ class FilmBearing:
     # ------------------------------------------------------------------ solve
     def _states(
         self,
-        q: NDArray[np.float64],
+        e: NDArray[np.float64],
         qdot: NDArray[np.float64],
         omega: float,
         active: NDArray[np.bool_],
         derivatives: bool,
     ) -> FilmStates:
-        """LCPs at journal states ``q``, ``qdot`` (S, 4) from the starting sets ``active``
-        (S, n_zeta-1, n_theta); contact and argument checks are the caller's."""
-        sc = self._scale
-        p_a = self.edge_pressure(omega)
+        """LCPs at dimensionless states ``e`` (S, 4) with journal velocities ``qdot``
+        (S, 4) (m/s, rad/s) from the starting sets ``active`` (S, n_zeta-1, n_theta);
+        contact and argument checks are the caller's."""
         coef = coefficients(
             self.operator,
             self.texture,
-            q * sc,
-            qdot * (sc / abs(omega)),
+            e,
+            qdot * (self._scale / abs(omega)),
             1.0 if omega > 0 else -1.0,
-            p_a,
+            self.edge_pressure(omega),
             derivatives,
         )
         act = active.reshape(active.shape[0], -1)[:, self.mesh.perm]
@@ -245,7 +244,7 @@ class FilmBearing:
             if act0.shape != shape:
                 raise ValueError(f"active must have shape {shape}, got {act0.shape}")
             act0 = act0[None]
-        st = self._states(e[None] / self._scale, qd[None], om, act0, derivatives)
+        st = self._states(e[None], qd[None], om, act0, derivatives)
         pressure = np.empty((mesh.n_zeta + 1, mesh.n_theta))
         pressure[0] = pressure[-1] = st.coef.p_a
         pressure[1:-1] = st.p[0][mesh.pos]
@@ -341,8 +340,10 @@ class FilmBearing:
         With ``active`` (Nt, n_zeta-1, n_theta), e.g. ``BatchResult.active`` of a previous
         call at nearby states (the next Newton iterate), every sample starts from its
         cached set and all samples are solved in lock step, the per-node work vectorised
-        across samples (:mod:`texstab.film.solver`). Without it, each sample's LCP is
-        warm-started from the previous sample's final set (sequential, for a first call).
+        across samples (:mod:`texstab.film.solver`). Without it (a first call), the first
+        sample is solved from a full film and its final set, rotated with the journal,
+        starts every other sample; samples that are all one state (a harmonic balance
+        started from rest) are solved once.
         Raises :class:`FilmConvergenceError` / :class:`FilmContactError` on failure.
         """
         Qa = np.asarray(Q, dtype=float)
@@ -356,31 +357,6 @@ class FilmBearing:
             raise ValueError(f"omega must be finite and non-zero, got {omega!r}")
         if not (np.isfinite(Qa).all() and np.isfinite(Qd).all()):
             raise ValueError("Q and Qdot must be finite")
-        if active is None:
-            F = np.empty((nt, 4))
-            Jq = np.empty((nt, 4, 4))
-            Jd = np.empty((nt, 4, 4))
-            acts = np.empty((nt, *shape), dtype=bool)
-            its = np.empty(nt, dtype=np.intp)
-            prev: NDArray[np.bool_] | None = None
-            for t in range(nt):
-                try:
-                    solved = self._solve(Qa[t], Qd[t], om, prev, derivatives=True)
-                except FilmContactError as exc:
-                    exc.add_note(f"at time sample {t} of {nt}")
-                    raise
-                sol = solved.solution
-                if not sol.converged:
-                    raise FilmConvergenceError(f"sample {t}: {sol.message}")
-                F[t] = sol.force
-                jq, jd = self._jacobians(solved.states, om)
-                Jq[t], Jd[t] = jq[0], jd[0]
-                acts[t] = prev = sol.active
-                its[t] = sol.iterations
-            return BatchResult(F, Jq, Jd, acts, its)
-        cache = np.asarray(active, dtype=bool)
-        if cache.shape != (nt, *shape):
-            raise ValueError(f"active must have shape {(nt, *shape)}, got {cache.shape}")
         e = Qa * self._scale
         lo = np.hypot(e[:, 0] - 0.5 * e[:, 2], e[:, 1] - 0.5 * e[:, 3])
         hi = np.hypot(e[:, 0] + 0.5 * e[:, 2], e[:, 1] + 0.5 * e[:, 3])
@@ -391,7 +367,21 @@ class FilmBearing:
             exc = FilmContactError(float(hmin[t]), self.texture.contact_gap)
             exc.add_note(f"at time sample {t} of {nt}")
             raise exc
-        st = self._states(Qa, Qd, om, cache, derivatives=True)
+        extra = 0
+        if active is None:
+            if not (np.ptp(Qa, axis=0).any() or np.ptp(Qd, axis=0).any()):
+                # one state at every sample (a harmonic balance started from rest): solve once
+                full = np.ones((1, *shape), dtype=bool)
+                one = self.batch_full(Qa[:1], Qd[:1], om, full)
+                out = BatchResult(*(np.repeat(a, nt, axis=0) for a in one))
+                out.iterations[1:] = 0  # the copies took no solve
+                return out
+            cache, extra = self._rotated_starts(Qa, Qd, om)
+        else:
+            cache = np.asarray(active, dtype=bool)
+            if cache.shape != (nt, *shape):
+                raise ValueError(f"active must have shape {(nt, *shape)}, got {cache.shape}")
+        st = self._states(e, Qd, om, cache, derivatives=True)
         if not st.converged.all():
             bad_t = np.flatnonzero(~st.converged)
             raise FilmConvergenceError(
@@ -406,7 +396,25 @@ class FilmBearing:
             )
         Jq, Jd = self._jacobians(st, om)
         acts = st.active[:, self.mesh.pos]
+        st.iterations[0] += extra  # the solve that made the rotated starts
         return BatchResult(F, Jq, Jd, acts, st.iterations)
+
+    def _rotated_starts(
+        self, Q: NDArray[np.float64], Qdot: NDArray[np.float64], omega: float
+    ) -> tuple[NDArray[np.bool_], int]:
+        """Starting sets (Nt, n_zeta-1, n_theta) for samples without a cache, and the
+        linear solves they took: the first sample solved from a full film, its set rotated
+        to every other sample by the change of the journal's angular position (the film
+        is axisymmetric: a rotated journal state has the rotated solution; the LCP
+        corrects the rest)."""
+        sol = self._solve(Q[0], Qdot[0], omega, None).solution
+        if not sol.converged:
+            raise FilmConvergenceError(f"sample 0: {sol.message}")
+        phi = np.arctan2(Q[:, 1], Q[:, 0])
+        shift = np.rint((phi - phi[0]) / self.mesh.d_theta).astype(np.intp)
+        n_th = self.mesh.n_theta
+        cols = (np.arange(n_th)[None, :] - shift[:, None]) % n_th  # (Nt, N)
+        return sol.active[:, cols].transpose(1, 0, 2), sol.iterations
 
     def batch(
         self,

@@ -68,6 +68,8 @@ class BearingForces:
             sl = slice(4 * i, 4 * i + 4)
             cache = self._active[i]
             warm = cache if cache is not None and cache.shape[0] == nt else None
+            if warm is not None and nt > 1 and not (warm != warm[:1]).any():
+                warm = None  # sets of one state (e.g. from rest): rotated starts do better
             try:
                 r = bearing.batch_full(x[:, sl], v[:, sl], self.speed, warm)
             except FilmContactError as err:
@@ -76,7 +78,7 @@ class BearingForces:
                 raise ForceEvaluationError(
                     f"bearing {self.names[i]}: film LCP did not converge: {err}"
                 ) from err
-            self.n_film_solves += nt
+            self.n_film_solves += int(np.count_nonzero(r.iterations))
             self._active[i] = r.active
             f[:, sl] = r.force
             jx[:, sl, sl] = r.dF_dq
