@@ -71,6 +71,25 @@ def test_long_bearing_midplane_pressure_is_sommerfeld() -> None:
     record_validation(float(err))
 
 
+def test_long_bearing_midplane_load_per_length_is_sommerfeld() -> None:
+    """The long-bearing theory describes the load per unit length away from the ends: at
+    the mid-plane it tends to Sommerfeld's as L/D grows, < 1 % at L/D = 8 (the end
+    boundary layers, about R wide, decay like exp(-L/D))."""
+    eps = 0.5
+    errs = []
+    for ld in (1.0, 2.0, 4.0, 8.0):
+        b = bearing(ld, 96, 96, 10.0)
+        _, _, s = load(b, eps)
+        assert s.active.all()
+        p_mid = s.pressure[b.n_zeta // 2] - 10.0
+        th = b.mesh.theta
+        w_mid = np.hypot(np.sum(p_mid * np.cos(th)), np.sum(p_mid * np.sin(th))) * b.mesh.d_theta
+        errs.append(abs(w_mid / refs.sommerfeld_load(eps) - 1))
+    assert errs[0] > errs[1] > errs[2] > errs[3]
+    assert errs[-1] < 0.01
+    record_validation(float(errs[-1]))
+
+
 def test_long_bearing_load_tends_to_sommerfeld() -> None:
     """Load deficit vs Sommerfeld is side leakage ~ D/L: shrinks as L/D grows."""
     eps = 0.5
@@ -86,11 +105,14 @@ def test_long_bearing_load_tends_to_sommerfeld() -> None:
     assert np.ptp(scaled) < 0.1 * scaled.mean()
 
 
-@pytest.mark.parametrize("l_over_d", [0.25, 1.0, 4.0])
+@pytest.mark.parametrize("l_over_d", [0.25, 1.0, 4.0, 8.0])
 def test_small_eccentricity_finite_bearing_exact(l_over_d: float) -> None:
-    """Linearised full-film finite bearing (analytic in zeta): load within 0.3 %."""
+    """Linearised full-film finite bearing (analytic in zeta): load within 0.3 %. At
+    L/D = 8 this is the exact side-leakage deficit of the total load against Sommerfeld,
+    (D/L) tanh(L/D) = 12.5 %, which is why the total load cannot approach Sommerfeld's
+    faster than D/L."""
     eps = 0.01
-    w, phi, _ = load(bearing(l_over_d, 48, 48, 1.0), eps)
+    w, phi, _ = load(bearing(l_over_d, 48, 96 if l_over_d > 4 else 48, 1.0), eps)
     ref = refs.linear_finite_load(eps, 1 / (2 * l_over_d))
     assert w == pytest.approx(ref, rel=3e-3)
     assert phi == pytest.approx(90.0, abs=1e-6)
