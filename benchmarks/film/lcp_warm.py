@@ -10,7 +10,8 @@ and ahead of the centre (about a fifth of the film cavitated). Timed:
   matrix, banded Cholesky ``dpbsv``, complementarity check), warm;
 * ``assembly``: the face coefficients of one journal state;
 * baselines: one banded Cholesky ``dpbtrf`` + ``dpbtrs`` of the same (restricted) band
-  matrix, and one sparse LU (``splu``) + solve of it in CSC form (the issue's baseline).
+  matrix, and one sparse LU (SuperLU ``splu``, the fastest of its column orderings
+  on this matrix, chosen at start-up) + solve of it in CSC form (the issue's baseline).
 
 Target: ``solve warm`` <= 1.5 x the banded factorisation + solve.
 
@@ -20,6 +21,7 @@ Target: ``solve warm`` <= 1.5 x the banded factorisation + solve.
 from __future__ import annotations
 
 import argparse
+import timeit
 
 import numpy as np
 import scipy.sparse as sp
@@ -87,13 +89,19 @@ def main() -> None:
     ab = np.ascontiguousarray(ab.T)
     rhs = np.where(act_vec[0], coef.rhs[0], 0.0)
     csc = sparse_from_band(ab)
+    order = min(
+        ("COLAMD", "MMD_AT_PLUS_A", "MMD_ATA", "NATURAL"),
+        key=lambda o: min(
+            timeit.repeat(lambda: splu(csc, permc_spec=o).solve(rhs), number=20, repeat=3)
+        ),
+    )
 
     funcs = {
         "solve warm": lambda: b.solve(q, zero, OMEGA, act),
         "LCP only": lambda: solve_states(op, coef, act_vec, b.tol, b.max_iter),
         "assembly": assembly,
         "banded Cholesky factor + solve": lambda: factor_solve(ab, rhs),
-        "sparse LU (splu) factor + solve": lambda: splu(csc).solve(rhs),
+        "sparse LU (splu) factor + solve": lambda: splu(csc, permc_spec=order).solve(rhs),
     }
     # same answer from every path
     x = factor_solve(ab, rhs)
@@ -112,7 +120,7 @@ def main() -> None:
         f"cold solve: {cold.iterations} LCP solves, warm: {warm.iterations}; "
         f"cavitated nodes {int((~act).sum())} of {act.size}"
     )
-    print(f"median over {args.repeats} repeats of {args.number} calls")
+    print(f"median over {args.repeats} repeats of {args.number} calls; splu ordering {order}")
     print(table(rows, ("operation", "time [us]", "IQR", "ratio to banded factor + solve")))
     r = ratio(t, "solve warm", "sparse LU (splu) factor + solve")
     print(

@@ -146,4 +146,5 @@ def test_batch_of_one_repeated_state_is_solved_once() -> None:
     F, Jq, Jd, act = b.force_and_jacobian(Q[0], Qd[0], OM)
     np.testing.assert_allclose(res.force, np.tile(F, (16, 1)), rtol=1e-12)
     np.testing.assert_allclose(res.dF_dq[5], Jq, rtol=1e-12, atol=1e-12 * np.abs(Jq).max())
+    np.testing.assert_allclose(res.dF_dqdot[11], Jd, rtol=1e-12, atol=1e-12 * np.abs(Jd).max())
     np.testing.assert_array_equal(res.active[9], act)

@@ -172,3 +172,26 @@ def test_random_states_converge_to_complementary_solutions(kind, ecc, ang, tilt,
     assert s.converged, s.message
     assert np.isfinite(s.pressure).all() and s.pressure.min() >= 0.0
     assert s.iterations <= 15
+
+
+@pytest.mark.parametrize("texture", [Texture(), Texture("transverse", 0.3)], ids=lambda t: t.kind)
+def test_face_form_equals_grid_form_assembly(texture) -> None:
+    """The solver's face-form operator (band order) and the grid-form ``assemble`` used by
+    JFO and the characteristics are the same discretisation."""
+    from texstab.film.reynolds import assemble
+    from texstab.film.solver import coefficients
+
+    b = FilmBearing(R, L, C, MU, 1e5, -1e5, texture=texture, n_theta=16, n_zeta=6)
+    e = np.array([0.3, -0.2, 0.1, 0.05])
+    ed = np.array([0.02, 0.01, -0.03, 0.0])
+    p_a = b.edge_pressure(OM)
+    grid = assemble(b.mesh, texture, b.beta, p_a, e, ed, -1.0)
+    face = coefficients(b.operator, texture, e[None], ed[None], -1.0, p_a, True)
+    m = b.mesh
+    np.testing.assert_allclose(face.diag[0], m.to_vector(grid.diag), rtol=1e-14)
+    np.testing.assert_allclose(face.rhs[0], m.to_vector(grid.rhs), rtol=1e-13, atol=1e-15)
+    H, f = dense_fv_system(
+        b, e * np.array([C, C, C / L, C / L]), ed * OM * np.array([C, C, C / L, C / L]), -OM
+    )
+    np.testing.assert_allclose(m.to_grid(face.diag[0]).ravel(), np.diag(H), rtol=1e-12)
+    np.testing.assert_allclose(m.to_grid(face.rhs[0]).ravel(), f, rtol=1e-12, atol=1e-15)

@@ -1,5 +1,6 @@
-"""Finite-volume homogenized Reynolds operator, its banded Cholesky solver and
-the adjoint sensitivities used by the exact film Jacobians.
+"""Finite-volume homogenized Reynolds operator on the grid (the readable form; the
+film solves use the same operator written on faces in band order,
+:mod:`texstab.film.solver`).
 
 Dimensionless problem on the grid of :class:`~texstab.film.mesh.FilmMesh`::
 
@@ -28,12 +29,9 @@ from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.linalg import get_lapack_funcs
 
 from texstab.film.flow_factors import Texture, flow_factors
 from texstab.film.mesh import FilmMesh
-
-_PBTRF, _PBTRS = get_lapack_funcs(("pbtrf", "pbtrs"), dtype=np.float64)
 
 
 class Coefficients(NamedTuple):
@@ -117,98 +115,3 @@ def assemble(
         rhs=rhs,
         p_a=float(p_a),
     )
-
-
-def apply_operator(
-    mesh: FilmMesh, coef: Coefficients, p: NDArray[np.float64]
-) -> NDArray[np.float64]:
-    """``H p`` for interior pressures ``p`` (M-1, N) (Dirichlet data excluded)."""
-    hp = coef.diag * p
-    hp -= coef.t_theta * p[:, mesh.j_next]
-    hp -= coef.t_prev * p[:, mesh.j_prev]
-    tz = coef.t_zeta[1:-1]
-    hp[:-1] -= tz * p[1:]
-    hp[1:] -= tz * p[:-1]
-    return hp
-
-
-def residual(mesh: FilmMesh, coef: Coefficients, p: NDArray[np.float64]) -> NDArray[np.float64]:
-    """``w = H p - f`` on the interior grid (M-1, N)."""
-    w = apply_operator(mesh, coef, p)
-    w -= coef.rhs
-    return w
-
-
-def band_matrix(
-    mesh: FilmMesh, coef: Coefficients, active: NDArray[np.bool_] | None = None
-) -> NDArray[np.float64]:
-    """Lower band storage (kd+1, n) of ``H`` restricted to the active set.
-
-    Rows and columns of inactive nodes are replaced by the identity, so the matrix stays
-    symmetric positive definite and ``x_A = H_AA^-1 b_A`` solves it for ``b_N = 0``.
-    """
-    n = mesh.n_unknowns
-    ab = np.zeros((mesh.kd + 1) * n)
-    t_t = -coef.t_theta
-    t_z = -coef.t_zeta[1:-1]
-    if active is None:
-        ab[mesh.pos] = coef.diag
-        ab[mesh.idx_theta] = t_t
-        ab[mesh.idx_zeta] = t_z
-    else:
-        af = active.astype(float)
-        ab[mesh.pos] = np.where(active, coef.diag, 1.0)
-        ab[mesh.idx_theta] = t_t * af * af[:, mesh.j_next]
-        ab[mesh.idx_zeta] = t_z * af[:-1] * af[1:]
-    return ab.reshape(mesh.kd + 1, n)
-
-
-def cholesky_banded(ab: NDArray[np.float64]) -> NDArray[np.float64]:
-    """LAPACK ``dpbtrf`` of a lower band matrix; raises ``LinAlgError`` if not SPD."""
-    c, info = _PBTRF(ab, lower=1, overwrite_ab=1)
-    if info != 0:
-        raise np.linalg.LinAlgError(f"banded Cholesky failed (dpbtrf info={info})")
-    return c
-
-
-def solve_cholesky(c: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Solve with a :func:`cholesky_banded` factor; ``b`` (n,) or (n, k)."""
-    x, info = _PBTRS(c, b, lower=1)
-    if info != 0:
-        raise np.linalg.LinAlgError(f"banded solve failed (dpbtrs info={info})")
-    return x
-
-
-def adjoint_state_sensitivity(
-    mesh: FilmMesh, coef: Coefficients, p: NDArray[np.float64], lam: NDArray[np.float64]
-) -> NDArray[np.float64]:
-    """``lam_m^T dr/de_k`` for adjoint fields ``lam`` (K, M-1, N), shape (K, 4).
-
-    ``p`` is the interior pressure (M-1, N) (Dirichlet rows hold ``coef.p_a``); ``r`` the
-    discrete residual of the module docstring, whose dependence on ``e`` is through the
-    face films (``dh0/de`` tabulated in ``mesh.dh_de``).
-    """
-    k = lam.shape[0]
-    n_th = mesh.n_theta
-    jn = mesh.j_next
-    dl_t = lam - lam[:, :, jn]
-    a_t = (coef.dt_theta * (p - p[:, jn]) + coef.db_theta)[None] * dl_t
-    pf = np.empty((p.shape[0] + 2, n_th))
-    pf[0] = coef.p_a
-    pf[-1] = coef.p_a
-    pf[1:-1] = p
-    lf = np.zeros((k, p.shape[0] + 2, n_th))
-    lf[:, 1:-1] = lam
-    a_z = (coef.dt_zeta * (pf[:-1] - pf[1:]))[None] * (lf[:, :-1] - lf[:, 1:])
-    nt, nz = mesh.n_tf, mesh.n_zf
-    return (
-        a_t.reshape(k, -1) @ mesh.dh_de[:, :nt].T
-        + a_z.reshape(k, -1) @ mesh.dh_de[:, nt : nt + nz].T
-    )
-
-
-def adjoint_rate_sensitivity(mesh: FilmMesh, lam: NDArray[np.float64]) -> NDArray[np.float64]:
-    """``lam_m^T dr/dedot_k`` for adjoint fields ``lam`` (K, M-1, N), shape (K, 4)."""
-    k = lam.shape[0]
-    start = mesh.n_tf + mesh.n_zf
-    return (mesh.d_theta * mesh.d_zeta) * (lam.reshape(k, -1) @ mesh.dh_de[:, start:].T)
