@@ -6,7 +6,11 @@ the stability boundary (the threshold x 1.05, where transients decay slowly),
 Newton on the exact film Jacobians to 1e-10 C, started from the static
 equilibrium) runs until the orbit radius of every revolution stays within
 0.5 % of the HBM orbit; its time to get there is compared with one HBM solve
-(and with HBM + Floquet).
+at the default Newton tolerance (1e-8 on the relative residual), with HBM +
+Floquet, and with the HBM solve at the accuracy asked of ``simulate``: the
+loosest Newton tolerance of 1e-3, 1e-4, 1e-5, ... whose orbit lies within 0.5 %
+of the tight one (both methods then stop once their orbit is within 0.5 % of
+the steady state).
 
     python benchmarks/system/bench_hbm_vs_simulate.py
 """
@@ -25,6 +29,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from timing import median_time
+
+from dataclasses import replace
 
 from texstab.config import load_config
 from texstab.system.model import RotorBearingSystem
@@ -57,6 +63,14 @@ def compare(system, unbalance: float, revolutions: int) -> dict[str, float]:
     t_full, full = median_time(lambda: solve_operating_point(system, SPEED, unbalance),
                                repeats=3)
     assert full.stable, "the benchmark point must be stable"
+    for tol in (1e-3, 1e-4, 1e-5, 1e-6, 1e-7):
+        loose = replace(system.config.solver, tolerance=tol)
+        rough = solve_operating_point(system, SPEED, unbalance, loose, stability=False)
+        dev = abs(rough.amplitudes["orbit_A"] / op.amplitudes["orbit_A"] - 1)
+        if rough.converged and dev < 5e-3:
+            break
+    t_loose, _ = median_time(lambda: solve_operating_point(system, SPEED, unbalance, loose,
+                                                           stability=False), repeats=3)
     t0 = time.perf_counter()
     sim = simulate(system, SPEED, unbalance, revolutions=revolutions, steps_per_revolution=STEPS)
     t_sim_total = time.perf_counter() - t0
@@ -66,7 +80,9 @@ def compare(system, unbalance: float, revolutions: int) -> dict[str, float]:
         raise RuntimeError(f"not settled within {revolutions} revolutions")
     t_sim = t_sim_total * n / revolutions
     return {"unbalance_g_mm": unbalance * 1e6, "rho": full.spectral_radius,
-            "revolutions": n, "t_sim": t_sim, "t_hbm": t_hbm, "t_hbm_floquet": t_full}
+            "revolutions": n, "t_sim": t_sim, "t_hbm": t_hbm, "t_hbm_floquet": t_full,
+            "t_loose": t_loose, "loose_iterations": rough.iterations, "loose_dev": dev,
+            "loose_tol": tol}
 
 
 def main() -> None:
@@ -80,12 +96,17 @@ def main() -> None:
             ("near the boundary (1.05 x threshold)", compare(system, 1.05 * hi, 400))]
     print(f"stability threshold at {SPEED:g} rad/s ~ {hi * 1e6:.4f} g mm")
     print("| point | unbalance [g mm] | spectral radius | revolutions to 0.5 % | simulate [s] "
-          "| HBM [s] | HBM + Floquet [s] | simulate / HBM | simulate / (HBM + Floquet) |")
-    print("|---|---|---|---|---|---|---|---|---|")
+          "| HBM [s] | HBM + Floquet [s] | simulate / HBM | simulate / (HBM + Floquet) "
+          "| HBM to 0.5 % [s] (tolerance, iterations, orbit error) "
+          "| simulate / HBM, both to 0.5 % |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for name, r in rows:
         print(f"| {name} | {r['unbalance_g_mm']:.4f} | {r['rho']:.4f} | {r['revolutions']} | "
               f"{r['t_sim']:.2f} | {r['t_hbm']:.3f} | {r['t_hbm_floquet']:.3f} | "
-              f"{r['t_sim'] / r['t_hbm']:.0f} | {r['t_sim'] / r['t_hbm_floquet']:.0f} |")
+              f"{r['t_sim'] / r['t_hbm']:.0f} | {r['t_sim'] / r['t_hbm_floquet']:.0f} | "
+              f"{r['t_loose']:.3f} ({r['loose_tol']:.0e}, {r['loose_iterations']}, "
+              f"{r['loose_dev']:.1e}) | "
+              f"{r['t_sim'] / r['t_loose']:.0f} |")
 
 
 if __name__ == "__main__":

@@ -12,7 +12,9 @@ Film contact and LCP non-convergence become
 solvers turn into a failed point.  The active sets of the last call are kept
 and warm-start the next call with the same number of samples (Newton
 iterations move the orbit little, so most LCPs then converge in one or two
-iterations).
+iterations); sets that are all one state's (the first residual of a harmonic
+balance from rest) are dropped instead, and the film batch starts from the
+first sample's set rotated with the journal (``FilmBearing.batch_full``).
 """
 
 from __future__ import annotations
