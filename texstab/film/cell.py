@@ -39,7 +39,6 @@ from typing import Any
 import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
-from scipy.interpolate import CubicSpline
 from scipy.sparse.linalg import splu
 
 from texstab.film.errors import FilmContactError
@@ -230,6 +229,10 @@ class TabulatedFlowFactors:
     _splines: tuple = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
+        # imported here: scipy.interpolate (with scipy.optimize and scipy.special) adds
+        # 0.3 s to every worker's start-up, and only tabulated textures need it
+        from scipy.interpolate import CubicSpline
+
         sps = tuple(
             CubicSpline(self.h0, v, bc_type="not-a-knot") for v in (self.a11, self.a22, self.b1)
         )

@@ -15,7 +15,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg as sla
-from scipy.optimize import brentq
 
 from texstab.hbm.solver import solve_hbm
 from texstab.system.model import RotorBearingSystem
@@ -149,7 +148,7 @@ class OnsetResult:
 def refine_onset(system: RotorBearingSystem, low: float, high: float, xtol: float = 1e-4) -> float:
     """Speed (rad/s) in [low, high] where the equilibrium growth rate is zero (Brent)."""
     return float(
-        brentq(lambda w: static_equilibrium(system, w).growth_rate, low, high, xtol=xtol * low)
+        _brentq(lambda w: static_equilibrium(system, w).growth_rate, low, high, xtol=xtol * low)
     )
 
 
@@ -170,10 +169,18 @@ def whirl_onset(
         a, b = speeds[i], speeds[i + 1]
         if refine:
             onsets.append(
-                brentq(lambda w: static_equilibrium(system, w).growth_rate, a, b, xtol=xtol * a)
+                _brentq(lambda w: static_equilibrium(system, w).growth_rate, a, b, xtol=xtol * a)
             )
         else:
             onsets.append(a - rates[i] * (b - a) / (rates[i + 1] - rates[i]))
     return OnsetResult(
         speeds=speeds, growth_rates=rates, whirl_frequencies=freqs, onset_speeds=np.array(onsets)
     )
+
+
+def _brentq(f, a: float, b: float, xtol: float) -> float:
+    """``scipy.optimize.brentq``, imported on first use (scipy.optimize adds 0.15 s to
+    the start-up of every study worker, and only the onset search needs it)."""
+    from scipy.optimize import brentq
+
+    return float(brentq(f, a, b, xtol=xtol))
