@@ -75,21 +75,22 @@ def active_set_lcp(
     tol:
         Relative tolerance on the complementarity violation, in units of ``max(p)``.
     """
+    if max_iter < 1:
+        raise ValueError(f"max_iter must be >= 1, got {max_iter}")
     active = np.array(active0, dtype=bool, copy=True)
     s = active.shape[0]
-    every = np.arange(s)
     iterations = np.zeros(s, dtype=np.intp)
     converged = np.zeros(s, dtype=bool)
     violation = np.zeros(s)
-    todo = every
-    p = w = np.zeros(active.shape)
+    todo = np.arange(s)
+    p = w = np.empty((0, 0))  # the first iteration covers every sample and sets them
     for it in range(max_iter):
         full = todo.size == s
         at = active if full else active[todo]
         pt = solve_active(todo, at)
         wt = slack(todo, pt)
         if it == 0:
-            p, w = pt, wt  # the first iteration covers every sample
+            p, w = pt, wt
         else:
             p[todo] = pt
             w[todo] = wt
