@@ -140,6 +140,11 @@ class FilmBearing:
             )
         object.__setattr__(self, "p_ambient", pa)
         object.__setattr__(self, "p_cavitation", pc)
+        if int(self.max_iter) < 1 or not (float(self.tol) > 0.0):
+            raise ValueError(
+                f"need max_iter >= 1 and tol > 0, got max_iter={self.max_iter!r}, "
+                f"tol={self.tol!r}"
+            )
         if not isinstance(self.texture, Texture):
             raise TypeError("texture must be a texstab.film.Texture")
         object.__setattr__(self, "mesh", FilmMesh.build(self.n_theta, self.n_zeta))
