@@ -106,3 +106,19 @@ def test_centred_full_film_is_half_frequency_whirl(texture, omega) -> None:
     np.testing.assert_allclose(K, omega * db1 / 2 * kappa * D @ J, atol=1e-10 * np.abs(K).max())
     assert abs(K[0, 0]) < 1e-10 * abs(K[0, 1]) and abs(K[1, 1]) < 1e-10 * abs(K[0, 1])
     assert np.all(np.linalg.eigvalsh(0.5 * (D + D.T)) > 0)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"clearance": -1e-5}, "clearance must be a positive"),
+        ({"viscosity": 0.0}, "viscosity must be a positive"),
+        ({"p_ambient": -1.0, "p_cavitation": 0.0}, "p_ambient >= p_cavitation"),
+        ({"max_iter": 0}, "max_iter >= 1"),
+        ({"tol": 0.0}, "tol > 0"),
+    ],
+)
+def test_bad_bearing_arguments_are_named(kwargs, match) -> None:
+    args = {"radius": R, "length": L, "clearance": C, "viscosity": MU} | kwargs
+    with pytest.raises(ValueError, match=match):
+        FilmBearing(**args)
