@@ -135,6 +135,12 @@ def test_first_batch_starts_from_the_rotated_set_of_the_first_sample() -> None:
     c, s = np.cos(t), np.sin(t)
     radial = res.force[:, 0] * c + res.force[:, 1] * s
     np.testing.assert_allclose(radial, radial[0], rtol=1e-9)
+    # a cache of one state's sets (e.g. from a harmonic balance's start at rest) is
+    # replaced by the same rotated starts
+    rest = b.batch_full(np.zeros_like(Q), np.zeros_like(Qd), OM)
+    again = b.batch_full(Q, Qd, OM, active=rest.active)
+    assert np.all(again.iterations[1:] == 1)
+    np.testing.assert_allclose(again.force, res.force, rtol=1e-10, atol=1e-12)
 
 
 def test_batch_of_one_repeated_state_is_solved_once() -> None:

@@ -142,8 +142,7 @@ class FilmBearing:
         object.__setattr__(self, "p_cavitation", pc)
         if int(self.max_iter) < 1 or not (float(self.tol) > 0.0):
             raise ValueError(
-                f"need max_iter >= 1 and tol > 0, got max_iter={self.max_iter!r}, "
-                f"tol={self.tol!r}"
+                f"need max_iter >= 1 and tol > 0, got max_iter={self.max_iter!r}, tol={self.tol!r}"
             )
         if not isinstance(self.texture, Texture):
             raise TypeError("texture must be a texstab.film.Texture")
@@ -212,6 +211,19 @@ class FilmBearing:
         act = active.reshape(active.shape[0], -1)[:, self.mesh.perm]
         return solve_states(self.operator, coef, act, self.tol, self.max_iter)
 
+    def _check_contact(self, e: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Minimum plain film (S,) of states ``e`` (S, 4); raises
+        :class:`FilmContactError` (noting the sample when S > 1) where it touches."""
+        hmin = min_plain_film(e)
+        bad = ~(hmin > self.texture.contact_gap)
+        if bad.any():
+            t = int(np.flatnonzero(bad)[0])
+            exc = FilmContactError(float(hmin[t]), self.texture.contact_gap)
+            if e.shape[0] > 1:
+                exc.add_note(f"at time sample {t} of {e.shape[0]}")
+            raise exc
+        return hmin
+
     def _generalised(self, f: NDArray[np.float64], omega: float) -> NDArray[np.float64]:
         """Dimensionless pressure integrals (S, 4) -> generalised forces (N, N, N m, N m)."""
         f *= -self.force_scale(omega)
@@ -237,9 +249,7 @@ class FilmBearing:
         qd = np.asarray(qdot, dtype=float)
         if qd.shape != (4,) or not np.isfinite(qd).all():
             raise ValueError(f"qdot must be a finite array of shape (4,), got {qd!r}")
-        hmin = min_plain_film(e)
-        if not hmin > self.texture.contact_gap:
-            raise FilmContactError(hmin, self.texture.contact_gap)
+        hmin = float(self._check_contact(e[None])[0])
         mesh = self.mesh
         shape = (mesh.n_zeta - 1, mesh.n_theta)
         if active is None:
@@ -345,10 +355,11 @@ class FilmBearing:
         With ``active`` (Nt, n_zeta-1, n_theta), e.g. ``BatchResult.active`` of a previous
         call at nearby states (the next Newton iterate), every sample starts from its
         cached set and all samples are solved in lock step, the per-node work vectorised
-        across samples (:mod:`texstab.film.solver`). Without it (a first call), the first
-        sample is solved from a full film and its final set, rotated with the journal,
-        starts every other sample; samples that are all one state (a harmonic balance
-        started from rest) are solved once.
+        across samples (:mod:`texstab.film.solver`). Without it (a first call), or when
+        it holds one state's sets for samples that differ (the call after a harmonic
+        balance's start from rest), the first sample is solved and its final set,
+        rotated with the journal, starts every other sample; samples that are all one
+        state are solved once.
         Raises :class:`FilmConvergenceError` / :class:`FilmContactError` on failure.
         """
         Qa = np.asarray(Q, dtype=float)
@@ -363,29 +374,24 @@ class FilmBearing:
         if not (np.isfinite(Qa).all() and np.isfinite(Qd).all()):
             raise ValueError("Q and Qdot must be finite")
         e = Qa * self._scale
-        lo = np.hypot(e[:, 0] - 0.5 * e[:, 2], e[:, 1] - 0.5 * e[:, 3])
-        hi = np.hypot(e[:, 0] + 0.5 * e[:, 2], e[:, 1] + 0.5 * e[:, 3])
-        hmin = 1.0 - np.maximum(lo, hi)
-        bad = ~(hmin > self.texture.contact_gap)
-        if bad.any():
-            t = int(np.flatnonzero(bad)[0])
-            exc = FilmContactError(float(hmin[t]), self.texture.contact_gap)
-            exc.add_note(f"at time sample {t} of {nt}")
-            raise exc
+        self._check_contact(e)
+        one_state = not (np.ptp(Qa, axis=0).any() or np.ptp(Qd, axis=0).any())
+        if active is None and one_state:
+            # one state at every sample (a harmonic balance started from rest): solve once
+            full = np.ones((1, *shape), dtype=bool)
+            out = BatchResult(
+                *(np.repeat(a, nt, axis=0) for a in self.batch_full(Qa[:1], Qd[:1], om, full))
+            )
+            out.iterations[1:] = 0  # the copies took no solve
+            return out
         extra = 0
-        if active is None:
-            if not (np.ptp(Qa, axis=0).any() or np.ptp(Qd, axis=0).any()):
-                # one state at every sample (a harmonic balance started from rest): solve once
-                full = np.ones((1, *shape), dtype=bool)
-                one = self.batch_full(Qa[:1], Qd[:1], om, full)
-                out = BatchResult(*(np.repeat(a, nt, axis=0) for a in one))
-                out.iterations[1:] = 0  # the copies took no solve
-                return out
-            cache, extra = self._rotated_starts(Qa, Qd, om)
-        else:
+        if active is not None:
             cache = np.asarray(active, dtype=bool)
             if cache.shape != (nt, *shape):
                 raise ValueError(f"active must have shape {(nt, *shape)}, got {cache.shape}")
+        if active is None or (not one_state and not (cache != cache[:1]).any()):
+            # no cache, or one state's sets for samples that now differ: rotated starts
+            cache, extra = self._rotated_starts(Qa, Qd, om, None if active is None else cache[0])
         st = self._states(e, Qd, om, cache, derivatives=True)
         if not st.converged.all():
             bad_t = np.flatnonzero(~st.converged)
@@ -405,14 +411,18 @@ class FilmBearing:
         return BatchResult(F, Jq, Jd, acts, st.iterations)
 
     def _rotated_starts(
-        self, Q: NDArray[np.float64], Qdot: NDArray[np.float64], omega: float
+        self,
+        Q: NDArray[np.float64],
+        Qdot: NDArray[np.float64],
+        omega: float,
+        start: NDArray[np.bool_] | None,
     ) -> tuple[NDArray[np.bool_], int]:
-        """Starting sets (Nt, n_zeta-1, n_theta) for samples without a cache, and the
-        linear solves they took: the first sample solved from a full film, its set rotated
-        to every other sample by the change of the journal's angular position (the film
-        is axisymmetric: a rotated journal state has the rotated solution; the LCP
-        corrects the rest)."""
-        sol = self._solve(Q[0], Qdot[0], omega, None).solution
+        """Starting sets (Nt, n_zeta-1, n_theta) for samples without a usable cache, and
+        the linear solves they took: the first sample solved from ``start`` (default: a
+        full film), its set rotated to every other sample by the change of the journal's
+        angular position (the film is axisymmetric: a rotated journal state has the
+        rotated solution; the LCP corrects the rest)."""
+        sol = self._solve(Q[0], Qdot[0], omega, start).solution
         if not sol.converged:
             raise FilmConvergenceError(f"sample 0: {sol.message}")
         phi = np.arctan2(Q[:, 1], Q[:, 0])

@@ -31,10 +31,9 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import get_lapack_funcs
 
 from texstab.film.bearing import FilmBearing
-from texstab.film.errors import FilmContactError
 from texstab.film.flow_factors import flow_factors
 from texstab.film.mesh import FilmMesh
-from texstab.film.reynolds import Coefficients, assemble, min_plain_film, plain_film
+from texstab.film.reynolds import Coefficients, assemble, plain_film
 
 _GBSV = get_lapack_funcs(("gbsv",), dtype=np.float64)[0]
 
@@ -98,9 +97,7 @@ def solve_jfo(
         raise ValueError(f"omega must be finite and non-zero, got {omega!r}")
     mesh = bearing.mesh
     e = bearing.eccentricity_state(q)
-    hmin = min_plain_film(e)
-    if not hmin > bearing.texture.contact_gap:
-        raise FilmContactError(hmin, bearing.texture.contact_gap)
+    bearing._check_contact(e[None])
     sign = float(np.sign(om))
     coef = assemble(
         mesh, bearing.texture, bearing.beta, bearing.edge_pressure(om), e, np.zeros(4), sign

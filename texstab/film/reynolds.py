@@ -24,7 +24,6 @@ symmetric positive definite M-matrix for every film ``h0 > hr``.
 
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
 import numpy as np
@@ -65,12 +64,13 @@ def plain_film(mesh: FilmMesh, e: NDArray[np.float64]) -> tuple[NDArray, NDArray
     )
 
 
-def min_plain_film(e: NDArray[np.float64]) -> float:
-    """Exact minimum over the bearing of ``h0`` (attained on an edge, h0 is linear in zeta)."""
-    ex0, ey0, ex1, ey1 = (float(v) for v in e)
-    lo = math.hypot(ex0 - 0.5 * ex1, ey0 - 0.5 * ey1)
-    hi = math.hypot(ex0 + 0.5 * ex1, ey0 + 0.5 * ey1)
-    return 1.0 - max(lo, hi)
+def min_plain_film(e: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Exact minimum over the bearing of ``h0`` for states ``e`` (..., 4), shape (...)
+    (attained on an edge: h0 is linear in zeta)."""
+    e = np.asarray(e, dtype=float)
+    lo = np.hypot(e[..., 0] - 0.5 * e[..., 2], e[..., 1] - 0.5 * e[..., 3])
+    hi = np.hypot(e[..., 0] + 0.5 * e[..., 2], e[..., 1] + 0.5 * e[..., 3])
+    return 1.0 - np.maximum(lo, hi)
 
 
 def assemble(

@@ -12,9 +12,9 @@ Film contact and LCP non-convergence become
 solvers turn into a failed point.  The active sets of the last call are kept
 and warm-start the next call with the same number of samples (Newton
 iterations move the orbit little, so most LCPs then converge in one or two
-iterations); sets that are all one state's (the first residual of a harmonic
-balance from rest) are dropped instead, and the film batch starts from the
-first sample's set rotated with the journal (``FilmBearing.batch_full``).
+iterations; a cache of one state's sets, from the first residual of a harmonic
+balance started from rest, is replaced there by rotated starts, see
+``FilmBearing.batch_full``).
 """
 
 from __future__ import annotations
@@ -70,8 +70,6 @@ class BearingForces:
             sl = slice(4 * i, 4 * i + 4)
             cache = self._active[i]
             warm = cache if cache is not None and cache.shape[0] == nt else None
-            if warm is not None and nt > 1 and not (warm != warm[:1]).any():
-                warm = None  # sets of one state (e.g. from rest): rotated starts do better
             try:
                 r = bearing.batch_full(x[:, sl], v[:, sl], self.speed, warm)
             except FilmContactError as err:
