@@ -24,7 +24,6 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
@@ -39,22 +38,6 @@ from texstab.system.simulate import simulate
 
 SPEED = 2500.0
 STEPS = 32
-
-
-def settle_revolutions(sim, target: float, tol: float = 5e-3) -> int | None:
-    """First revolution after which every revolution's orbit radius is within tol of target."""
-    k = sim.steps_per_revolution
-    u = sim.bearings[:, 0, :2]
-    n_rev = (u.shape[0] - 1) // k
-    radii = []
-    for r in range(n_rev):
-        seg = u[r * k:(r + 1) * k]
-        radii.append(np.hypot(*(seg - seg.mean(axis=0)).T).max() / sim.clearances[0])
-    ok = np.abs(np.array(radii) / target - 1) < tol
-    for r in range(n_rev):
-        if ok[r:].all():
-            return r + 1
-    return None
 
 
 def compare(system, unbalance: float, revolutions: int) -> dict[str, float]:
@@ -75,7 +58,7 @@ def compare(system, unbalance: float, revolutions: int) -> dict[str, float]:
     sim = simulate(system, SPEED, unbalance, revolutions=revolutions, steps_per_revolution=STEPS)
     t_sim_total = time.perf_counter() - t0
     assert not sim.failure, sim.failure
-    n = settle_revolutions(sim, op.amplitudes["orbit_A"])
+    n = sim.settled_after([op.amplitudes["orbit_A"]], 5e-3)
     if n is None:
         raise RuntimeError(f"not settled within {revolutions} revolutions")
     t_sim = t_sim_total * n / revolutions

@@ -29,7 +29,6 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
@@ -44,26 +43,6 @@ SPEED = 2500.0
 UNBALANCE = 1.0e-6
 TOL = 5e-3
 REVOLUTIONS = 40
-
-
-def orbit_radii(sim, bearing: int) -> np.ndarray:
-    """Orbit radius / C of every revolution at one bearing."""
-    k = sim.steps_per_revolution
-    u = sim.bearings[:, bearing, :2]
-    n_rev = (u.shape[0] - 1) // k
-    out = []
-    for r in range(n_rev):
-        seg = u[r * k : (r + 1) * k]
-        out.append(np.hypot(*(seg - seg.mean(axis=0)).T).max() / sim.clearances[bearing])
-    return np.array(out)
-
-
-def settled_after(sim, targets: list[float]) -> int | None:
-    ok = np.all([np.abs(orbit_radii(sim, b) / t - 1) < TOL for b, t in enumerate(targets)], axis=0)
-    for r in range(ok.size):
-        if ok[r:].all():
-            return r + 1
-    return None
 
 
 def main() -> None:
@@ -94,8 +73,8 @@ def main() -> None:
             system, SPEED, UNBALANCE, revolutions=REVOLUTIONS, steps_per_revolution=steps, tol=tol
         )
         total = time.perf_counter() - t0
-        n = settled_after(sim, targets)
-        last = max(abs(orbit_radii(sim, b)[-1] / targets[b] - 1) for b in range(len(targets)))
+        n = sim.settled_after(targets, TOL)
+        last = max(abs(sim.revolution_amplitudes(b)[-1] / t - 1) for b, t in enumerate(targets))
         sim_rows.append(
             (
                 f"{steps} steps/rev, tol {tol:.0e} C",

@@ -172,3 +172,36 @@ def test_generalized_alpha_matches_radau():
     print("steps per revolution -> max |generalized-alpha - Radau| / C:", errors)
     assert errors[128] < errors[64] and errors[128] < 5e-4
     record_validation(errors[128])
+
+
+def test_revolution_amplitudes_and_settling_on_a_synthetic_history() -> None:
+    """A circular orbit whose radius relaxes like 1 + 0.5 * 0.5**r: amplitude per
+    revolution by hand, and the revolution after which it stays within 1 %."""
+    from texstab.system.simulate import Simulation
+
+    k, n_rev = 16, 12
+    t = np.arange(n_rev * k + 1) / k
+    r = 1e-6 * (1 + 0.5 * 0.5 ** np.floor(t))
+    b = np.zeros((t.size, 1, 4))
+    b[:, 0, 0] = r * np.cos(2 * np.pi * t) + 3e-6
+    b[:, 0, 1] = r * np.sin(2 * np.pi * t)
+    sim = Simulation(
+        2500.0,
+        None,
+        t,
+        b,
+        np.zeros((t.size, 0, 2)),
+        b[::k, :, :2],
+        "",
+        np.ones(t.size - 1, int),
+        0,
+        0.0,
+        k,
+        np.array([1e-5]),
+    )
+    amp = sim.revolution_amplitudes(0)
+    assert amp.shape == (n_rev,)
+    np.testing.assert_allclose(amp, 0.1 * (1 + 0.5 * 0.5 ** np.arange(n_rev)), rtol=1e-12)
+    # 0.5 * 0.5**r < 0.01 from r = 6 on: settled after 7 revolutions
+    assert sim.settled_after([0.1], 0.01) == 7
+    assert sim.settled_after([0.2], 0.01) is None

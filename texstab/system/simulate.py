@@ -26,6 +26,7 @@ back-substitution and an 8x8 solve besides the film.
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Literal
 
@@ -72,6 +73,26 @@ class Simulation:
         k = self.steps_per_revolution
         u = self.bearings[-k:, bearing, :2]
         return float(np.hypot(*(u - u.mean(axis=0)).T).max() / self.clearances[bearing])
+
+    def revolution_amplitudes(self, bearing: int = 0) -> np.ndarray:
+        """max |u - mean u| / C over each whole revolution at a bearing, shape (r,)."""
+        k = self.steps_per_revolution
+        n_rev = (self.t.size - 1) // k
+        u = self.bearings[: n_rev * k, bearing, :2].reshape(n_rev, k, 2)
+        d = u - u.mean(axis=1, keepdims=True)
+        return np.hypot(d[..., 0], d[..., 1]).max(axis=1) / self.clearances[bearing]
+
+    def settled_after(self, targets: Sequence[float], rtol: float) -> int | None:
+        """Revolutions after which every later revolution's amplitude at every bearing is
+        within ``rtol`` of ``targets`` (one per bearing, e.g. the HBM ``orbit_*``);
+        None if the run never settles."""
+        ok = np.all(
+            [np.abs(self.revolution_amplitudes(b) / t - 1) < rtol for b, t in enumerate(targets)],
+            axis=0,
+        )
+        bad = np.flatnonzero(~ok)
+        n = 0 if bad.size == 0 else int(bad[-1]) + 1
+        return n + 1 if n < ok.size else None
 
     def periodicity_defect(self) -> float:
         """max |x(t) - x(t - T)| / C over the last revolution (0 on a periodic orbit)."""
