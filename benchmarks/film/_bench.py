@@ -43,6 +43,21 @@ def ratio(times: Mapping[str, list[float]], num: str, den: str) -> float:
     return statistics.median(a / b for a, b in zip(times[num], times[den], strict=True))
 
 
+def timing_rows(
+    times: Mapping[str, list[float]], base: Callable[[str], str]
+) -> list[tuple[str, ...]]:
+    """Table rows (name, median us, IQR, ratio to ``base(name)``) of :func:`interleaved`."""
+    return [
+        (name, f"{median(v) * 1e6:.0f}", spread(v), f"{ratio(times, name, base(name)):.2f}")
+        for name, v in times.items()
+    ]
+
+
+def verdict(what: str, value: float, limit: float) -> str:
+    """``target <what> <= <limit> x: met|MISSED (<value> x)``."""
+    return f"target {what} <= {limit:g} x: {'met' if value <= limit else 'MISSED'} ({value:.2f} x)"
+
+
 def spread(values: list[float]) -> str:
     """Interquartile range relative to the median, as text."""
     q1, _, q3 = np.percentile(values, [25, 50, 75])

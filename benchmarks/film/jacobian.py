@@ -20,7 +20,7 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
-from _bench import interleaved, machine_note, median, ratio, spread, table
+from _bench import interleaved, machine_note, ratio, table, timing_rows, verdict
 from lcp_warm import OMEGA, reference_bearing
 
 
@@ -62,11 +62,7 @@ def main() -> None:
         "central finite differences (16 warm solves)": fd_jacobian,
     }
     t = interleaved(funcs, args.number, args.repeats)
-    ref = {k: ("force alone, cold" if "cold" in k else "force alone, warm") for k in t}
-    rows = [
-        (name, f"{median(v) * 1e6:.0f}", spread(v), f"{ratio(t, name, ref[name]):.2f}")
-        for name, v in t.items()
-    ]
+    rows = timing_rows(t, lambda k: "force alone, cold" if "cold" in k else "force alone, warm")
     print(
         f"grid {b.n_theta} x {b.n_zeta}; exact vs central-FD Jacobian: max deviation "
         f"{err:.1e} of the largest entry"
@@ -74,10 +70,7 @@ def main() -> None:
     print(f"median over {args.repeats} repeats of {args.number} calls")
     print(table(rows, ("operation", "time [us]", "IQR", "ratio to force alone (same start)")))
     r = ratio(t, "force + exact Jacobians, warm", "force alone, warm")
-    print(
-        f"target force + Jacobian <= 2 x force alone (warm): {'met' if r <= 2 else 'MISSED'}"
-        f" ({r:.2f} x)"
-    )
+    print(verdict("force + Jacobian / force alone (warm)", r, 2))
     print("machine:", machine_note())
 
 

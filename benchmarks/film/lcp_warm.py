@@ -25,7 +25,7 @@ import timeit
 
 import numpy as np
 import scipy.sparse as sp
-from _bench import interleaved, machine_note, median, ratio, spread, table
+from _bench import interleaved, machine_note, ratio, table, timing_rows, verdict
 from scipy.linalg import get_lapack_funcs
 from scipy.sparse.linalg import splu
 
@@ -111,10 +111,7 @@ def main() -> None:
 
     t = interleaved(funcs, args.number, args.repeats)
     base = "banded Cholesky factor + solve"
-    rows = [
-        (name, f"{median(v) * 1e6:.0f}", spread(v), f"{ratio(t, name, base):.2f}")
-        for name, v in t.items()
-    ]
+    rows = timing_rows(t, lambda _: base)
     print(
         f"grid {m.n_theta} x {m.n_zeta} ({m.n_unknowns} unknowns, half bandwidth {m.kd}); "
         f"cold solve: {cold.iterations} LCP solves, warm: {warm.iterations}; "
@@ -123,15 +120,9 @@ def main() -> None:
     print(f"median over {args.repeats} repeats of {args.number} calls; splu ordering {order}")
     print(table(rows, ("operation", "time [us]", "IQR", "ratio to banded factor + solve")))
     r = ratio(t, "solve warm", "sparse LU (splu) factor + solve")
-    print(
-        f"target solve warm <= 1.5 x sparse LU factor + solve: {'met' if r <= 1.5 else 'MISSED'}"
-        f" ({r:.2f} x)"
-    )
+    print(verdict("solve warm / sparse LU factor + solve", r, 1.5))
     r = ratio(t, "solve warm", base)
-    print(
-        f"stricter: solve warm <= 1.5 x banded Cholesky factor + solve: "
-        f"{'met' if r <= 1.5 else 'MISSED'} ({r:.2f} x)"
-    )
+    print("stricter, " + verdict("solve warm / banded Cholesky factor + solve", r, 1.5))
     print("machine:", machine_note())
 
 
