@@ -272,7 +272,10 @@ class BearingConfig:
     cavitation: str = spec(
         default="reynolds",
         choices=("reynolds", "jfo"),
-        doc="cavitation model: reynolds (Swift-Stieber LCP) or jfo (mass-conserving)",
+        doc=(
+            "cavitation model: reynolds (Swift-Stieber LCP) or jfo (mass-conserving; "
+            "steady `texstab bearing` only: dynamic commands and studies refuse it)"
+        ),
     )
 
 

@@ -43,6 +43,7 @@ from texstab.studies.points import (
     threshold_record,
 )
 from texstab.studies.progress import StudyProgress
+from texstab.system.model import check_dynamic_models
 
 
 def texture_label(t: TextureConfig) -> str:
@@ -215,6 +216,7 @@ def run_study(
     study: StudyConfig | None = cfg.study
     if study is None:
         raise ValueError("the configuration has no `study:` section")
+    check_dynamic_models(cfg)  # before any file is created
     output = Path(output)
     fp = fingerprint(dump_config(cfg))
     if resume:

@@ -16,13 +16,41 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from texstab.config import Config
+from texstab.config import Config, ConfigError
 from texstab.film.bearing import FilmBearing
 from texstab.hbm.system import Excitation, LinearSystem
 from texstab.rotor.assembly import RotorModel
 from texstab.rotor.forcing import unbalance_force
 from texstab.system.build import film_bearing, rotor_model
 from texstab.system.forces import BearingForces
+
+DYNAMIC_CAVITATION_MODELS = ("reynolds",)
+"""Cavitation models of the film in time integration, harmonic balance and Floquet."""
+
+
+def check_dynamic_models(cfg: Config) -> None:
+    """Refuse a configuration whose bearings need a film model the dynamics lacks.
+
+    The mass-conserving (JFO) film exists for steady films only
+    (:func:`texstab.film.solve_jfo`, ``texstab bearing --cavitation jfo``); every
+    dynamic computation (``solve``, ``simulate``, ``modes --support film``, studies)
+    uses the Reynolds (Swift-Stieber) film.  Running those with ``cavitation: jfo``
+    would answer with another model than the one asked for, so it is an error.
+
+    Raises:
+        ConfigError: naming ``bearings[i].cavitation`` of the first such bearing.
+    """
+    for i, b in enumerate(cfg.bearings):
+        if b.cavitation not in DYNAMIC_CAVITATION_MODELS:
+            raise ConfigError(
+                f"bearings[{i}].cavitation",
+                f"bearing {b.name!r} asks for cavitation model {b.cavitation!r}, which is "
+                "available for steady films only (texstab bearing --cavitation "
+                f"{b.cavitation}); the dynamics (solve, simulate, modes --support film, "
+                "studies) implement "
+                + ", ".join(DYNAMIC_CAVITATION_MODELS)
+                + ": set `cavitation: reynolds` to run them",
+            )
 
 
 @dataclass(frozen=True, eq=False)
@@ -45,8 +73,15 @@ class RotorBearingSystem:
 
     @classmethod
     def from_config(cls, cfg: Config) -> RotorBearingSystem:
+        """The coupled system of ``cfg``; refuses what the dynamics cannot honour.
+
+        Raises:
+            ConfigError: a bearing asks for a cavitation model the dynamic film does
+                not implement (see :func:`check_dynamic_models`).
+        """
         if not cfg.bearings:
             raise ValueError("the configuration has no bearings")
+        check_dynamic_models(cfg)
         rotor = rotor_model(cfg)
         nodes = tuple(rotor.node_at(b.position) for b in cfg.bearings)
         nl = np.array([4 * n + k for n in nodes for k in range(4)], dtype=int)
