@@ -94,8 +94,9 @@ def aft(basis: FourierBasis, harmonics: np.ndarray, w: float, force: NonlinearFo
         Harmonics of the displacements of the nonlinear DOFs [m].
     w : float
         Base angular frequency [rad/s].
-    force : NonlinearForce
-        With ``force.n_dofs == n``.
+    force : NonlinearForce or texstab.hbm.memory.MemoryForce
+        With ``force.n_dofs == n``; a force with memory (``evaluate_periodic``) is
+        evaluated by :func:`texstab.hbm.memory.aft_memory`.
 
     Returns
     -------
@@ -106,6 +107,10 @@ def aft(basis: FourierBasis, harmonics: np.ndarray, w: float, force: NonlinearFo
     ForceEvaluationError
         From the force, or if it returns non-finite values or wrong shapes.
     """
+    if hasattr(force, "evaluate_periodic"):  # a force with memory (texstab.hbm.memory)
+        from texstab.hbm.memory import aft_memory
+
+        return aft_memory(basis, harmonics, w, force)  # type: ignore[arg-type]
     harmonics = np.asarray(harmonics, dtype=float)
     n = harmonics.shape[1]
     if force.n_dofs != n:

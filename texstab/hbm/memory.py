@@ -1,0 +1,374 @@
+"""Nonlinear forces with memory: AFT with time-coupled Jacobians and hybrid Floquet.
+
+A force with memory carries an internal state ``y`` (dimension ``m``; for a
+mass-conserving film, the void fraction of every film node) that is advanced once
+per time sample by an implicit step.  Over one period sampled at ``t_j = j T / Nt``
+the periodic force is::
+
+    f_j = F(y_{j-1}, x_j, v_j),     y_j = Y(y_{j-1}, x_j, v_j),     y_{-1} = y_{Nt-1},
+
+so the force at sample ``j`` depends on the motion at *earlier* samples too: the
+Jacobian of the sampled forces with respect to the sampled motion is dense in
+time, ``dfdx[j, a, k, b] = d f_{j,a} / d x_{k,b}``.  The harmonic balance needs
+only that dense Jacobian (:func:`aft_memory`); the Floquet analysis needs the
+per-step linearisation (:class:`StepLinearization`) to build the monodromy of the
+*hybrid* linearised system: the structure's state ``z = [dx, dx']`` evolves
+continuously, the force's state ``dy`` jumps at the samples
+(:func:`monodromy_memory`).
+
+Protocol (:class:`MemoryForce`)::
+
+    out = force.evaluate_periodic(x, v, w)   # x, v: (Nt, n); w: base frequency
+    out.force            # (Nt, n)             f_j
+    out.dfdx, out.dfdv   # (Nt, n, Nt, n)      d f_j / d x_k, d f_j / d v_k
+    out.dfdw             # (Nt, n)             d f_j / d w at fixed samples x, v
+                         #                     (the step length is T / Nt)
+    out.steps            # StepLinearization   for Floquet
+
+This module is generic: it knows no bearing.  :class:`LinearLag` is the simplest
+force with memory (a first-order lag discretised by backward Euler at the samples);
+its periodic response and multipliers have closed forms, which the tests use.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+import scipy.linalg as sla
+
+from texstab.hbm.aft import AFTResult, sample_states
+from texstab.hbm.floquet import FloquetResult, classify_multipliers, state_matrix_constant
+from texstab.hbm.fourier import FourierBasis, nabla_matrix, sample_phases, synthesis_matrix
+from texstab.hbm.nonlinear import ForceEvaluationError
+from texstab.hbm.system import LinearSystem
+
+
+@dataclass(frozen=True, eq=False)
+class StepLinearization:
+    """Linearisation of the per-sample step about a periodic orbit (dense form).
+
+    At sample ``j``::
+
+        df_j = fx[j] dx_j + fv[j] dv_j + fy[j] dy_{j-1}
+        dy_j = yx[j] dx_j + yv[j] dv_j + yy[j] dy_{j-1}
+
+    Attributes
+    ----------
+    fx, fv : ndarray, shape (Nt, n, n)
+        Instantaneous force Jacobians at fixed previous state.
+    fy : ndarray, shape (Nt, n, m)
+    yx, yv : ndarray, shape (Nt, m, n)
+    yy : ndarray, shape (Nt, m, m)
+
+    A force with a large state (a film) may provide any object with the same
+    attributes ``n_samples``, ``n_dofs``, ``n_states`` and the method :meth:`apply`;
+    the dense arrays are needed only by this class.
+    """
+
+    fx: np.ndarray
+    fv: np.ndarray
+    fy: np.ndarray
+    yx: np.ndarray
+    yv: np.ndarray
+    yy: np.ndarray
+
+    @property
+    def n_samples(self) -> int:
+        return int(self.fx.shape[0])
+
+    @property
+    def n_dofs(self) -> int:
+        return int(self.fx.shape[1])
+
+    @property
+    def n_states(self) -> int:
+        return int(self.yy.shape[1])
+
+    def instantaneous(self, j: int) -> tuple[np.ndarray, np.ndarray]:
+        """``fx[j], fv[j]`` (n, n): the force Jacobians at a fixed previous state."""
+        return self.fx[j], self.fv[j]
+
+    def apply(
+        self, j: int, dx: np.ndarray, dv: np.ndarray, dy: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """``(fy[j] dy, yx[j] dx + yv[j] dv + yy[j] dy)`` for column blocks.
+
+        ``dx, dv`` (n, k), ``dy`` (m, k); returns the memory part of the force
+        (n, k) and the new state (m, k).
+        """
+        return self.fy[j] @ dy, self.yx[j] @ dx + self.yv[j] @ dv + self.yy[j] @ dy
+
+
+@dataclass(frozen=True, eq=False)
+class PeriodicEvaluation:
+    """A force with memory evaluated on a periodic sampled motion (see module doc)."""
+
+    force: np.ndarray
+    dfdx: np.ndarray
+    dfdv: np.ndarray
+    dfdw: np.ndarray
+    steps: StepLinearization
+
+
+@runtime_checkable
+class MemoryForce(Protocol):
+    """A force on ``n_dofs`` DOFs with an internal state of ``n_states`` components."""
+
+    n_dofs: int
+    n_states: int
+
+    def evaluate_periodic(self, x: np.ndarray, v: np.ndarray, w: float) -> PeriodicEvaluation:
+        """Periodic force at the samples ``x, v`` (Nt, n) of a motion of base frequency ``w``.
+
+        Raises
+        ------
+        ForceEvaluationError
+            If the force is not defined on the motion.
+        """
+        ...
+
+
+def check_periodic_output(out: PeriodicEvaluation, n_samples: int, n_dofs: int) -> None:
+    """Raise :class:`ForceEvaluationError` on wrong shapes or non-finite values."""
+    nt, n = n_samples, n_dofs
+    expected = {
+        "force": (nt, n),
+        "dfdx": (nt, n, nt, n),
+        "dfdv": (nt, n, nt, n),
+        "dfdw": (nt, n),
+    }
+    for name, shape in expected.items():
+        arr = getattr(out, name)
+        if np.shape(arr) != shape:
+            raise ForceEvaluationError(
+                f"memory force returned {name} of shape {np.shape(arr)}, expected {shape}"
+            )
+        if not np.all(np.isfinite(arr)):
+            raise ForceEvaluationError(f"memory force returned non-finite values in {name}")
+
+
+def coupled_jacobian_to_harmonic(
+    basis: FourierBasis, dfdx: np.ndarray, dfdv: np.ndarray, w: float
+) -> np.ndarray:
+    """Harmonic Jacobian from time-coupled sample Jacobians.
+
+    ``J[h, a, g, b] = sum_{j,k} A[h, j] (dfdx[j, a, k, b] E[k, g] + w dfdv[j, a, k, b]
+    (E nabla)[k, g])``, returned as ((2Nh+1) n, (2Nh+1) n), harmonic-major on both sides.
+    A block-diagonal ``dfdx[j, a, k, b] = delta_jk dfdx_j[a, b]`` gives the memoryless
+    result of :func:`texstab.hbm.aft.time_jacobian_to_harmonic`.
+    """
+    nt, n = dfdx.shape[:2]
+    h = basis.n_coefficients
+    e = basis.synthesis  # (Nt, H)
+    ed = basis.synthesis_derivative * w
+    inner = np.einsum("jakb,kg->jabg", dfdx, e) + np.einsum("jakb,kg->jabg", dfdv, ed)
+    jac = basis.analysis @ inner.reshape(nt, -1)  # (H, n*n*H): [h, a, b, g]
+    return jac.reshape(h, n, n, h).transpose(0, 1, 3, 2).reshape(h * n, h * n)
+
+
+def aft_memory(
+    basis: FourierBasis, harmonics: np.ndarray, w: float, force: MemoryForce
+) -> AFTResult:
+    """Force harmonics of a force with memory, their exact Jacobian and ``dF/dw``.
+
+    Same contract as :func:`texstab.hbm.aft.aft`; ``d_force_dw`` includes the
+    dependence through the velocities and the explicit one through the step
+    length ``T / Nt`` (``out.dfdw``).
+    """
+    harmonics = np.asarray(harmonics, dtype=float)
+    n = harmonics.shape[1]
+    if force.n_dofs != n:
+        raise ValueError(f"force acts on {force.n_dofs} DOFs, harmonics given for {n}")
+    x, v = sample_states(basis, harmonics, w)
+    out = force.evaluate_periodic(x, v, w)
+    check_periodic_output(out, basis.n_samples, n)
+    jac = coupled_jacobian_to_harmonic(basis, out.dfdx, out.dfdv, w)
+    dvdw = basis.to_time_derivative(harmonics, 1.0)
+    dfdw = np.einsum("jakb,kb->ja", out.dfdv, dvdw) + out.dfdw
+    return AFTResult(
+        force=basis.to_harmonics(out.force), jacobian=jac, d_force_dw=basis.to_harmonics(dfdw)
+    )
+
+
+def _exp_and_integral(a: np.ndarray, dts: tuple[float, ...]) -> list[tuple[np.ndarray, ...]]:
+    """``(expm(a t), int_0^t expm(a s) ds)`` for each ``t`` in ``dts`` (one batched expm).
+
+    Uses ``expm([[a, I], [0, 0]] t) = [[expm(a t), int_0^t expm(a s) ds], [0, I]]``.
+    """
+    d = a.shape[0]
+    big = np.zeros((len(dts), 2 * d, 2 * d))
+    for i, t in enumerate(dts):
+        big[i, :d, :d] = a * t
+        big[i, :d, d:] = np.eye(d) * t
+    e = sla.expm(big)
+    return [(e[i, :d, :d], e[i, :d, d:]) for i in range(len(dts))]
+
+
+def monodromy_memory(
+    system: LinearSystem,
+    nl_dofs: np.ndarray,
+    steps: StepLinearization,
+    period: float,
+) -> np.ndarray:
+    """Monodromy of the hybrid linearised system, state ``[dx, dx', dy]`` (2N + m).
+
+    Sample ``j`` is the midpoint of its interval ``[t_j - dt/2, t_j + dt/2]`` (as in
+    :func:`texstab.hbm.floquet.monodromy_exponential`).  Over that interval the
+    force is ``fx[j] dx + fv[j] dv + fy[j] dy_{j-1}`` with ``dy_{j-1}`` held, so the
+    structure's state is propagated exactly by the exponential of its state matrix
+    and the integral of it applied to the constant memory force; the state jumps to
+    ``dy_j`` using the motion at the midpoint ``t_j``.  Without memory (``m = 0``)
+    this is the exponential midpoint product.  Second order in ``dt`` for the
+    structure; the memory's own order is that of its step (backward Euler: first).
+
+    Returns
+    -------
+    ndarray, shape (2N + m, 2N + m)
+        Monodromy over ``[-dt/2, T - dt/2]``.
+    """
+    nl = np.asarray(nl_dofs, dtype=int).ravel()
+    n, m, nt = system.n_dofs, steps.n_states, steps.n_samples
+    zero = np.zeros((nl.size, 2 * n + m))
+    if steps.n_dofs != nl.size:
+        raise ValueError(f"step linearisation on {steps.n_dofs} DOFs, {nl.size} nl_dofs given")
+    a0, minv = state_matrix_constant(system)
+    m_nl = minv[:, nl]
+    dt = period / nt
+    s = 2 * n + m
+    phi = np.eye(s)
+    for j in range(nt):
+        fx, fv = steps.instantaneous(j)
+        a = a0.copy()
+        a[n:, nl] += m_nl @ fx
+        a[n:, n + nl] += m_nl @ fv
+        (e_half, i_half), (e_full, i_full) = _exp_and_integral(a, (0.5 * dt, dt))
+        z, y = phi[: 2 * n], phi[2 * n :]
+        f_mem, _ = steps.apply(j, zero, zero, y)
+        g = np.zeros((2 * n, s))
+        g[n:] = m_nl @ f_mem  # constant memory force over the interval, mass-scaled
+        z_mid = e_half @ z + i_half @ g
+        _, y_new = steps.apply(j, z_mid[nl], z_mid[n + nl], y)
+        z_end = e_full @ z + i_full @ g
+        phi = np.vstack([z_end, y_new])
+    return phi
+
+
+def floquet_memory(
+    system: LinearSystem,
+    force: MemoryForce,
+    nl_dofs: np.ndarray,
+    harmonics_nl: np.ndarray,
+    w: float,
+    n_samples: int,
+    *,
+    tol: float = 1e-6,
+    imag_tol: float = 1e-6,
+) -> FloquetResult:
+    """Floquet multipliers of a harmonic-balance orbit of a system with a memory force.
+
+    The force's state is discretised at ``n_samples`` steps per period, so the
+    multipliers are those of the hybrid system of :func:`monodromy_memory` at that
+    step; the structure's ``2N`` and the force's ``m`` multipliers come together,
+    sorted by decreasing modulus, classified as in
+    :func:`texstab.hbm.floquet.classify_multipliers`.
+
+    Returns
+    -------
+    FloquetResult
+        ``monodromy`` of shape (2N + m, 2N + m).
+    """
+    harmonics_nl = np.atleast_2d(np.asarray(harmonics_nl, dtype=float))
+    nh = (harmonics_nl.shape[0] - 1) // 2
+    e = synthesis_matrix(nh, sample_phases(n_samples))
+    x = e @ harmonics_nl
+    v = w * (e @ nabla_matrix(nh)) @ harmonics_nl
+    out = force.evaluate_periodic(x, v, w)
+    check_periodic_output(out, n_samples, harmonics_nl.shape[1])
+    period = 2.0 * np.pi / w
+    phi = monodromy_memory(system, nl_dofs, out.steps, period)
+    mu = np.linalg.eigvals(phi)
+    mu = mu[np.argsort(-np.abs(mu), kind="stable")]
+    stable, bif = classify_multipliers(mu, tol, imag_tol)
+    return FloquetResult(
+        multipliers=mu,
+        spectral_radius=float(np.abs(mu[0])),
+        stable=stable,
+        bifurcation=bif,
+        monodromy=phi,
+        period=float(period),
+        n_samples=int(n_samples),
+    )
+
+
+@dataclass(frozen=True, eq=False)
+class LinearLag:
+    """A first-order lag force, the simplest force with memory.
+
+    ``y' = -a y + b x``, ``f = c y`` on ``n`` DOFs with ``n`` states (``a`` (n,) rates
+    [1/s], ``b`` (n, n) [1/s per m], ``c`` (n, n) [N]); time-discretised by backward
+    Euler at the samples (step ``dt = 2 pi / (w Nt)``)::
+
+        y_j = (y_{j-1} + dt b x_j) / (1 + a dt),     f_j = c y_j.
+
+    The periodic solution of the discrete recursion is exact in closed form; as
+    ``Nt`` grows the harmonic response tends to ``c (i k w + a)^-1 b`` (first order).
+    """
+
+    a: np.ndarray
+    b: np.ndarray
+    c: np.ndarray
+    n_dofs: int = field(init=False)
+    n_states: int = field(init=False)
+
+    def __post_init__(self) -> None:
+        a = np.atleast_1d(np.asarray(self.a, dtype=float))
+        b = np.atleast_2d(np.asarray(self.b, dtype=float))
+        c = np.atleast_2d(np.asarray(self.c, dtype=float))
+        if b.shape != (a.size, a.size) or c.shape != (a.size, a.size):
+            raise ValueError("a (n,), b (n, n) and c (n, n) must agree")
+        if np.any(a <= 0):
+            raise ValueError("lag rates a must be positive")
+        object.__setattr__(self, "a", a)
+        object.__setattr__(self, "b", b)
+        object.__setattr__(self, "c", c)
+        object.__setattr__(self, "n_dofs", a.size)
+        object.__setattr__(self, "n_states", a.size)
+
+    def evaluate_periodic(self, x: np.ndarray, v: np.ndarray, w: float) -> PeriodicEvaluation:
+        """See :class:`MemoryForce`."""
+        nt, n = x.shape
+        dt = 2.0 * np.pi / (w * nt)
+        d = 1.0 / (1.0 + self.a * dt)  # (n,)
+        # periodic recursion y_j = d (y_{j-1} + dt b x_j): y = G (dt b x) with the
+        # circulant G_{jk} = diag(d^(j-k mod Nt + 1)) / (1 - d^Nt)
+        lag = (np.arange(nt)[:, None] - np.arange(nt)[None, :]) % nt  # (Nt, Nt)
+        gains = d[None, None, :] ** (lag[:, :, None] + 1) / (1.0 - d**nt)  # (Nt, Nt, n)
+        u = dt * x @ self.b.T  # (Nt, n)
+        y = np.einsum("jki,ki->ji", gains, u)
+        force = y @ self.c.T
+        # d f_j / d x_k = c diag(gains[j, k]) dt b
+        dfdx = dt * np.einsum("ai,jki,ib->jakb", self.c, gains, self.b)
+        dfdv = np.zeros_like(dfdx)
+        # explicit dependence on w through dt (and d): by the exact derivative of the
+        # recursion y_j = d (y_{j-1} + dt b x_j) with dt' = -dt / w, d' = -a d^2 dt'
+        ddt = -dt / w
+        dd = -self.a * d**2 * ddt
+        # differentiate y_j - d y_{j-1} = d dt u'_j with u' = b x:
+        #   dy_j - d dy_{j-1} = dd y_{j-1} + (dd dt + d ddt) u'_j
+        y_prev = np.roll(y, 1, axis=0)
+        rhs = dd * y_prev + (dd * dt + d * ddt) * (x @ self.b.T)
+        dy = np.einsum("jki,ki->ji", gains / d[None, None, :], rhs)
+        dfdw = dy @ self.c.T
+        eye_n = np.broadcast_to(np.eye(n), (nt, n, n))
+        zeros = np.zeros((nt, n, n))
+        steps = StepLinearization(
+            fx=np.broadcast_to(self.c @ (dt * d[:, None] * self.b), (nt, n, n)).copy(),
+            fv=zeros,
+            fy=np.broadcast_to(self.c * d[None, :], (nt, n, n)).copy(),
+            yx=np.broadcast_to(dt * d[:, None] * self.b, (nt, n, n)).copy(),
+            yv=zeros.copy(),
+            yy=(eye_n * d[None, None, :]).copy(),
+        )
+        return PeriodicEvaluation(force=force, dfdx=dfdx, dfdv=dfdv, dfdw=dfdw, steps=steps)
