@@ -22,6 +22,7 @@ import scipy.linalg as sla
 from texstab.hbm.floquet import monodromy_exponential
 from texstab.hbm.fourier import FourierBasis
 from texstab.hbm.memory import (
+    HybridMonodromy,
     LinearLag,
     StepLinearization,
     aft_memory,
@@ -146,3 +147,25 @@ def test_hybrid_multipliers_converge_to_the_continuous_augmented_system():
     assert errs[-1] < 1e-2
     print(f"multiplier errors {errs}")
     record_validation(errs[-1])
+
+
+def test_arnoldi_on_the_matrix_free_map_finds_the_dominant_multipliers():
+    """A 2-DOF structure with a 150-state memory: ARPACK on the action equals the dense."""
+    rng = np.random.default_rng(7)
+    system = LinearSystem(M=np.diag([1.0, 1.5]), C=0.2 * np.eye(2),
+                          K=np.array([[30.0, -5.0], [-5.0, 20.0]]))
+    nt, m, n = 16, 150, 2
+    decay = rng.uniform(0.2, 0.9, m)  # a contracting memory, like transported film content
+    steps = StepLinearization(
+        fx=np.broadcast_to(-np.eye(n) * 3.0, (nt, n, n)).copy(),
+        fv=np.zeros((nt, n, n)),
+        fy=rng.normal(size=(nt, n, m)) * 0.3,
+        yx=rng.normal(size=(nt, m, n)),
+        yv=np.zeros((nt, m, n)),
+        yy=np.broadcast_to(np.diag(decay), (nt, m, m)).copy(),
+    )
+    hybrid = HybridMonodromy(system, np.array([0, 1]), steps, 1.1)
+    dense = hybrid.multipliers()
+    few = hybrid.multipliers(6)
+    assert abs(abs(dense[5]) - abs(dense[6])) > 1e-6  # no pair split at the cut
+    assert np.sort_complex(few) == pytest.approx(np.sort_complex(dense[:6]), rel=1e-9)

@@ -63,8 +63,10 @@ class StepLinearization:
     yy : ndarray, shape (Nt, m, m)
 
     A force with a large state (a film) may provide any object with the same
-    attributes ``n_samples``, ``n_dofs``, ``n_states`` and the method :meth:`apply`;
-    the dense arrays are needed only by this class.
+    attributes ``n_samples``, ``n_dofs``, ``n_states`` and the methods
+    :meth:`instantaneous`, :meth:`memory_force` and :meth:`advance` (matrix-free:
+    e.g. back-substitutions on the film's factorised step matrices); the dense
+    arrays are needed only by this class.
     """
 
     fx: np.ndarray
@@ -90,15 +92,13 @@ class StepLinearization:
         """``fx[j], fv[j]`` (n, n): the force Jacobians at a fixed previous state."""
         return self.fx[j], self.fv[j]
 
-    def apply(
-        self, j: int, dx: np.ndarray, dv: np.ndarray, dy: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """``(fy[j] dy, yx[j] dx + yv[j] dv + yy[j] dy)`` for column blocks.
+    def memory_force(self, j: int, dy: np.ndarray) -> np.ndarray:
+        """``fy[j] dy`` (n, k) for a column block ``dy`` (m, k) of previous states."""
+        return self.fy[j] @ dy
 
-        ``dx, dv`` (n, k), ``dy`` (m, k); returns the memory part of the force
-        (n, k) and the new state (m, k).
-        """
-        return self.fy[j] @ dy, self.yx[j] @ dx + self.yv[j] @ dv + self.yy[j] @ dy
+    def advance(self, j: int, dx: np.ndarray, dv: np.ndarray, dy: np.ndarray) -> np.ndarray:
+        """``yx[j] dx + yv[j] dv + yy[j] dy`` (m, k) for column blocks ``dx, dv`` (n, k)."""
+        return self.yx[j] @ dx + self.yv[j] @ dv + self.yy[j] @ dy
 
 
 @dataclass(frozen=True, eq=False)
@@ -206,13 +206,8 @@ def _exp_and_integral(a: np.ndarray, dts: tuple[float, ...]) -> list[tuple[np.nd
     return [(e[i, :d, :d], e[i, :d, d:]) for i in range(len(dts))]
 
 
-def monodromy_memory(
-    system: LinearSystem,
-    nl_dofs: np.ndarray,
-    steps: StepLinearization,
-    period: float,
-) -> np.ndarray:
-    """Monodromy of the hybrid linearised system, state ``[dx, dx', dy]`` (2N + m).
+class HybridMonodromy:
+    """The linearised one-period map of the hybrid system, state ``[dx, dx', dy]``.
 
     Sample ``j`` is the midpoint of its interval ``[t_j - dt/2, t_j + dt/2]`` (as in
     :func:`texstab.hbm.floquet.monodromy_exponential`).  Over that interval the
@@ -223,36 +218,80 @@ def monodromy_memory(
     this is the exponential midpoint product.  Second order in ``dt`` for the
     structure; the memory's own order is that of its step (backward Euler: first).
 
-    Returns
-    -------
-    ndarray, shape (2N + m, 2N + m)
-        Monodromy over ``[-dt/2, T - dt/2]``.
+    The per-step exponentials (``4 Nt`` matrices of the structure's size ``2N``) are
+    computed once; :meth:`apply` maps column blocks, so the dominant multipliers of
+    a large memory (a film's void fractions) come from an Arnoldi iteration on the
+    action without forming the ``(2N + m)^2`` matrix.
     """
-    nl = np.asarray(nl_dofs, dtype=int).ravel()
-    n, m, nt = system.n_dofs, steps.n_states, steps.n_samples
-    zero = np.zeros((nl.size, 2 * n + m))
-    if steps.n_dofs != nl.size:
-        raise ValueError(f"step linearisation on {steps.n_dofs} DOFs, {nl.size} nl_dofs given")
-    a0, minv = state_matrix_constant(system)
-    m_nl = minv[:, nl]
-    dt = period / nt
-    s = 2 * n + m
-    phi = np.eye(s)
-    for j in range(nt):
-        fx, fv = steps.instantaneous(j)
-        a = a0.copy()
-        a[n:, nl] += m_nl @ fx
-        a[n:, n + nl] += m_nl @ fv
-        (e_half, i_half), (e_full, i_full) = _exp_and_integral(a, (0.5 * dt, dt))
-        z, y = phi[: 2 * n], phi[2 * n :]
-        f_mem, _ = steps.apply(j, zero, zero, y)
-        g = np.zeros((2 * n, s))
-        g[n:] = m_nl @ f_mem  # constant memory force over the interval, mass-scaled
-        z_mid = e_half @ z + i_half @ g
-        _, y_new = steps.apply(j, z_mid[nl], z_mid[n + nl], y)
-        z_end = e_full @ z + i_full @ g
-        phi = np.vstack([z_end, y_new])
-    return phi
+
+    def __init__(
+        self, system: LinearSystem, nl_dofs: np.ndarray, steps: StepLinearization, period: float
+    ) -> None:
+        nl = np.asarray(nl_dofs, dtype=int).ravel()
+        if steps.n_dofs != nl.size:
+            raise ValueError(
+                f"step linearisation on {steps.n_dofs} DOFs, {nl.size} nl_dofs given"
+            )
+        self.steps, self.nl, self.period = steps, nl, float(period)
+        self.n = system.n_dofs
+        self.size = 2 * self.n + steps.n_states
+        a0, minv = state_matrix_constant(system)
+        self._m_nl = minv[:, nl]
+        dt = self.period / steps.n_samples
+        self._exps = []
+        for j in range(steps.n_samples):
+            fx, fv = steps.instantaneous(j)
+            a = a0.copy()
+            a[self.n :, nl] += self._m_nl @ fx
+            a[self.n :, self.n + nl] += self._m_nl @ fv
+            self._exps.append(_exp_and_integral(a, (0.5 * dt, dt)))
+
+    def apply(self, block: np.ndarray) -> np.ndarray:
+        """Image of the columns of ``block`` (2N + m, k) after one period."""
+        n, nl, steps = self.n, self.nl, self.steps
+        block = np.asarray(block, dtype=float)
+        z, y = block[: 2 * n], block[2 * n :]
+        for j, ((e_half, i_half), (e_full, i_full)) in enumerate(self._exps):
+            g = np.zeros_like(z)
+            g[n:] = self._m_nl @ steps.memory_force(j, y)  # held over the interval
+            z_mid = e_half @ z + i_half @ g
+            y = steps.advance(j, z_mid[nl], z_mid[n + nl], y)
+            z = e_full @ z + i_full @ g
+        return np.vstack([z, y])
+
+    def matrix(self) -> np.ndarray:
+        """The monodromy (2N + m, 2N + m) over ``[-dt/2, T - dt/2]``."""
+        return self.apply(np.eye(self.size))
+
+    def multipliers(self, count: int | None = None) -> np.ndarray:
+        """Multipliers by decreasing modulus: all (dense), or the ``count`` dominant ones.
+
+        With ``count`` the matrix is never formed: ARPACK on :meth:`apply` (needs
+        ``count < size - 1``).
+        """
+        if count is None or count >= self.size - 1:
+            mu = np.linalg.eigvals(self.matrix())
+        else:
+            from scipy.sparse.linalg import LinearOperator, eigs
+
+            op = LinearOperator(
+                (self.size, self.size),
+                matvec=lambda v: self.apply(v.reshape(-1, 1)).ravel(),
+                matmat=self.apply,
+                dtype=float,
+            )
+            mu = eigs(op, k=count, which="LM", return_eigenvectors=False, tol=1e-12)
+        return mu[np.argsort(-np.abs(mu), kind="stable")]
+
+
+def monodromy_memory(
+    system: LinearSystem,
+    nl_dofs: np.ndarray,
+    steps: StepLinearization,
+    period: float,
+) -> np.ndarray:
+    """Monodromy (2N + m, 2N + m) of the hybrid linearised system (:class:`HybridMonodromy`)."""
+    return HybridMonodromy(system, nl_dofs, steps, period).matrix()
 
 
 def floquet_memory(
@@ -263,6 +302,7 @@ def floquet_memory(
     w: float,
     n_samples: int,
     *,
+    count: int | None = None,
     tol: float = 1e-6,
     imag_tol: float = 1e-6,
 ) -> FloquetResult:
@@ -272,12 +312,14 @@ def floquet_memory(
     multipliers are those of the hybrid system of :func:`monodromy_memory` at that
     step; the structure's ``2N`` and the force's ``m`` multipliers come together,
     sorted by decreasing modulus, classified as in
-    :func:`texstab.hbm.floquet.classify_multipliers`.
+    :func:`texstab.hbm.floquet.classify_multipliers`.  ``count``: only that many
+    dominant multipliers, by Arnoldi on the matrix-free map (``monodromy`` is then
+    ``None``); enough for the stability verdict, which depends on the largest.
 
     Returns
     -------
     FloquetResult
-        ``monodromy`` of shape (2N + m, 2N + m).
+        ``monodromy`` of shape (2N + m, 2N + m), or ``None`` with ``count``.
     """
     harmonics_nl = np.atleast_2d(np.asarray(harmonics_nl, dtype=float))
     nh = (harmonics_nl.shape[0] - 1) // 2
@@ -287,8 +329,9 @@ def floquet_memory(
     out = force.evaluate_periodic(x, v, w)
     check_periodic_output(out, n_samples, harmonics_nl.shape[1])
     period = 2.0 * np.pi / w
-    phi = monodromy_memory(system, nl_dofs, out.steps, period)
-    mu = np.linalg.eigvals(phi)
+    hybrid = HybridMonodromy(system, nl_dofs, out.steps, period)
+    phi = hybrid.matrix() if count is None else None
+    mu = np.linalg.eigvals(phi) if phi is not None else hybrid.multipliers(count)
     mu = mu[np.argsort(-np.abs(mu), kind="stable")]
     stable, bif = classify_multipliers(mu, tol, imag_tol)
     return FloquetResult(
