@@ -10,7 +10,7 @@ from rich.markup import escape
 from rich.table import Table
 
 from texstab.config import ConfigError, TextureConfig
-from texstab.config.build import build_dataclass, validate_texture
+from texstab.config.build import build_dataclass
 from texstab.config.schema import CELL_TEXTURES, GROOVE_DIRECTIONS, TEXTURE_KINDS
 from texstab.config.source import Source
 from texstab.film.cell import CellGrid, solve_cell, tabulated_texture, texture_shape
@@ -61,7 +61,6 @@ def _texture_config(raw: dict[str, Any]) -> TextureConfig:
     src = Source(data=raw, origin="command line")
     try:
         tc = build_dataclass(TextureConfig, raw, "texture", src)
-        validate_texture(tc, "texture", src)
     except ConfigError as err:
         key = err.path.rpartition(".")[2]
         hint = OPTION_OF_KEY.get(key, "--texture")

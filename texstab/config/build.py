@@ -2,36 +2,30 @@
 
 One generic builder walks the dataclass fields of the schema (type hints plus
 field metadata), so every key of every section is read, unit-checked and
-range-checked the same way, and every error names its YAML path.  Checks that
-involve several values (a bearing beyond the shaft end, a disk overlapping a
-bearing, ...) follow in :func:`validate`.
+range-checked the same way, and every error names its YAML path and line.
+The dataclasses validate themselves when constructed (their own ``_check``
+and :func:`texstab.config.validate.validate_config`); this module adds what
+only YAML has: units are required, unknown keys are refused, a key that a
+study kind does not use is refused even when it repeats the default.
 """
 
 from __future__ import annotations
 
-import copy
 import dataclasses
-import difflib
 import math
 import types
 import typing
-from dataclasses import MISSING
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
 import yaml
 
-from .schema import CELL_TEXTURES, Config, TextureConfig
-from .source import ConfigError, Source, apply_override, join, read_file, read_yaml
-from .study import KIND_KEYS, StudyConfig
+from .schema import Config, field_problem, typed_fields
+from .source import ConfigError, Source, apply_override, join, read_file, read_yaml, suggest
+from .study import DIMENSIONAL_PARAMETERS, KIND_KEYS
 from .units import UnitError, parse_quantity
-
-
-def suggest(word: str, candidates: typing.Iterable[str]) -> str:
-    """A ``" (did you mean 'x'?)"`` hint, or an empty string."""
-    match = difflib.get_close_matches(word, list(candidates), n=1, cutoff=0.6)
-    return f" (did you mean {match[0]!r}?)" if match else ""
+from .validate import BUILDING_FROM
 
 
 def _type_name(tp: Any) -> str:
@@ -43,28 +37,34 @@ def _type_name(tp: Any) -> str:
 
 
 def build_dataclass(cls: type, raw: Any, path: str, src: Source) -> Any:
-    """Build dataclass ``cls`` from the mapping ``raw`` found at ``path``."""
+    """Build dataclass ``cls`` from the mapping ``raw`` found at ``path``.
+
+    Keys not given take the dataclass defaults; errors raised by the class's
+    own validation are located in ``src`` (line, or ``--set``).
+    """
     if not isinstance(raw, dict):
         raise src.error(path, f"expected a mapping of keys, got {_describe(raw)}")
-    hints = typing.get_type_hints(cls)
-    fields = {f.name: f for f in dataclasses.fields(cls)}
+    fields = typed_fields(cls)
+    names = [f.name for f, _ in fields]
     for key in raw:
-        if key not in fields:
+        if key not in names:
             raise src.error(
                 join(path, key),
-                f"unknown key {key!r}{suggest(key, fields)}; allowed here: {', '.join(fields)}",
+                f"unknown key {key!r}{suggest(key, names)}; allowed here: {', '.join(names)}",
             )
     values: dict[str, Any] = {}
-    for name, f in fields.items():
-        child = join(path, name)
-        if name in raw:
-            value = raw[name]
-        else:
-            value = f.metadata.get("yaml_default", MISSING)
-            if value is MISSING:
-                raise src.error(child, f"missing required key {name!r}")
-        values[name] = convert(hints[name], value, child, f.metadata, src)
-    return cls(**values)
+    for f, tp in fields:
+        child = join(path, f.name)
+        if f.name in raw:
+            values[f.name] = convert(tp, raw[f.name], child, f.metadata, src)
+        elif f.default is dataclasses.MISSING:
+            raise src.error(child, f"missing required key {f.name!r}")
+    try:
+        return cls(**values)
+    except ConfigError as err:
+        if err.located:
+            raise
+        raise src.error(join(path, err.path) if err.path else path, err.message) from None
 
 
 def _describe(raw: Any) -> str:
@@ -78,7 +78,7 @@ def _describe(raw: Any) -> str:
 
 
 def convert(tp: Any, raw: Any, path: str, meta: typing.Mapping[str, Any], src: Source) -> Any:
-    """Convert one raw value to the annotated type, with the field's unit and checks."""
+    """Convert one raw YAML value to the annotated type, with the field's unit and checks."""
     origin = typing.get_origin(tp)
     if origin in (typing.Union, types.UnionType):
         args = [a for a in typing.get_args(tp) if a is not type(None)]
@@ -125,163 +125,61 @@ def convert(tp: Any, raw: Any, path: str, meta: typing.Mapping[str, Any], src: S
                 path, f"{value!r} is not one of {', '.join(choices)}{suggest(value, choices)}"
             )
     elif tp is Any:
-        return raw  # read later with a unit that depends on another key (see validate_study)
+        return raw  # read later with a unit that depends on another key (see StudyConfig)
     elif tp is bool:
         if not isinstance(raw, bool):
             raise src.error(path, f"expected {_type_name(tp)}, got {_describe(raw)}")
         value = raw
     else:  # pragma: no cover - a schema error, not a user error
         raise TypeError(f"unsupported schema type {tp!r} at {path}")
-    check = meta.get("check")
-    if check is not None:
-        problem = check(value)
-        if problem:
-            shown = raw if isinstance(raw, str) else value
-            raise src.error(path, f"{problem}, got {shown}")
+    problem = field_problem(meta, value)
+    if problem:
+        shown = raw if isinstance(raw, str) else value
+        raise src.error(path, f"{problem}, got {shown}")
     return value
 
 
-# --------------------------------------------------------------------------- validation
-
-_EPS = 1e-12
+# --------------------------------------------------------------------------- YAML-only checks
 
 
-def validate(cfg: Config, src: Source) -> Config:
-    """Checks involving several values; returns the config with default names filled in."""
-    total = cfg.shaft_length
-    if not cfg.shaft.sections:
-        raise src.error("shaft.sections", "the shaft needs at least one section")
-    for i, s in enumerate(cfg.shaft.sections):
-        p = join("shaft.sections", i)
-        if s.material not in cfg.materials:
+def check_yaml_only(src: Source) -> None:
+    """What only the YAML text shows: textures without a kind, study keys given in vain,
+    continuation values without their unit."""
+    data = src.data if isinstance(src.data, dict) else {}
+    bearings = data.get("bearings")
+    for i, b in enumerate(bearings if isinstance(bearings, list) else []):
+        texture = b.get("texture") if isinstance(b, dict) else None
+        if isinstance(texture, dict) and texture and "kind" not in texture:
             raise src.error(
-                join(p, "material"),
-                f"unknown material {s.material!r}"
-                f"{suggest(s.material, cfg.materials)}; defined: "
-                f"{', '.join(cfg.materials) or 'none'}",
+                join(join(join("bearings", i), "texture"), "kind"),
+                "a texture needs its kind (smooth, transverse, longitudinal, dimples, ...)",
             )
-        if s.inner_radius >= s.outer_radius:
+    study = data.get("study")
+    if not isinstance(study, dict) or study.get("kind") not in KIND_KEYS:
+        return
+    textures = study.get("textures")
+    for i, t in enumerate(textures if isinstance(textures, list) else []):
+        if isinstance(t, dict) and "kind" not in t:
             raise src.error(
-                join(p, "inner_radius"), "the bore must be smaller than the outer radius"
+                join(join("study.textures", i), "kind"),
+                "a study texture needs its kind (smooth, transverse, longitudinal, dimples, ...)",
             )
-        if s.element_length is not None and s.elements is not None:
-            raise src.error(join(p, "elements"), "give element_length or elements, not both")
-
-    def inside(path: str, z: float, what: str) -> None:
-        if z > total + _EPS:
-            raise src.error(
-                path, f"{what} at {z * 1e3:g} mm lies beyond the shaft end ({total * 1e3:g} mm)"
-            )
-
-    disks = []
-    spans: list[tuple[float, float, str]] = []
-    for i, d in enumerate(cfg.disks):
-        p = join("disks", i)
-        inside(join(p, "position"), d.position, "the disk centre")
-        geometric = [d.material, d.outer_radius, d.length]
-        lumped = [d.mass, d.diametral_inertia, d.polar_inertia]
-        if any(v is not None for v in geometric) and any(v is not None for v in lumped):
-            raise src.error(
-                p,
-                "give either material/outer_radius/length (geometric disk) "
-                "or mass/diametral_inertia/polar_inertia (lumped disk), not both",
-            )
-        if all(v is None for v in geometric + lumped):
-            raise src.error(
-                p,
-                "a disk needs either material, outer_radius and length, "
-                "or mass, diametral_inertia and polar_inertia",
-            )
-        if any(v is not None for v in geometric):
-            for key, v in zip(("material", "outer_radius", "length"), geometric, strict=True):
-                if v is None:
-                    raise src.error(
-                        join(p, key), f"missing required key {key!r} of a geometric disk"
-                    )
-            if d.material not in cfg.materials:
-                raise src.error(
-                    join(p, "material"),
-                    f"unknown material {d.material!r}{suggest(d.material, cfg.materials)}",
-                )
-            bore = d.inner_radius if d.inner_radius is not None else cfg.shaft_radius_at(d.position)
-            if bore >= d.outer_radius:
-                raise src.error(
-                    join(p, "outer_radius"),
-                    f"the disk must be larger than its bore ({bore * 1e3:g} mm)",
-                )
-            half = d.length / 2
-            if d.position - half < -_EPS or d.position + half > total + _EPS:
-                raise src.error(join(p, "position"), "the disk sticks out beyond the shaft end")
-            d = dataclasses.replace(d, inner_radius=bore)
-            spans.append((d.position - half, d.position + half, p))
-        else:
-            for key, v in zip(("mass", "diametral_inertia", "polar_inertia"), lumped, strict=True):
-                if v is None:
-                    raise src.error(join(p, key), f"missing required key {key!r} of a lumped disk")
-            if d.inner_radius is not None:
-                raise src.error(join(p, "inner_radius"), "inner_radius belongs to a geometric disk")
-        disks.append(dataclasses.replace(d, name=d.name or f"disk-{i + 1}"))
-
-    bearings = []
-    for i, b in enumerate(cfg.bearings):
-        p = join("bearings", i)
-        half = b.length / 2
-        if b.position - half < -_EPS or b.position + half > total + _EPS:
-            raise src.error(
-                join(p, "position"),
-                f"the bearing ({(b.position - half) * 1e3:g} to "
-                f"{(b.position + half) * 1e3:g} mm) lies outside the shaft "
-                f"(0 to {total * 1e3:g} mm)",
-            )
-        if b.ambient_pressure <= b.cavitation_pressure:
-            raise src.error(
-                join(p, "cavitation_pressure"),
-                "the cavitation pressure must be below the ambient pressure",
-            )
-        validate_texture(b.texture, join(p, "texture"), src)
-        for lo, hi, other in spans:
-            if b.position - half < hi - _EPS and b.position + half > lo + _EPS:
-                raise src.error(join(p, "position"), f"the bearing overlaps {other} on the shaft")
-        spans.append((b.position - half, b.position + half, p))
-        bearings.append(dataclasses.replace(b, name=b.name or chr(ord("A") + i)))
-    for i, c in enumerate(cfg.couplings):
-        inside(join(join("couplings", i), "position"), c.position, "the coupling")
-    for i, u in enumerate(cfg.unbalance):
-        inside(join(join("unbalance", i), "position"), u.position, "the unbalance")
-    for section, items in (("disks", disks), ("bearings", bearings)):
-        names = [x.name for x in items]
-        for i, n in enumerate(names):
-            if names.index(n) != i:
-                raise src.error(join(join(section, i), "name"), f"duplicate name {n!r}")
-    if cfg.solver.samples < 2 * cfg.solver.harmonics + 1:
+    kind = study["kind"]
+    required, optional = KIND_KEYS[kind]
+    for key in sorted(set(study) - set(required) - set(optional) - {"kind"}):
         raise src.error(
-            "solver.samples",
-            f"need at least 2 Nh + 1 = {2 * cfg.solver.harmonics + 1} samples to avoid aliasing",
+            join("study", key),
+            f"{key!r} is not used by a {kind} study (it uses {', '.join(required + optional)})",
         )
-    couplings = tuple(
-        dataclasses.replace(c, name=c.name or f"coupling-{i + 1}")
-        for i, c in enumerate(cfg.couplings)
-    )
-    study = validate_study(cfg.study, src) if cfg.study is not None else None
-    return dataclasses.replace(
-        cfg, disks=tuple(disks), bearings=tuple(bearings), couplings=couplings, study=study
-    )
-
-
-def validate_texture(t: TextureConfig, path: str, src: Source) -> None:
-    """Texture keys that belong to one kind only, and the smooth bearing's zero amplitude."""
-    if t.kind == "smooth" and t.amplitude != 0:
-        raise src.error(join(path, "amplitude"), "a smooth bearing has no texture amplitude")
-    owners = {"dimple_radius": ("dimples",), "groove_width": ("grooves",)}
-    owners["groove_direction"] = ("grooves",)
-    owners["cell_resolution"] = CELL_TEXTURES
-    for key, kinds in owners.items():
-        if getattr(t, key) is not None and t.kind not in kinds:
-            raise src.error(
-                join(path, key),
-                f"{key} applies only to texture kind {', '.join(kinds)}; "
-                f"this texture is {t.kind!r}",
-            )
+    dimension = DIMENSIONAL_PARAMETERS.get(study.get("parameter"))
+    if kind == "continuation" and dimension is not None:
+        for key in ("start", "stop", "step", "max_step"):
+            raw = study.get(key)
+            if raw is not None and not isinstance(raw, str):
+                try:
+                    parse_quantity(raw, dimension)
+                except UnitError as exc:
+                    raise src.error(join("study", key), str(exc)) from None
 
 
 def flow_yaml(value: Any) -> str:
@@ -292,79 +190,6 @@ def flow_yaml(value: Any) -> str:
         .removesuffix("...")
         .strip()
     )
-
-
-def validate_study(study: StudyConfig, src: Source) -> StudyConfig:
-    """Per-kind checks of the study section; continuation values get their units here."""
-    required, optional = KIND_KEYS[study.kind]
-    given = set(src.data.get("study", {}) if isinstance(src.data.get("study"), dict) else {})
-    for key in required:
-        if getattr(study, key) is None:
-            raise src.error(join("study", key), f"a {study.kind} study needs {key!r}")
-    for key in sorted(given - set(required) - set(optional) - {"kind"}):
-        raise src.error(
-            join("study", key),
-            f"{key!r} is not used by a {study.kind} study "
-            f"(it uses {', '.join(required + optional)})",
-        )
-    if study.amplitudes is not None:
-        for i, a in enumerate(study.amplitudes):
-            if not 0.0 <= a < 1.0:
-                raise src.error(join("study.amplitudes", i), f"hr/C must be in [0, 1), got {a}")
-        if sorted(study.amplitudes) != list(study.amplitudes):
-            raise src.error("study.amplitudes", "list the amplitudes in increasing order")
-    if study.unbalance_low and study.unbalance_high and study.unbalance_low >= study.unbalance_high:
-        raise src.error("study.unbalance_high", "must be above unbalance_low")
-    if study.kind == "continuation":
-        dimension = {"speed": "angular_speed", "unbalance": "unbalance", "texture_amplitude": None}[
-            study.parameter or ""
-        ]
-        values = {}
-        for key in ("start", "stop", "step", "max_step"):
-            raw = getattr(study, key)
-            if raw is None:
-                values[key] = None
-                continue
-            if dimension is None:
-                if isinstance(raw, bool) or not isinstance(raw, (int, float)):
-                    raise src.error(
-                        join("study", key), "a texture amplitude is a plain number hr/C"
-                    )
-                values[key] = float(raw)
-            else:
-                try:
-                    values[key] = parse_quantity(raw, dimension)
-                except UnitError as exc:
-                    raise src.error(join("study", key), str(exc)) from None
-        if values["start"] == values["stop"]:
-            raise src.error("study.stop", "start and stop must differ")
-        for key in ("step", "max_step"):
-            if values[key] is not None and not values[key] > 0:
-                raise src.error(join("study", key), "must be positive")
-        if dimension is None and not all(0 <= values[k] < 1 for k in ("start", "stop")):
-            raise src.error("study.stop", "texture amplitudes hr/C must lie in [0, 1)")
-        study = dataclasses.replace(study, **values)
-    if study.kind == "grid":
-        if not study.parameters:
-            raise src.error("study.parameters", "a grid needs at least one parameter")
-        lengths = set()
-        for path, values in study.parameters.items():
-            if not isinstance(values, list) or not values:
-                raise src.error(join("study.parameters", path), "give a non-empty list of values")
-            lengths.add(len(values))
-            for value in values:  # every grid value must make a valid configuration
-                probe = copy.deepcopy(src)
-                probe.data.pop("study", None)
-                try:
-                    apply_override(probe, f"{path}={flow_yaml(value)}")
-                    build_config(probe)
-                except ConfigError as err:
-                    raise src.error(
-                        join("study.parameters", path), f"value {value!r} is not valid: {err}"
-                    ) from None
-        if study.mode == "zip" and len(lengths) > 1:
-            raise src.error("study.parameters", "mode zip needs lists of equal length")
-    return study
 
 
 # --------------------------------------------------------------------------- entry points
@@ -391,7 +216,12 @@ def load_source(path: str | Path | None = None, overrides: typing.Sequence[str] 
 
 def build_config(src: Source) -> Config:
     """Validate plain data into a :class:`Config` (raises :class:`ConfigError`)."""
-    return validate(build_dataclass(Config, src.data, "", src), src)
+    check_yaml_only(src)
+    token = BUILDING_FROM.set(src)
+    try:
+        return build_dataclass(Config, src.data, "", src)
+    finally:
+        BUILDING_FROM.reset(token)
 
 
 def load_config(path: str | Path | None = None, overrides: typing.Sequence[str] = ()) -> Config:

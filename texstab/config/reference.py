@@ -10,8 +10,9 @@ import dataclasses
 import types
 import typing
 
+from .limits import MAGNITUDES, SIZES
 from .schema import Config
-from .units import DIMENSIONS
+from .units import DIMENSIONS, SI_UNITS
 
 BEGIN = "<!-- BEGIN GENERATED KEY REFERENCE (python -m texstab.config.reference) -->"
 END = "<!-- END GENERATED KEY REFERENCE -->"
@@ -56,9 +57,43 @@ def _default(meta: typing.Mapping[str, typing.Any]) -> str:
         return "**required**"
     if d is None:
         return "none"
-    if d in ({}, []):
-        return "defaults" if d == {} else "empty"
+    if dataclasses.is_dataclass(d):
+        return "defaults"
+    if isinstance(d, list | tuple) and not d:
+        return "empty"
     return f"`{d}`" if d != "" else "automatic"
+
+
+def _limits(meta: typing.Mapping[str, typing.Any]) -> str:
+    bounds = meta.get("bounds")
+    if bounds is None:
+        return ""
+    lo, hi = bounds
+    dim = meta.get("dimension")
+    unit = f" {SI_UNITS[dim]}" if dim else ""
+    if dim is None and not lo:
+        return f"<= {hi:g}"
+    return f"{lo:g} to {hi:g}{unit}" if lo else f"<= {hi:g}{unit}"
+
+
+def limits_reference() -> list[str]:
+    """Markdown tables of the size limits and of the magnitude range of each dimension."""
+    out = ["### Limits", "", "| size | limit | what is counted |", "|---|---|---|"]
+    out += [f"| {name} | {value:,} | {what} |" for name, value, what in SIZES]
+    out += [
+        "",
+        "Magnitude of a non-zero value, per dimension (a key may narrow it: see its "
+        "`limits` column above):",
+        "",
+        "| dimension | smallest | largest |",
+        "|---|---|---|",
+    ]
+    for dim, (lo, hi) in MAGNITUDES.items():
+        out.append(
+            f"| {dim.replace('_', ' ')} | {f'{lo:g} {SI_UNITS[dim]}' if lo else 'none'} "
+            f"| {hi:g} {SI_UNITS[dim]} |"
+        )
+    return [*out, ""]
 
 
 def markdown_reference() -> str:
@@ -77,15 +112,15 @@ def markdown_reference() -> str:
             "",
             doc,
             "",
-            "| key | kind / unit | default | meaning |",
-            "|---|---|---|---|",
+            "| key | kind / unit | default | limits | meaning |",
+            "|---|---|---|---|---|",
         ]
         hints = typing.get_type_hints(cls)
         for f in dataclasses.fields(cls):
             meta = f.metadata
             out.append(
                 f"| `{f.name}` | {_kind(hints[f.name], meta)} | {_default(meta)} "
-                f"| {meta.get('doc', '')} |"
+                f"| {_limits(meta)} | {meta.get('doc', '')} |"
             )
             inner = _inner(hints[f.name])
             if dataclasses.is_dataclass(inner):
@@ -93,6 +128,7 @@ def markdown_reference() -> str:
                     (f"`{f.name}`" if title == "top level" else f"{title} -> `{f.name}`", inner)
                 )
         out.append("")
+    out += limits_reference()
     out.append(END)
     return "\n".join(out)
 

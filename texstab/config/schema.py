@@ -1,17 +1,37 @@
 """The typed configuration: frozen dataclasses, one per YAML section.
 
 Each field carries its YAML key, its dimension (values with units are written
-``"10 um"`` and stored in SI), its default and a short description, in the
-field metadata read by :mod:`texstab.config.build` and by the generator of
-``docs/configuration.md``.  Numerics receive these objects, never raw dicts.
+``"10 um"`` in YAML and stored in SI), its default, its limits and a short
+description, in the field metadata (:func:`spec`), read by
+:mod:`texstab.config.build` and by the generator of ``docs/configuration.md``.
+The defaults are the dataclass defaults, so ``SolverConfig(harmonics=7)`` is a
+complete object, and every object is validated when it is constructed, with
+the same messages as the YAML path (naming the key).  Numerics receive these
+objects, never raw dicts.
+
+From Python, dimensional values are SI numbers (``clearance=10e-6``) or strings
+with a unit as in YAML (``clearance="10 um"``).  Every class has
+:meth:`Section.replace` for typed variation of any nested parameter, e.g.
+``cfg.replace("bearings[0].clearance", 12e-6)``; ``dataclasses.replace``
+re-validates too.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import math
-from collections.abc import Callable
+import numbers
+import types
+import typing
+import unicodedata
+from collections.abc import Callable, Mapping
 from dataclasses import MISSING, dataclass, field
 from typing import Any
+
+from .limits import MAGNITUDES, MAX_ELEMENTS, MAX_FILM_CELLS, MAX_NAME_LENGTH
+from .source import ConfigError
+from .units import DIMENSIONS, SI_UNITS, UnitError, parse_quantity
 
 Check = Callable[[Any], str | None]
 
@@ -50,6 +70,19 @@ def finite(x: float) -> str | None:
     return None if math.isfinite(x) else "must be a finite number"
 
 
+def name_check(x: str) -> str | None:
+    """A name shown in outputs and used in result files: printable, no path separator."""
+    if any(unicodedata.category(c).startswith("C") for c in x):
+        return "a name must not contain control characters (such as NUL or newline)"
+    if "/" in x or "\\" in x:
+        return "a name must not contain a path separator (/ or \\)"
+    if x in (".", "..") or ".." in x:
+        return "a name must not contain '..'"
+    if len(x) > MAX_NAME_LENGTH:
+        return f"a name must not be longer than {MAX_NAME_LENGTH} characters"
+    return None
+
+
 def spec(
     dimension: str | None = None,
     *,
@@ -58,13 +91,20 @@ def spec(
     doc: str = "",
     choices: tuple[str, ...] | None = None,
     unit: str | None = None,
+    bounds: tuple[float, float] | None = None,
 ) -> Any:
     """A dataclass field with its configuration metadata.
 
     ``dimension`` names an entry of :data:`texstab.config.units.DIMENSIONS`;
-    ``default`` is given as it would be written in YAML (``"0 mm"``) so that
-    the docs show it that way; it is parsed like a user value.
+    ``default`` is given as it would be written in YAML (``"0 mm"``, ``5``,
+    ``None``, ``[]``) so that the docs show it that way, or as an instance for
+    a nested section; the dataclass default is its typed (SI) value.
+    ``bounds`` is the (smallest, largest) magnitude of a non-zero value in SI
+    (0: no lower limit); it defaults to the dimension's entry of
+    :data:`texstab.config.limits.MAGNITUDES`.
     """
+    if bounds is None and dimension is not None:
+        bounds = MAGNITUDES[dimension]
     meta = {
         "dimension": dimension,
         "check": check,
@@ -72,14 +112,193 @@ def spec(
         "choices": choices,
         "yaml_default": default,
         "unit": unit,
+        "bounds": bounds,
     }
     if default is MISSING:
         return field(metadata=meta)
-    return field(default=None, metadata=meta)
+    if dimension is not None and isinstance(default, str):
+        value = parse_quantity(default, dimension)
+    elif isinstance(default, list):
+        value = tuple(default)
+    else:
+        value = default
+    return field(default=value, metadata=meta)
+
+
+def field_problem(meta: Mapping[str, Any], value: Any) -> str | None:
+    """What is wrong with a typed field value (its check, then its limits), or None."""
+    check = meta.get("check")
+    if check is not None:
+        problem = check(value)
+        if problem:
+            return problem
+    bounds = meta.get("bounds")
+    if bounds is not None and isinstance(value, int | float) and value != 0:
+        lo, hi = bounds
+        unit = SI_UNITS.get(meta.get("dimension") or "", "")
+        unit = f" {unit}" if unit else ""
+        if abs(value) > hi:
+            return f"exceeds the limit {hi:g}{unit} of this key (limits: docs/configuration.md)"
+        if abs(value) < lo:
+            return (
+                f"is below the smallest magnitude {lo:g}{unit} of this key "
+                "(limits: docs/configuration.md)"
+            )
+    return None
+
+
+def _describe(raw: Any) -> str:
+    if raw is None:
+        return "nothing"
+    if isinstance(raw, dict):
+        return "a mapping"
+    if isinstance(raw, list):
+        return "a list"
+    return f"{type(raw).__name__} {raw!r}"
+
+
+def _optional_inner(tp: Any) -> Any:
+    return next(a for a in typing.get_args(tp) if a is not type(None))
+
+
+def _show(value: Any, dimension: str | None) -> str:
+    if dimension is not None and isinstance(value, float):
+        return f"{value:g} {SI_UNITS[dimension]}"
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
+def coerce(tp: Any, value: Any, path: str, meta: Mapping[str, Any]) -> Any:
+    """A Python value checked and converted to the annotated type (SI for dimensions).
+
+    Dimensional values are numbers in SI or strings with a unit (``"10 um"``);
+    lists become tuples.  Raises :class:`ConfigError` naming ``path``.
+    """
+    origin = typing.get_origin(tp)
+    if origin in (typing.Union, types.UnionType):
+        if value is None:
+            return None
+        return coerce(_optional_inner(tp), value, path, meta)
+    dimension = meta.get("dimension")
+    if dimension is not None:
+        if isinstance(value, str):
+            try:
+                out: Any = parse_quantity(value, dimension)
+            except UnitError as exc:
+                raise ConfigError(path, str(exc)) from None
+        elif isinstance(value, numbers.Real) and not isinstance(value, bool):
+            out = float(value)
+        else:
+            name = dimension.replace("_", " ")
+            raise ConfigError(
+                path,
+                f"expected a {name} (a number in {SI_UNITS[dimension]}, or a string with a "
+                f"unit such as '1 {DIMENSIONS[dimension][1]}'), got {_describe(value)}",
+            )
+        if not math.isfinite(out):
+            raise ConfigError(path, "must be a finite number")
+    elif origin is tuple:
+        if not isinstance(value, list | tuple):
+            raise ConfigError(path, f"expected a list, got {_describe(value)}")
+        item_type = typing.get_args(tp)[0]
+        return tuple(coerce(item_type, v, f"{path}[{i}]", {}) for i, v in enumerate(value))
+    elif origin is dict:
+        if not isinstance(value, Mapping):
+            raise ConfigError(path, f"expected a mapping of names, got {_describe(value)}")
+        item_type = typing.get_args(tp)[1]
+        if item_type is Any:
+            return dict(value)
+        out = {}
+        for k, v in value.items():
+            if not isinstance(k, str):
+                raise ConfigError(path, f"keys must be strings, got {k!r}")
+            out[k] = coerce(item_type, v, f"{path}.{k}" if path else k, {})
+        return out
+    elif dataclasses.is_dataclass(tp):
+        if not isinstance(value, tp):
+            raise ConfigError(path, f"expected a {tp.__name__}, got {_describe(value)}")
+        return value
+    elif tp is float:
+        if isinstance(value, bool) or not isinstance(value, numbers.Real):
+            raise ConfigError(path, f"expected a number, got {_describe(value)}")
+        out = float(value)
+        if not math.isfinite(out):
+            raise ConfigError(path, "must be a finite number")
+    elif tp is int:
+        if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+            raise ConfigError(path, f"expected an integer, got {_describe(value)}")
+        out = int(value)
+    elif tp is str:
+        if not isinstance(value, str):
+            raise ConfigError(path, f"expected a string, got {_describe(value)}")
+        out = value
+        choices = meta.get("choices")
+        if choices and out not in choices:
+            raise ConfigError(path, f"{out!r} is not one of {', '.join(choices)}")
+    elif tp is bool:
+        if not isinstance(value, bool):
+            raise ConfigError(path, f"expected true or false, got {_describe(value)}")
+        out = value
+    elif tp is Any:
+        return value
+    else:  # pragma: no cover - a schema error, not a user error
+        raise TypeError(f"unsupported schema type {tp!r} at {path}")
+    problem = field_problem(meta, out)
+    if problem:
+        shown = value if isinstance(value, str) else _show(out, dimension)
+        raise ConfigError(path, f"{problem}, got {shown}")
+    return out
+
+
+@functools.cache
+def typed_fields(cls: type) -> tuple[tuple[dataclasses.Field, Any], ...]:
+    """(field, resolved type hint) of a configuration dataclass, in order."""
+    hints = typing.get_type_hints(cls)
+    return tuple((f, hints[f.name]) for f in dataclasses.fields(cls))
+
+
+class Section:
+    """Base of the configuration dataclasses: checked on construction, varied by path.
+
+    Construction checks and converts every field (:func:`coerce`), then the
+    checks involving several fields (:meth:`_check`); errors are
+    :class:`ConfigError` naming the key, as from YAML.
+    """
+
+    def __post_init__(self) -> None:
+        for f, tp in typed_fields(type(self)):
+            value = getattr(self, f.name)
+            new = coerce(tp, value, f.name, f.metadata)
+            if new is not value:
+                object.__setattr__(self, f.name, new)
+        self._check()
+
+    def _check(self) -> None:
+        """Checks that involve several fields (none by default)."""
+
+    def replace(self, changes: str | Mapping[str, Any] | None = None, value: Any = MISSING,
+                /, **fields: Any) -> typing.Self:
+        """A validated copy with some parameters changed, at any depth.
+
+        ``cfg.replace(speed=3000.0)`` (fields of this object, like
+        :func:`dataclasses.replace`), ``cfg.replace("bearings[0].clearance", 12e-6)``
+        (one path, as in ``--set``; ``[*]`` means every item of a list), or
+        ``cfg.replace({"bearings[*].clearance": "12 um", "solver.harmonics": 7})``.
+        Values are typed: SI numbers or strings with a unit, configuration objects
+        for sections.  The result is validated like a new object.
+        """
+        from .variation import replace_paths
+
+        if isinstance(changes, str):
+            if value is MISSING:
+                raise TypeError("replace(path, value): the value is missing")
+            changes = {changes: value}
+        elif value is not MISSING:
+            raise TypeError("replace(path, value) takes a path string first")
+        return replace_paths(self, {**(changes or {}), **fields})
 
 
 @dataclass(frozen=True, kw_only=True)
-class MaterialConfig:
+class MaterialConfig(Section):
     """An isotropic elastic material with viscous internal damping."""
 
     youngs_modulus: float = spec("modulus", check=positive, doc="Young's modulus E")
@@ -96,7 +315,7 @@ class MaterialConfig:
 
 
 @dataclass(frozen=True, kw_only=True)
-class ShaftSectionConfig:
+class ShaftSectionConfig(Section):
     """A cylindrical (possibly hollow) piece of shaft; sections are laid end to end from 0."""
 
     length: float = spec("length", check=positive, doc="axial length of the section")
@@ -112,12 +331,13 @@ class ShaftSectionConfig:
     elements: int | None = spec(
         default=None,
         check=at_least(1),
+        bounds=(0, MAX_ELEMENTS),
         doc="minimum number of elements in this section (alternative to element_length)",
     )
 
 
 @dataclass(frozen=True, kw_only=True)
-class ShaftConfig:
+class ShaftConfig(Section):
     """The shaft: sections from the coupling end (axial position 0) onwards."""
 
     sections: tuple[ShaftSectionConfig, ...] = spec(doc="list of sections, in axial order")
@@ -127,10 +347,12 @@ class ShaftConfig:
 
 
 @dataclass(frozen=True, kw_only=True)
-class DiskConfig:
+class DiskConfig(Section):
     """A rigid disk: either its geometry and material, or its mass and inertias."""
 
-    name: str = spec(default="", doc="label used in outputs (default disk-1, disk-2, ...)")
+    name: str = spec(
+        default="", check=name_check, doc="label used in outputs (default disk-1, disk-2, ...)"
+    )
     position: float = spec("length", check=nonnegative, doc="axial position of the disk centre")
     material: str | None = spec(default=None, doc="material name (geometric disk)")
     outer_radius: float | None = spec(
@@ -158,10 +380,10 @@ class DiskConfig:
 
 
 @dataclass(frozen=True, kw_only=True)
-class CouplingConfig:
+class CouplingConfig(Section):
     """A coupling or spring to ground, isotropic in x and y."""
 
-    name: str = spec(default="", doc="label (default coupling-1, ...)")
+    name: str = spec(default="", check=name_check, doc="label (default coupling-1, ...)")
     position: float = spec("length", check=nonnegative, doc="axial position")
     radial_stiffness: float = spec("stiffness", check=nonnegative, doc="translational stiffness")
     angular_stiffness: float = spec(
@@ -191,6 +413,13 @@ CELL_TEXTURES = (
 )
 TEXTURE_KINDS = CLOSED_FORM_TEXTURES + CELL_TEXTURES
 GROOVE_DIRECTIONS = ("transverse", "longitudinal")
+#: Texture keys that belong to some kinds only.
+TEXTURE_KEY_KINDS: dict[str, tuple[str, ...]] = {
+    "dimple_radius": ("dimples",),
+    "groove_width": ("grooves",),
+    "groove_direction": ("grooves",),
+    "cell_resolution": CELL_TEXTURES,
+}
 
 
 def open_interval(lo: float, hi: float) -> Check:
@@ -201,7 +430,7 @@ def open_interval(lo: float, hi: float) -> Check:
 
 
 @dataclass(frozen=True, kw_only=True)
-class TextureConfig:
+class TextureConfig(Section):
     """A periodic texture of the bearing surface (homogenized)."""
 
     kind: str = spec(
@@ -238,23 +467,52 @@ class TextureConfig:
     cell_resolution: int | None = spec(
         default=None,
         check=at_least(8),
+        bounds=(0, 1024),
         doc="cell-problem textures only: finite volumes per side of the unit cell; none: 64",
     )
 
+    def _check(self) -> None:
+        if self.kind == "smooth" and self.amplitude != 0:
+            raise ConfigError("amplitude", "a smooth bearing has no texture amplitude")
+        for key, kinds in TEXTURE_KEY_KINDS.items():
+            if getattr(self, key) is not None and self.kind not in kinds:
+                raise ConfigError(
+                    key,
+                    f"{key} applies only to texture kind {', '.join(kinds)}; "
+                    f"this texture is {self.kind!r}",
+                )
+
+    @property
+    def label(self) -> str:
+        """How study points name this texture: ``smooth`` or ``<kind> <amplitude>``."""
+        return "smooth" if self.kind == "smooth" else f"{self.kind} {self.amplitude:g}"
+
 
 @dataclass(frozen=True, kw_only=True)
-class FilmMeshConfig:
+class FilmMeshConfig(Section):
     """The film grid of one bearing."""
 
-    n_theta: int = spec(default=48, check=at_least(8), doc="cells around the circumference")
-    n_zeta: int = spec(default=12, check=at_least(2), doc="cells along the bearing length")
+    n_theta: int = spec(
+        default=48, check=at_least(8), bounds=(0, 4096), doc="cells around the circumference"
+    )
+    n_zeta: int = spec(
+        default=12, check=at_least(2), bounds=(0, 4096), doc="cells along the bearing length"
+    )
+
+    def _check(self) -> None:
+        if self.n_theta * self.n_zeta > MAX_FILM_CELLS:
+            raise ConfigError(
+                "n_zeta",
+                f"{self.n_theta} x {self.n_zeta} = {self.n_theta * self.n_zeta} film cells "
+                f"exceed the limit of {MAX_FILM_CELLS} per bearing",
+            )
 
 
 @dataclass(frozen=True, kw_only=True)
-class BearingConfig:
+class BearingConfig(Section):
     """A plain or textured hydrodynamic journal bearing (the journal is the shaft)."""
 
-    name: str = spec(default="", doc="label (default A, B, C, ...)")
+    name: str = spec(default="", check=name_check, doc="label (default A, B, C, ...)")
     position: float = spec("length", check=nonnegative, doc="axial position of the bearing centre")
     length: float = spec("length", check=positive, doc="bearing length L")
     clearance: float = spec("length", check=positive, doc="radial clearance C")
@@ -267,8 +525,8 @@ class BearingConfig:
     cavitation_pressure: float = spec(
         "pressure", default="-1 bar", doc="cavitation pressure (gauge); must be below ambient"
     )
-    texture: TextureConfig = spec(default={}, doc="surface texture")
-    mesh: FilmMeshConfig = spec(default={}, doc="film grid")
+    texture: TextureConfig = spec(default=TextureConfig(), doc="surface texture")
+    mesh: FilmMeshConfig = spec(default=FilmMeshConfig(), doc="film grid")
     cavitation: str = spec(
         default="reynolds",
         choices=("reynolds", "jfo"),
@@ -277,7 +535,7 @@ class BearingConfig:
 
 
 @dataclass(frozen=True, kw_only=True)
-class UnbalanceConfig:
+class UnbalanceConfig(Section):
     """A mass unbalance m*e at a position, rotating with the shaft."""
 
     position: float = spec("length", check=nonnegative, doc="axial position")
@@ -286,38 +544,70 @@ class UnbalanceConfig:
 
 
 @dataclass(frozen=True, kw_only=True)
-class SolverConfig:
+class SolverConfig(Section):
     """Numerical settings of the harmonic balance and stability solvers."""
 
-    harmonics: int = spec(default=5, check=at_least(1), doc="number of harmonics Nh")
+    harmonics: int = spec(
+        default=5, check=at_least(1), bounds=(0, 200), doc="number of harmonics Nh"
+    )
     samples: int = spec(
-        default=32, check=at_least(4), doc="AFT time samples per period Nt (>= 2 Nh + 1)"
+        default=32,
+        check=at_least(4),
+        bounds=(0, 8192),
+        doc="AFT time samples per period Nt (>= 2 Nh + 1)",
     )
     tolerance: float = spec(
-        default=1e-8, check=positive, doc="Newton tolerance on the relative residual"
+        default=1e-8,
+        check=positive,
+        bounds=(1e-15, 0.1),
+        doc="Newton tolerance on the relative residual",
     )
-    max_iterations: int = spec(default=40, check=at_least(1), doc="Newton iteration limit")
+    max_iterations: int = spec(
+        default=40, check=at_least(1), bounds=(0, 10_000), doc="Newton iteration limit"
+    )
     floquet_modes: int | None = spec(
         default=16,
         check=at_least(0),
+        bounds=(0, 10_000),
         doc="fixed-interface modes of the Craig-Bampton model used for Floquet multipliers "
         "(none: the full model)",
     )
     floquet_samples: int | None = spec(
         default=None,
         check=at_least(4),
+        bounds=(0, 8192),
         doc="matrix exponentials per period for the monodromy (default: `samples`)",
     )
     stability_tolerance: float = spec(
-        default=1e-6, check=positive, doc="an orbit is unstable when max |multiplier| > 1 + this"
+        default=1e-6,
+        check=positive,
+        bounds=(1e-15, 0.1),
+        doc="an orbit is unstable when max |multiplier| > 1 + this",
     )
+
+    def _check(self) -> None:
+        if self.samples < 2 * self.harmonics + 1:
+            raise ConfigError(
+                "samples",
+                f"need at least 2 Nh + 1 = {2 * self.harmonics + 1} samples to avoid aliasing",
+            )
 
 
 @dataclass(frozen=True, kw_only=True)
-class Config:
-    """A complete texstab configuration: rotor, bearings, operating point, solver."""
+class Config(Section):
+    """A complete texstab configuration: rotor, bearings, operating point, solver, study.
 
-    name: str = spec(default="", doc="name of this configuration, shown in outputs")
+    The physical description (materials to unbalance, gravity, speed) is
+    validated as a whole on construction (layout, names; default names are
+    filled in); ``solver`` and ``study`` are separate objects, each valid on
+    its own (a grid study's paths are checked against this configuration).
+    """
+
+    name: str = spec(
+        default="",
+        check=name_check,
+        doc="name of this configuration, shown in outputs and naming its results file",
+    )
     materials: dict[str, MaterialConfig] = spec(doc="named materials")
     shaft: ShaftConfig = spec(doc="the shaft")
     disks: tuple[DiskConfig, ...] = spec(default=[], doc="rigid disks")
@@ -336,10 +626,16 @@ class Config:
         check=positive,
         doc="shaft speed Omega (commands may override it)",
     )
-    solver: SolverConfig = spec(default={}, doc="solver settings")
+    solver: SolverConfig = spec(default=SolverConfig(), doc="solver settings")
     study: StudyConfig | None = spec(
         default=None, doc="parametric study definition (see the study section)"
     )
+
+    def _check(self) -> None:
+        from .validate import validate_config
+
+        for key, value in validate_config(self).items():
+            object.__setattr__(self, key, value)
 
     @property
     def shaft_length(self) -> float:

@@ -10,12 +10,17 @@ value given on the command line is validated exactly like one in the file.
 
 from __future__ import annotations
 
+import codecs
+import difflib
 import re
+import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import yaml
+
+from .limits import MAX_YAML_BYTES, MAX_YAML_DEPTH, MAX_YAML_NODES
 
 
 class ConfigError(ValueError):
@@ -32,6 +37,14 @@ class ConfigError(ValueError):
         elif origin:
             where += f" ({origin})"
         super().__init__(f"{where}: {message}")
+        #: True once the error carries its place in a source (line, or ``--set``).
+        self.located = line is not None or bool(origin)
+
+
+def suggest(word: str, candidates: typing.Iterable[str]) -> str:
+    """A ``" (did you mean 'x'?)"`` hint, or an empty string."""
+    match = difflib.get_close_matches(word, list(candidates), n=1, cutoff=0.6)
+    return f" (did you mean {match[0]!r}?)" if match else ""
 
 
 @dataclass
@@ -59,7 +72,9 @@ class Source:
             if probe in self.overridden:
                 return ConfigError(path, message, None, "from --set")
             probe = _parent(probe)
-        return ConfigError(path, message, self.line(path), self.origin)
+        err = ConfigError(path, message, self.line(path), self.origin)
+        err.located = True
+        return err
 
 
 def _parent(path: str) -> str:
@@ -75,61 +90,178 @@ def join(path: str, key: str | int) -> str:
     return f"{path}.{key}" if path else key
 
 
+class _LimitedLoader(yaml.SafeLoader):
+    """A SafeLoader that refuses nesting deeper than :data:`~texstab.config.limits.MAX_YAML_DEPTH`
+    while composing (before Python's recursion limit is reached)."""
+
+    def __init__(self, text: str):
+        super().__init__(text)
+        self.depth = 0
+
+    def compose_node(self, parent: yaml.Node | None, index: Any) -> yaml.Node | None:
+        self.depth += 1
+        try:
+            if self.depth > MAX_YAML_DEPTH:
+                mark = self.peek_event().start_mark
+                raise _TooLarge(f"nested deeper than {MAX_YAML_DEPTH} levels", mark.line + 1)
+            return super().compose_node(parent, index)
+        finally:
+            self.depth -= 1
+
+
+class _TooLarge(Exception):
+    def __init__(self, message: str, line: int | None):
+        super().__init__(message)
+        self.message = message
+        self.line = line
+
+
+def _check_text(text: str, origin: str) -> None:
+    if len(text) > MAX_YAML_BYTES:
+        raise ConfigError(
+            "", f"the text is {len(text)} characters long, beyond the limit of {MAX_YAML_BYTES}",
+            None, origin,
+        )
+    nul = text.find("\0")
+    if nul >= 0:
+        raise ConfigError(
+            "", f"binary data, not YAML text (a NUL character at offset {nul})", None, origin
+        )
+
+
 def read_yaml(text: str, origin: str = "") -> Source:
-    """Parse YAML text into a :class:`Source`; syntax errors become ConfigError with a line."""
-    loader = yaml.SafeLoader(text)
+    """Parse YAML text into a :class:`Source`; syntax errors become ConfigError with a line.
+
+    Texts beyond the size limits of :mod:`texstab.config.limits` (characters,
+    nesting depth, nodes with aliases expanded) are refused while reading.
+    """
+    _check_text(text, origin)
+    loader = _LimitedLoader(text)
     try:
         node = loader.get_single_node()
         lines: dict[str, int] = {}
-        data = _convert(loader, node, "", lines, origin)
+        data = _Converter(loader, lines, origin).convert(node, "", 0)
+    except _TooLarge as exc:
+        raise ConfigError("", f"too large: {exc.message}", exc.line, origin) from None
     except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        line = mark.line + 1 if mark is not None else None
-        problem = getattr(exc, "problem", None) or str(exc)
-        raise ConfigError("", f"not valid YAML: {problem}", line, origin) from None
+        problem = _yaml_problem(exc)
+        raise ConfigError("", f"not valid YAML: {problem}", _yaml_line(exc), origin) from None
+    except ValueError as exc:  # e.g. an integer of more than 4300 digits
+        raise ConfigError("", f"cannot read a value: {exc}", None, origin) from None
     finally:
         loader.dispose()
     return Source(data={} if data is None else data, lines=lines, origin=origin, text=text)
 
 
-def _convert(
-    loader: yaml.SafeLoader, node: yaml.Node | None, path: str, lines: dict[str, int], origin: str
-) -> Any:
-    if node is None:
+def _yaml_problem(exc: yaml.YAMLError) -> str:
+    problem = getattr(exc, "problem", None) or getattr(exc, "reason", None) or str(exc)
+    return " ".join(str(problem).split())
+
+
+def _yaml_line(exc: yaml.YAMLError) -> int | None:
+    mark = getattr(exc, "problem_mark", None)
+    return mark.line + 1 if mark is not None else None
+
+
+class _Converter:
+    """YAML nodes to plain data, counting every node visited (aliases expanded)."""
+
+    def __init__(self, loader: yaml.SafeLoader, lines: dict[str, int], origin: str):
+        self.loader = loader
+        self.lines = lines
+        self.origin = origin
+        self.count = 0
+
+    def convert(self, node: yaml.Node | None, path: str, depth: int) -> Any:
+        if node is None:
+            return None
+        self.count += 1
+        if self.count > MAX_YAML_NODES:
+            raise _TooLarge(
+                f"more than {MAX_YAML_NODES} YAML nodes (aliases expanded)",
+                node.start_mark.line + 1,
+            )
+        if depth > MAX_YAML_DEPTH:  # a recursive alias: &a [*a]
+            raise _TooLarge(
+                f"nested deeper than {MAX_YAML_DEPTH} levels (aliases expanded)",
+                node.start_mark.line + 1,
+            )
+        self.lines[path] = node.start_mark.line + 1
+        if isinstance(node, yaml.MappingNode):
+            out: dict[str, Any] = {}
+            for key_node, value_node in node.value:
+                key = self.loader.construct_object(key_node)
+                if not isinstance(key, str):
+                    raise ConfigError(
+                        path,
+                        f"keys must be strings, got {key!r}",
+                        key_node.start_mark.line + 1,
+                        self.origin,
+                    )
+                child = join(path, key)
+                if key in out:
+                    raise ConfigError(
+                        child, "duplicate key", key_node.start_mark.line + 1, self.origin
+                    )
+                out[key] = self.convert(value_node, child, depth + 1)
+                self.lines[child] = key_node.start_mark.line + 1
+            return out
+        if isinstance(node, yaml.SequenceNode):
+            return [
+                self.convert(item, join(path, i), depth + 1) for i, item in enumerate(node.value)
+            ]
+        return self.loader.construct_object(node)
+
+
+def read_value(text: str, path: str) -> Any:
+    """A ``--set`` value read as YAML (scalar or flow value), within the same limits."""
+    if not text.strip():
         return None
-    lines[path] = node.start_mark.line + 1
-    if isinstance(node, yaml.MappingNode):
-        out: dict[str, Any] = {}
-        for key_node, value_node in node.value:
-            key = loader.construct_object(key_node)
-            if not isinstance(key, str):
-                raise ConfigError(
-                    path, f"keys must be strings, got {key!r}", key_node.start_mark.line + 1, origin
-                )
-            child = join(path, key)
-            if key in out:
-                raise ConfigError(child, "duplicate key", key_node.start_mark.line + 1, origin)
-            out[key] = _convert(loader, value_node, child, lines, origin)
-            lines[child] = key_node.start_mark.line + 1
-        return out
-    if isinstance(node, yaml.SequenceNode):
-        return [
-            _convert(loader, item, join(path, i), lines, origin)
-            for i, item in enumerate(node.value)
-        ]
-    return loader.construct_object(node)
+    try:
+        return read_yaml(text, "from --set").data
+    except ConfigError as err:
+        message = f"cannot read value {text!r}: {err.message}"
+        raise ConfigError(path, message, None, "from --set") from None
 
 
 def read_file(path: str | Path) -> Source:
-    """Read a YAML file; a missing file is a ConfigError naming it."""
+    """Read a YAML file (UTF-8 text); a missing, binary or non-UTF-8 file is a ConfigError."""
     p = Path(path)
+    origin = str(p)
     try:
-        text = p.read_text(encoding="utf-8")
+        size = p.stat().st_size
+        if size > MAX_YAML_BYTES:
+            raise ConfigError(
+                "", f"the file is {size} bytes, beyond the limit of {MAX_YAML_BYTES}", None, origin
+            )
+        data = p.read_bytes()
     except OSError as exc:
+        message = f"cannot read configuration file: {exc.strerror}"
+        raise ConfigError("", message, None, origin) from None
+    return read_yaml(decode(data, origin), origin=origin)
+
+
+def decode(data: bytes, origin: str) -> str:
+    """UTF-8 text of a configuration file (a UTF-8 byte-order mark is allowed)."""
+    for bom, name in ((codecs.BOM_UTF32_LE, "UTF-32"), (codecs.BOM_UTF32_BE, "UTF-32"),
+                      (codecs.BOM_UTF16_LE, "UTF-16"), (codecs.BOM_UTF16_BE, "UTF-16")):
+        if data.startswith(bom):
+            raise ConfigError("", f"the file is {name} text: save it as UTF-8", None, origin)
+    nul = data.find(b"\0")
+    if nul >= 0:
         raise ConfigError(
-            "", f"cannot read configuration file: {exc.strerror}", None, str(p)
+            "", f"binary data, not YAML text (a NUL byte at offset {nul})", None, origin
+        )
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise ConfigError(
+            "",
+            f"not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start}): "
+            "save the file as UTF-8",
+            None,
+            origin,
         ) from None
-    return read_yaml(text, origin=str(p))
 
 
 _STEP = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)|\[(-?\d+)\]")
@@ -185,12 +317,7 @@ def apply_override(source: Source, assignment: str) -> None:
             apply_override(source, f"{prefix}[{i}]{rest}={value_text}")
         return
     steps = split_path(path_text)
-    try:
-        value = yaml.safe_load(value_text) if value_text.strip() else None
-    except yaml.YAMLError:
-        raise ConfigError(
-            path_text, f"cannot read value {value_text!r}", None, "from --set"
-        ) from None
+    value = read_value(value_text, path_text)
     node = source.data
     path = ""
     for step in steps[:-1]:
