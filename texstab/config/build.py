@@ -21,7 +21,7 @@ from typing import Any
 
 import yaml
 
-from .schema import Config, field_problem, typed_fields
+from .schema import Config, describe, field_problem, shown, typed_fields
 from .source import ConfigError, Source, apply_override, join, read_file, read_yaml, suggest
 from .study import DIMENSIONAL_PARAMETERS, KIND_KEYS
 from .units import UnitError, parse_quantity
@@ -43,7 +43,7 @@ def build_dataclass(cls: type, raw: Any, path: str, src: Source) -> Any:
     own validation are located in ``src`` (line, or ``--set``).
     """
     if not isinstance(raw, dict):
-        raise src.error(path, f"expected a mapping of keys, got {_describe(raw)}")
+        raise src.error(path, f"expected a mapping of keys, got {describe(raw)}")
     fields = typed_fields(cls)
     names = [f.name for f, _ in fields]
     for key in raw:
@@ -67,16 +67,6 @@ def build_dataclass(cls: type, raw: Any, path: str, src: Source) -> Any:
         raise src.error(join(path, err.path) if err.path else path, err.message) from None
 
 
-def _describe(raw: Any) -> str:
-    if raw is None:
-        return "nothing"
-    if isinstance(raw, dict):
-        return "a mapping"
-    if isinstance(raw, list):
-        return "a list"
-    return f"{type(raw).__name__} {raw!r}"
-
-
 def convert(tp: Any, raw: Any, path: str, meta: typing.Mapping[str, Any], src: Source) -> Any:
     """Convert one raw YAML value to the annotated type, with the field's unit and checks."""
     origin = typing.get_origin(tp)
@@ -94,12 +84,12 @@ def convert(tp: Any, raw: Any, path: str, meta: typing.Mapping[str, Any], src: S
     elif origin is tuple:
         (item_type, _) = typing.get_args(tp)
         if not isinstance(raw, list):
-            raise src.error(path, f"expected a list, got {_describe(raw)}")
+            raise src.error(path, f"expected a list, got {describe(raw)}")
         return tuple(convert(item_type, item, join(path, i), {}, src) for i, item in enumerate(raw))
     elif origin is dict:
         _, item_type = typing.get_args(tp)
         if not isinstance(raw, dict):
-            raise src.error(path, f"expected a mapping of names, got {_describe(raw)}")
+            raise src.error(path, f"expected a mapping of names, got {describe(raw)}")
         if item_type is Any:
             return dict(raw)
         return {str(k): convert(item_type, v, join(path, str(k)), {}, src) for k, v in raw.items()}
@@ -107,17 +97,17 @@ def convert(tp: Any, raw: Any, path: str, meta: typing.Mapping[str, Any], src: S
         return build_dataclass(tp, raw, path, src)
     elif tp is float:
         if isinstance(raw, bool) or not isinstance(raw, (int, float)):
-            raise src.error(path, f"expected {_type_name(tp)}, got {_describe(raw)}")
+            raise src.error(path, f"expected {_type_name(tp)}, got {describe(raw)}")
         value = float(raw)
         if not math.isfinite(value):
             raise src.error(path, "must be a finite number")
     elif tp is int:
         if isinstance(raw, bool) or not isinstance(raw, int):
-            raise src.error(path, f"expected {_type_name(tp)}, got {_describe(raw)}")
+            raise src.error(path, f"expected {_type_name(tp)}, got {describe(raw)}")
         value = raw
     elif tp is str:
         if not isinstance(raw, str):
-            raise src.error(path, f"expected {_type_name(tp)}, got {_describe(raw)}")
+            raise src.error(path, f"expected {_type_name(tp)}, got {describe(raw)}")
         value = raw
         choices = meta.get("choices")
         if choices and value not in choices:
@@ -128,14 +118,13 @@ def convert(tp: Any, raw: Any, path: str, meta: typing.Mapping[str, Any], src: S
         return raw  # read later with a unit that depends on another key (see StudyConfig)
     elif tp is bool:
         if not isinstance(raw, bool):
-            raise src.error(path, f"expected {_type_name(tp)}, got {_describe(raw)}")
+            raise src.error(path, f"expected {_type_name(tp)}, got {describe(raw)}")
         value = raw
     else:  # pragma: no cover - a schema error, not a user error
         raise TypeError(f"unsupported schema type {tp!r} at {path}")
     problem = field_problem(meta, value)
     if problem:
-        shown = raw if isinstance(raw, str) else value
-        raise src.error(path, f"{problem}, got {shown}")
+        raise src.error(path, f"{problem}, got {shown(raw if isinstance(raw, str) else value)}")
     return value
 
 

@@ -147,7 +147,8 @@ def field_problem(meta: Mapping[str, Any], value: Any) -> str | None:
     return None
 
 
-def _describe(raw: Any) -> str:
+def describe(raw: Any) -> str:
+    """A value as an error message names it: 'nothing', 'a list', "str 'x'"."""
     if raw is None:
         return "nothing"
     if isinstance(raw, dict):
@@ -159,6 +160,12 @@ def _describe(raw: Any) -> str:
 
 def _optional_inner(tp: Any) -> Any:
     return next(a for a in typing.get_args(tp) if a is not type(None))
+
+
+def shown(raw: Any) -> str:
+    """A raw value as an error message shows it: as written, or quoted if unprintable."""
+    text = str(raw)
+    return text if text.isprintable() else repr(raw)
 
 
 def _show(value: Any, dimension: str | None) -> str:
@@ -192,18 +199,18 @@ def coerce(tp: Any, value: Any, path: str, meta: Mapping[str, Any]) -> Any:
             raise ConfigError(
                 path,
                 f"expected a {name} (a number in {SI_UNITS[dimension]}, or a string with a "
-                f"unit such as '1 {DIMENSIONS[dimension][1]}'), got {_describe(value)}",
+                f"unit such as '1 {DIMENSIONS[dimension][1]}'), got {describe(value)}",
             )
         if not math.isfinite(out):
             raise ConfigError(path, "must be a finite number")
     elif origin is tuple:
         if not isinstance(value, list | tuple):
-            raise ConfigError(path, f"expected a list, got {_describe(value)}")
+            raise ConfigError(path, f"expected a list, got {describe(value)}")
         item_type = typing.get_args(tp)[0]
         return tuple(coerce(item_type, v, f"{path}[{i}]", {}) for i, v in enumerate(value))
     elif origin is dict:
         if not isinstance(value, Mapping):
-            raise ConfigError(path, f"expected a mapping of names, got {_describe(value)}")
+            raise ConfigError(path, f"expected a mapping of names, got {describe(value)}")
         item_type = typing.get_args(tp)[1]
         if item_type is Any:
             return dict(value)
@@ -215,28 +222,28 @@ def coerce(tp: Any, value: Any, path: str, meta: Mapping[str, Any]) -> Any:
         return out
     elif dataclasses.is_dataclass(tp):
         if not isinstance(value, tp):
-            raise ConfigError(path, f"expected a {tp.__name__}, got {_describe(value)}")
+            raise ConfigError(path, f"expected a {tp.__name__}, got {describe(value)}")
         return value
     elif tp is float:
         if isinstance(value, bool) or not isinstance(value, numbers.Real):
-            raise ConfigError(path, f"expected a number, got {_describe(value)}")
+            raise ConfigError(path, f"expected a number, got {describe(value)}")
         out = float(value)
         if not math.isfinite(out):
             raise ConfigError(path, "must be a finite number")
     elif tp is int:
         if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-            raise ConfigError(path, f"expected an integer, got {_describe(value)}")
+            raise ConfigError(path, f"expected an integer, got {describe(value)}")
         out = int(value)
     elif tp is str:
         if not isinstance(value, str):
-            raise ConfigError(path, f"expected a string, got {_describe(value)}")
+            raise ConfigError(path, f"expected a string, got {describe(value)}")
         out = value
         choices = meta.get("choices")
         if choices and out not in choices:
             raise ConfigError(path, f"{out!r} is not one of {', '.join(choices)}")
     elif tp is bool:
         if not isinstance(value, bool):
-            raise ConfigError(path, f"expected true or false, got {_describe(value)}")
+            raise ConfigError(path, f"expected true or false, got {describe(value)}")
         out = value
     elif tp is Any:
         return value
@@ -244,8 +251,8 @@ def coerce(tp: Any, value: Any, path: str, meta: Mapping[str, Any]) -> Any:
         raise TypeError(f"unsupported schema type {tp!r} at {path}")
     problem = field_problem(meta, out)
     if problem:
-        shown = value if isinstance(value, str) else _show(out, dimension)
-        raise ConfigError(path, f"{problem}, got {shown}")
+        given = shown(value) if isinstance(value, str) else _show(out, dimension)
+        raise ConfigError(path, f"{problem}, got {given}")
     return out
 
 

@@ -182,7 +182,8 @@ class StudyConfig(Section):
                         "list the amplitudes in increasing order, each once "
                         f"(got {self.amplitudes[i]} after {self.amplitudes[i - 1]})",
                     )
-        if self.unbalance_low and self.unbalance_high and self.unbalance_low >= self.unbalance_high:
+        low, high = self.unbalance_low, self.unbalance_high
+        if low and high and low >= high:
             raise ConfigError("unbalance_high", "must be above unbalance_low")
         self._check_textures()
         if self.kind == "continuation":
@@ -269,7 +270,8 @@ class StudyConfig(Section):
         if self.mode == "zip":
             if len(lengths) > 1:
                 raise ConfigError("parameters", "mode zip needs lists of equal length")
-            _no_repeats([list(row) for row in zip(*self.parameters.values(), strict=True)], "parameters")
+            rows = zip(*self.parameters.values(), strict=True)
+            _no_repeats([list(row) for row in rows], "parameters")
 
     def point_count(self) -> int:
         """Number of points (searches, grid points, or continuation budget) of the study."""
