@@ -1,6 +1,14 @@
-"""Configuration: YAML schema, units, validation and the built-in reference rotor."""
+"""Configuration: YAML schema, units, validation, limits and the built-in reference rotor.
+
+Build a configuration from YAML (:func:`load_config`, :func:`loads_config`) or
+from Python (the dataclasses, with their defaults), vary it with
+:meth:`Config.replace` (``cfg.replace("bearings[0].clearance", 12e-6)``);
+every object is validated when constructed and errors are :class:`ConfigError`
+naming the key.  See ``docs/configuration.md``.
+"""
 
 from .build import build_config, load_config, load_source, loads_config, reference_rotor_text
+from .dump import dump_config
 from .schema import (
     BearingConfig,
     Config,
@@ -15,7 +23,9 @@ from .schema import (
     UnbalanceConfig,
 )
 from .source import ConfigError
+from .study import SpeedRangeConfig, StudyConfig
 from .units import UnitError, parse_quantity
+from .variation import replace_paths
 
 __all__ = [
     "BearingConfig",
@@ -28,13 +38,17 @@ __all__ = [
     "ShaftConfig",
     "ShaftSectionConfig",
     "SolverConfig",
+    "SpeedRangeConfig",
+    "StudyConfig",
     "TextureConfig",
     "UnbalanceConfig",
     "UnitError",
     "build_config",
+    "dump_config",
     "load_config",
     "load_source",
     "loads_config",
     "parse_quantity",
     "reference_rotor_text",
+    "replace_paths",
 ]
