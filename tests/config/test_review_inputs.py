@@ -9,15 +9,19 @@ OverflowError / MemoryError, or ran for minutes; the cases are the review's.
 
 from __future__ import annotations
 
+import copy
 import subprocess
 import sys
 import time
 from pathlib import Path
 
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from texstab.config import ConfigError, load_config, loads_config
-from texstab.config.build import reference_rotor_text
+from texstab.config.build import build_config, reference_rotor_text
+from texstab.config.source import Source, read_yaml
 from texstab.config.limits import MAX_ELEMENTS, MAX_YAML_NODES
 
 REFERENCE = reference_rotor_text()
@@ -298,3 +302,48 @@ def test_the_element_bound_holds_on_the_real_mesh():
         cfg = load_config(None, overrides)
         mesh = rotor_model(cfg).mesh
         assert len(mesh.element_lengths) <= element_count_bound(cfg) <= MAX_ELEMENTS
+
+
+# ------------------------------------------------------------- studies: mutation fuzz
+
+STUDY_JUNK = st.one_of(
+    st.none(),
+    st.booleans(),
+    st.integers(-(10**12), 10**12),
+    st.floats(allow_nan=True),
+    st.text(max_size=8),
+    st.lists(st.one_of(st.integers(), st.text(max_size=4)), max_size=3),
+    st.dictionaries(st.sampled_from(["kind", "amplitude", "start", "x"]), st.integers(), max_size=2),
+    st.sampled_from(["2500 rad/s", "1e300 rad/s", "0.5 g*mm", "transverse", "grid", "speed"]),
+)
+STUDY_BASES = [
+    read_yaml((ROOT / "studies" / f"{name}.yaml").read_text(encoding="utf-8")).data
+    for name in ("quick-fig4", "quick-fig5", "quick-fig6", "quick-grid")
+]
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    st.integers(0, 3),
+    st.lists(st.tuples(st.integers(0, 10**6), STUDY_JUNK), min_size=1, max_size=3),
+)
+def test_mutated_studies_give_config_errors_only(base, mutations):
+    data = copy.deepcopy(STUDY_BASES[base])
+    for index, junk in mutations:
+        nodes = [(data, "study")]
+        stack = [data["study"]] if isinstance(data["study"], dict | list) else []
+        while stack:  # every (container, key) inside the study section
+            node = stack.pop()
+            items = node.items() if isinstance(node, dict) else enumerate(node)
+            for k, v in items:
+                nodes.append((node, k))
+                if isinstance(v, dict | list):
+                    stack.append(v)
+        parent, key = nodes[index % len(nodes)]
+        parent[key] = junk
+    try:
+        cfg = build_config(Source(data=data))
+    except ConfigError as err:
+        assert "\n" not in str(err)
+    else:
+        assert cfg.study is None or cfg.study.point_count() >= 0

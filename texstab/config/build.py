@@ -144,7 +144,9 @@ def check_yaml_only(src: Source) -> None:
                 "a texture needs its kind (smooth, transverse, longitudinal, dimples, ...)",
             )
     study = data.get("study")
-    if not isinstance(study, dict) or study.get("kind") not in KIND_KEYS:
+    if not isinstance(study, dict) or not isinstance(study.get("kind"), str):
+        return
+    if study["kind"] not in KIND_KEYS:
         return
     textures = study.get("textures")
     for i, t in enumerate(textures if isinstance(textures, list) else []):
@@ -160,7 +162,8 @@ def check_yaml_only(src: Source) -> None:
             join("study", key),
             f"{key!r} is not used by a {kind} study (it uses {', '.join(required + optional)})",
         )
-    dimension = DIMENSIONAL_PARAMETERS.get(study.get("parameter"))
+    parameter = study.get("parameter")
+    dimension = DIMENSIONAL_PARAMETERS.get(parameter) if isinstance(parameter, str) else None
     if kind == "continuation" and dimension is not None:
         for key in ("start", "stop", "step", "max_step"):
             raw = study.get(key)
