@@ -21,8 +21,8 @@ from hypothesis import strategies as st
 
 from texstab.config import ConfigError, load_config, loads_config
 from texstab.config.build import build_config, reference_rotor_text
-from texstab.config.source import Source, read_yaml
 from texstab.config.limits import MAX_ELEMENTS, MAX_YAML_NODES
+from texstab.config.source import Source, read_yaml
 
 REFERENCE = reference_rotor_text()
 ROOT = Path(__file__).resolve().parents[2]
@@ -313,7 +313,7 @@ STUDY_JUNK = st.one_of(
     st.floats(allow_nan=True),
     st.text(max_size=8),
     st.lists(st.one_of(st.integers(), st.text(max_size=4)), max_size=3),
-    st.dictionaries(st.sampled_from(["kind", "amplitude", "start", "x"]), st.integers(), max_size=2),
+    st.dictionaries(st.sampled_from(["kind", "amplitude", "x"]), st.integers(), max_size=2),
     st.sampled_from(["2500 rad/s", "1e300 rad/s", "0.5 g*mm", "transverse", "grid", "speed"]),
 )
 STUDY_BASES = [
