@@ -347,3 +347,14 @@ def test_mutated_studies_give_config_errors_only(base, mutations):
         assert "\n" not in str(err)
     else:
         assert cfg.study is None or cfg.study.point_count() >= 0
+
+
+def test_set_values_keep_their_yaml_meaning():
+    """--set values now go through the size-limited reader: null, scalars, flows unchanged."""
+    assert load_config(None, ["solver.floquet_modes=null"]).solver.floquet_modes is None
+    assert load_config(None, ["solver.floquet_modes="]).solver.floquet_modes is None
+    cfg = load_config(None, ["bearings[0].texture={kind: transverse, amplitude: 0.5}",
+                             "solver.harmonics=7", "speed=3000 rad/s"])
+    assert (cfg.bearings[0].texture.amplitude, cfg.solver.harmonics, cfg.speed) == (0.5, 7, 3000)
+    err = _error(REFERENCE, ("speed=[1, 2",))
+    assert err.path == "speed" and "cannot read value" in err.message

@@ -135,12 +135,18 @@ def read_yaml(text: str, origin: str = "") -> Source:
     Texts beyond the size limits of :mod:`texstab.config.limits` (characters,
     nesting depth, nodes with aliases expanded) are refused while reading.
     """
+    lines: dict[str, int] = {}
+    data = _load(text, origin, lines)
+    return Source(data={} if data is None else data, lines=lines, origin=origin, text=text)
+
+
+def _load(text: str, origin: str, lines: dict[str, int]) -> Any:
+    """Plain data of YAML text within the limits; fills ``lines`` (path -> line)."""
     _check_text(text, origin)
     loader = _LimitedLoader(text)
     try:
         node = loader.get_single_node()
-        lines: dict[str, int] = {}
-        data = _Converter(loader, lines, origin).convert(node, "", 0)
+        return _Converter(loader, lines, origin).convert(node, "", 0)
     except _TooLarge as exc:
         raise ConfigError("", f"too large: {exc.message}", exc.line, origin) from None
     except yaml.YAMLError as exc:
@@ -150,7 +156,6 @@ def read_yaml(text: str, origin: str = "") -> Source:
         raise ConfigError("", f"cannot read a value: {exc}", None, origin) from None
     finally:
         loader.dispose()
-    return Source(data={} if data is None else data, lines=lines, origin=origin, text=text)
 
 
 def _yaml_problem(exc: yaml.YAMLError) -> str:
@@ -218,7 +223,7 @@ def read_value(text: str, path: str) -> Any:
     if not text.strip():
         return None
     try:
-        return read_yaml(text, "from --set").data
+        return _load(text, "from --set", {})
     except ConfigError as err:
         message = f"cannot read value {text!r}: {err.message}"
         raise ConfigError(path, message, None, "from --set") from None
