@@ -72,7 +72,7 @@ def _limits(meta: typing.Mapping[str, typing.Any]) -> str:
     dim = meta.get("dimension")
     unit = f" {SI_UNITS[dim]}" if dim else ""
     if dim is None and not lo:
-        return f"<= {hi:g}"
+        return f"<= {hi:g}" if isinstance(hi, float) else f"<= {hi:,}"
     return f"{lo:g} to {hi:g}{unit}" if lo else f"<= {hi:g}{unit}"
 
 

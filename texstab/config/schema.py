@@ -138,7 +138,8 @@ def field_problem(meta: Mapping[str, Any], value: Any) -> str | None:
         unit = SI_UNITS.get(meta.get("dimension") or "", "")
         unit = f" {unit}" if unit else ""
         if abs(value) > hi:
-            return f"exceeds the limit {hi:g}{unit} of this key (limits: docs/configuration.md)"
+            limit = f"{hi:g}" if isinstance(hi, float) else f"{hi:,}"
+            return f"exceeds the limit {limit}{unit} of this key (limits: docs/configuration.md)"
         if abs(value) < lo:
             return (
                 f"is below the smallest magnitude {lo:g}{unit} of this key "
