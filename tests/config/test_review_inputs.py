@@ -358,3 +358,8 @@ def test_set_values_keep_their_yaml_meaning():
     assert (cfg.bearings[0].texture.amplitude, cfg.solver.harmonics, cfg.speed) == (0.5, 7, 3000)
     err = _error(REFERENCE, ("speed=[1, 2",))
     assert err.path == "speed" and "cannot read value" in err.message
+
+
+def test_material_names_follow_the_name_rules():
+    err = _error(REFERENCE.replace("  steel:", "  ../steel:", 1))
+    assert err.path == "materials.../steel" and "path separator" in err.message

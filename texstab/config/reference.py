@@ -67,7 +67,7 @@ def _default(meta: typing.Mapping[str, typing.Any]) -> str:
 def _limits(meta: typing.Mapping[str, typing.Any]) -> str:
     bounds = meta.get("bounds")
     if bounds is None:
-        return ""
+        return meta.get("limits", "")
     lo, hi = bounds
     dim = meta.get("dimension")
     unit = f" {SI_UNITS[dim]}" if dim else ""

@@ -83,6 +83,10 @@ def name_check(x: str) -> str | None:
     return None
 
 
+#: What :func:`name_check` allows, for the docs.
+NAME_LIMITS = f"printable; no `/`, `\\` or `..`; at most {MAX_NAME_LENGTH} characters"
+
+
 def spec(
     dimension: str | None = None,
     *,
@@ -92,6 +96,7 @@ def spec(
     choices: tuple[str, ...] | None = None,
     unit: str | None = None,
     bounds: tuple[float, float] | None = None,
+    limits: str = "",
 ) -> Any:
     """A dataclass field with its configuration metadata.
 
@@ -101,7 +106,8 @@ def spec(
     a nested section; the dataclass default is its typed (SI) value.
     ``bounds`` is the (smallest, largest) magnitude of a non-zero value in SI
     (0: no lower limit); it defaults to the dimension's entry of
-    :data:`texstab.config.limits.MAGNITUDES`.
+    :data:`texstab.config.limits.MAGNITUDES`.  ``limits`` describes, for the
+    docs, a limit that ``check`` enforces and ``bounds`` cannot express.
     """
     if bounds is None and dimension is not None:
         bounds = MAGNITUDES[dimension]
@@ -113,6 +119,7 @@ def spec(
         "yaml_default": default,
         "unit": unit,
         "bounds": bounds,
+        "limits": limits,
     }
     if default is MISSING:
         return field(metadata=meta)
@@ -359,7 +366,10 @@ class DiskConfig(Section):
     """A rigid disk: either its geometry and material, or its mass and inertias."""
 
     name: str = spec(
-        default="", check=name_check, doc="label used in outputs (default disk-1, disk-2, ...)"
+        default="",
+        check=name_check,
+        limits=NAME_LIMITS,
+        doc="label used in outputs (default disk-1, disk-2, ...)",
     )
     position: float = spec("length", check=nonnegative, doc="axial position of the disk centre")
     material: str | None = spec(default=None, doc="material name (geometric disk)")
@@ -391,7 +401,9 @@ class DiskConfig(Section):
 class CouplingConfig(Section):
     """A coupling or spring to ground, isotropic in x and y."""
 
-    name: str = spec(default="", check=name_check, doc="label (default coupling-1, ...)")
+    name: str = spec(
+        default="", check=name_check, limits=NAME_LIMITS, doc="label (default coupling-1, ...)"
+    )
     position: float = spec("length", check=nonnegative, doc="axial position")
     radial_stiffness: float = spec("stiffness", check=nonnegative, doc="translational stiffness")
     angular_stiffness: float = spec(
@@ -520,7 +532,9 @@ class FilmMeshConfig(Section):
 class BearingConfig(Section):
     """A plain or textured hydrodynamic journal bearing (the journal is the shaft)."""
 
-    name: str = spec(default="", check=name_check, doc="label (default A, B, C, ...)")
+    name: str = spec(
+        default="", check=name_check, limits=NAME_LIMITS, doc="label (default A, B, C, ...)"
+    )
     position: float = spec("length", check=nonnegative, doc="axial position of the bearing centre")
     length: float = spec("length", check=positive, doc="bearing length L")
     clearance: float = spec("length", check=positive, doc="radial clearance C")
@@ -614,6 +628,7 @@ class Config(Section):
     name: str = spec(
         default="",
         check=name_check,
+        limits=NAME_LIMITS,
         doc="name of this configuration, shown in outputs and naming its results file",
     )
     materials: dict[str, MaterialConfig] = spec(doc="named materials")

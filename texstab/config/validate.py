@@ -17,6 +17,7 @@ import math
 from typing import TYPE_CHECKING, Any
 
 from .limits import MAX_ELEMENTS
+from .schema import name_check, shown
 from .source import ConfigError, Source, apply_override, join, suggest
 
 if TYPE_CHECKING:
@@ -37,6 +38,10 @@ def validate_config(cfg: Config) -> dict[str, Any]:
 
     Raises :class:`ConfigError` naming the offending key.
     """
+    for name in cfg.materials:
+        problem = name_check(name)
+        if problem:
+            raise ConfigError(join("materials", name), f"{problem}, got {shown(name)}")
     total = cfg.shaft_length
     if not cfg.shaft.sections:
         raise ConfigError("shaft.sections", "the shaft needs at least one section")
