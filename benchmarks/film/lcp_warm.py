@@ -30,7 +30,8 @@ from scipy.linalg import get_lapack_funcs
 from scipy.sparse.linalg import splu
 
 from texstab.film.bearing import FilmBearing
-from texstab.film.solver import coefficients, solve_states
+from texstab.film.reynolds import coefficients
+from texstab.film.reynolds_lcp import solve_states
 
 _PBTRF, _PBTRS = get_lapack_funcs(("pbtrf", "pbtrs"), dtype=np.float64)
 

@@ -175,23 +175,26 @@ def test_random_states_converge_to_complementary_solutions(kind, ecc, ang, tilt,
 
 
 @pytest.mark.parametrize("texture", [Texture(), Texture("transverse", 0.3)], ids=lambda t: t.kind)
-def test_face_form_equals_grid_form_assembly(texture) -> None:
-    """The solver's face-form operator (band order) and the grid-form ``assemble`` used by
-    JFO and the characteristics are the same discretisation."""
-    from texstab.film.reynolds import assemble
-    from texstab.film.solver import coefficients
+def test_operator_equals_dense_loop_assembly(texture) -> None:
+    """The one film operator (:mod:`texstab.film.reynolds`, band order) against the
+    independent loop assembly: diagonal, right-hand side and the whole of ``H p - f``."""
+    from texstab.film.reynolds import face_flux, node_balance, residual
 
     b = FilmBearing(R, L, C, MU, 1e5, -1e5, texture=texture, n_theta=16, n_zeta=6)
     e = np.array([0.3, -0.2, 0.1, 0.05])
     ed = np.array([0.02, 0.01, -0.03, 0.0])
-    p_a = b.edge_pressure(OM)
-    grid = assemble(b.mesh, texture, b.beta, p_a, e, ed, -1.0)
-    face = coefficients(b.operator, texture, e[None], ed[None], -1.0, p_a, True)
+    face = b.coefficients(e[None], ed[None], -OM, True)
     m = b.mesh
-    np.testing.assert_allclose(face.diag[0], m.to_vector(grid.diag), rtol=1e-14)
-    np.testing.assert_allclose(face.rhs[0], m.to_vector(grid.rhs), rtol=1e-13, atol=1e-15)
     H, f = dense_fv_system(
         b, e * np.array([C, C, C / L, C / L]), ed * OM * np.array([C, C, C / L, C / L]), -OM
     )
     np.testing.assert_allclose(m.to_grid(face.diag[0]).ravel(), np.diag(H), rtol=1e-12)
     np.testing.assert_allclose(m.to_grid(face.rhs[0]).ravel(), f, rtol=1e-12, atol=1e-15)
+    p = np.random.default_rng(1).random(m.n_unknowns)
+    ref = H @ m.to_grid(p).ravel() - f
+    w = residual(b.operator, face, p[None])[0]
+    np.testing.assert_allclose(m.to_grid(w).ravel(), ref, rtol=0, atol=1e-12 * np.abs(f).max())
+    # the same balance from the face fluxes plus the squeeze storage
+    bal = node_balance(b.operator, face, face_flux(b.operator, face, p[None]))[0]
+    bal += ed @ b.operator.rate
+    np.testing.assert_allclose(m.to_grid(bal).ravel(), ref, rtol=0, atol=1e-12 * np.abs(f).max())

@@ -23,15 +23,8 @@ from numpy.typing import ArrayLike, NDArray
 from texstab.film.errors import FilmContactError, FilmConvergenceError
 from texstab.film.flow_factors import Texture
 from texstab.film.mesh import FilmMesh
-from texstab.film.reynolds import min_plain_film
-from texstab.film.solver import (
-    FaceOperator,
-    FilmStates,
-    coefficients,
-    forces,
-    jacobians,
-    solve_states,
-)
+from texstab.film.reynolds import FaceCoefficients, FaceOperator, coefficients, min_plain_film
+from texstab.film.reynolds_lcp import FilmStates, forces, jacobians, solve_states
 
 
 @dataclass(frozen=True, eq=False)
@@ -180,6 +173,16 @@ class FilmBearing:
         c = self.clearance
         return np.array([1.0 / c, 1.0 / c, self.length / c, self.length / c])
 
+    @property
+    def state_scale(self) -> NDArray[np.float64]:
+        """``de/dq`` (4,): ``(1/C, 1/C, L/C, L/C)``; ``e = q * state_scale``."""
+        return self._scale.copy()
+
+    def force_unit(self, omega: float) -> NDArray[np.float64]:
+        """Generalised force per unit pressure integral (4,): ``-P R L (1, 1, L, L)``
+        (N, N, N m, N m); ``F = force_unit * int int p (cos, sin, zeta cos, zeta sin)``."""
+        return -self.force_scale(omega) * np.array([1.0, 1.0, self.length, self.length])
+
     def eccentricity_state(self, q: ArrayLike) -> NDArray[np.float64]:
         """Dimensionless ``(ex0, ey0, ex1, ey1)``: ``e_x(zeta) = ex0 + zeta ex1``."""
         qa = np.asarray(q, dtype=float)
@@ -188,6 +191,22 @@ class FilmBearing:
         return qa * self._scale
 
     # ------------------------------------------------------------------ solve
+    def coefficients(
+        self, e: NDArray[np.float64], edot: NDArray[np.float64], omega: float, derivatives: bool
+    ) -> FaceCoefficients:
+        """Operator data (:func:`texstab.film.reynolds.coefficients`) at dimensionless
+        states ``e`` (S, 4) with rates ``edot = de/dtau`` (S, 4), speed ``omega`` (rad/s);
+        contact is the caller's check (:meth:`check_contact`)."""
+        return coefficients(
+            self.operator,
+            self.texture,
+            e,
+            edot,
+            1.0 if omega > 0 else -1.0,
+            self.edge_pressure(omega),
+            derivatives,
+        )
+
     def _states(
         self,
         e: NDArray[np.float64],
@@ -199,19 +218,11 @@ class FilmBearing:
         """LCPs at dimensionless states ``e`` (S, 4) with journal velocities ``qdot``
         (S, 4) (m/s, rad/s) from the starting sets ``active`` (S, n_zeta-1, n_theta);
         contact and argument checks are the caller's."""
-        coef = coefficients(
-            self.operator,
-            self.texture,
-            e,
-            qdot * (self._scale / abs(omega)),
-            1.0 if omega > 0 else -1.0,
-            self.edge_pressure(omega),
-            derivatives,
-        )
+        coef = self.coefficients(e, qdot * (self._scale / abs(omega)), omega, derivatives)
         act = active.reshape(active.shape[0], -1)[:, self.mesh.perm]
         return solve_states(self.operator, coef, act, self.tol, self.max_iter)
 
-    def _check_contact(self, e: NDArray[np.float64]) -> NDArray[np.float64]:
+    def check_contact(self, e: NDArray[np.float64]) -> NDArray[np.float64]:
         """Minimum plain film (S,) of states ``e`` (S, 4); raises
         :class:`FilmContactError` (noting the sample when S > 1) where it touches."""
         hmin = min_plain_film(e)
@@ -225,12 +236,12 @@ class FilmBearing:
         return hmin
 
     def _generalised(self, f: NDArray[np.float64], omega: float) -> NDArray[np.float64]:
-        """Dimensionless pressure integrals (S, 4) -> generalised forces (N, N, N m, N m)."""
-        f *= -self.force_scale(omega)
-        f[:, 2:] *= self.length
+        """Dimensionless pressure integrals (S, 4) -> generalised forces (N, N, N m, N m),
+        in place."""
+        f *= self.force_unit(omega)
         return f
 
-    def _force_from_pressure(self, pressure: NDArray[np.float64], omega: float) -> NDArray:
+    def force_from_pressure(self, pressure: NDArray[np.float64], omega: float) -> NDArray:
         """Generalised force (4,) of a grid pressure (n_zeta+1, n_theta) (units of P)."""
         return self._generalised((self.mesh.force_matrix @ pressure.ravel())[None], omega)[0]
 
@@ -249,7 +260,7 @@ class FilmBearing:
         qd = np.asarray(qdot, dtype=float)
         if qd.shape != (4,) or not np.isfinite(qd).all():
             raise ValueError(f"qdot must be a finite array of shape (4,), got {qd!r}")
-        hmin = float(self._check_contact(e[None])[0])
+        hmin = float(self.check_contact(e[None])[0])
         mesh = self.mesh
         shape = (mesh.n_zeta - 1, mesh.n_theta)
         if active is None:
@@ -328,20 +339,39 @@ class FilmBearing:
         held fixed (adjoint solves with the four force functionals on the same banded
         Cholesky factor). ``[i, j] = dF_i / dq_j``.
         """
+        sol, dq, dqd = self.linearised(q, qdot, omega, active)
+        return sol.force, dq, dqd, sol.active
+
+    def linearised(
+        self,
+        q: ArrayLike,
+        qdot: ArrayLike,
+        omega: float,
+        active: NDArray[np.bool_] | None = None,
+    ) -> tuple[FilmSolution, NDArray[np.float64], NDArray[np.float64]]:
+        """Film solution and its exact ``dF/dq`` (4, 4), ``dF/dqdot`` (4, 4) at one state
+        (as :meth:`force_and_jacobian`, with the whole solution); raises
+        :class:`FilmConvergenceError` if the LCP does not converge."""
         solved = self._solve(q, qdot, omega, active, derivatives=True)
-        sol = solved.solution
-        self._require(sol)
+        self._require(solved.solution)
         dq, dqd = self._jacobians(solved.states, float(omega))
-        return sol.force, dq[0], dqd[0], sol.active
+        return solved.solution, dq[0], dqd[0]
+
+    def dimensional_jacobians(
+        self, d_de: NDArray[np.float64], d_dedot: NDArray[np.float64], omega: float
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Derivatives of the dimensionless pressure integrals w.r.t. ``e`` and
+        ``edot = de/dtau`` (..., 4, 4) -> ``dF/dq``, ``dF/dqdot`` (..., 4, 4) (SI), in place."""
+        unit = self.force_unit(omega)
+        sq = self._scale
+        d_de *= unit[:, None] * sq[None, :]
+        d_dedot *= unit[:, None] * (sq / abs(omega))[None, :]
+        return d_de, d_dedot
 
     def _jacobians(self, states: FilmStates, omega: float) -> tuple[NDArray, NDArray]:
         """Dimensional ``dF/dq``, ``dF/dqdot`` (S, 4, 4) of solved states."""
         ds, dr = jacobians(self.operator, states)
-        scale_f = np.array([1.0, 1.0, self.length, self.length]) * self.force_scale(omega)
-        sq = self._scale
-        ds *= scale_f[None, :, None] * sq[None, None, :]
-        dr *= scale_f[None, :, None] * (sq / abs(omega))[None, None, :]
-        return ds, dr
+        return self.dimensional_jacobians(ds, dr, omega)
 
     def batch_full(
         self,
@@ -355,7 +385,7 @@ class FilmBearing:
         With ``active`` (Nt, n_zeta-1, n_theta), e.g. ``BatchResult.active`` of a previous
         call at nearby states (the next Newton iterate), every sample starts from its
         cached set and all samples are solved in lock step, the per-node work vectorised
-        across samples (:mod:`texstab.film.solver`). Without it (a first call), or when
+        across samples (:mod:`texstab.film.reynolds_lcp`). Without it (a first call), or when
         it holds one state's sets for samples that differ (the call after a harmonic
         balance's start from rest), the first sample is solved and its final set,
         rotated with the journal, starts every other sample; samples that are all one
@@ -374,7 +404,7 @@ class FilmBearing:
         if not (np.isfinite(Qa).all() and np.isfinite(Qd).all()):
             raise ValueError("Q and Qdot must be finite")
         e = Qa * self._scale
-        self._check_contact(e)
+        self.check_contact(e)
         one_state = not (np.ptp(Qa, axis=0).any() or np.ptp(Qd, axis=0).any())
         if active is None and one_state:
             # one state at every sample (a harmonic balance started from rest): solve once

@@ -21,7 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 from texstab.film.bearing import FilmBearing, FilmSolution
 from texstab.film.errors import FilmContactError, FilmConvergenceError
 from texstab.film.flow_factors import flow_factors
-from texstab.film.reynolds import assemble, plain_film
+from texstab.film.reynolds import edge_outflow, face_flux, node_film
 
 
 @dataclass(frozen=True)
@@ -138,12 +138,8 @@ def characteristics_at(bearing: FilmBearing, q: ArrayLike, omega: float) -> Bear
     if q.shape != (4,) or q[2] != 0.0 or q[3] != 0.0:
         raise ValueError("characteristics need an aligned journal q = (u_x, u_y, 0, 0)")
     om = float(omega)
-    solved = bearing._solve(q, np.zeros(4), om, None, derivatives=True)
-    sol = solved.solution
-    if not sol.converged:
-        raise FilmConvergenceError(sol.message)
+    sol, jq, jd = bearing.linearised(q, np.zeros(4), om)
     F = sol.force
-    jq, jd = (a[0] for a in bearing._jacobians(solved.states, om))
     R, L, C, mu = bearing.radius, bearing.length, bearing.clearance, bearing.viscosity
     m = bearing.mesh
     W = -F[:2]
@@ -166,7 +162,7 @@ def characteristics_at(bearing: FilmBearing, q: ArrayLike, omega: float) -> Bear
 
     # friction on the journal
     e = bearing.eccentricity_state(q)
-    _, _, h_n = plain_film(m, e)
+    h_n = m.to_grid(node_film(bearing.operator, e[None])[0])
     phi = _film_fraction(h_n, sol.active)
     p_int = sol.pressure[1:-1]
     dp = (p_int[:, m.j_next] - p_int[:, m.j_prev]) / (2 * m.d_theta)
@@ -186,8 +182,9 @@ def characteristics_at(bearing: FilmBearing, q: ArrayLike, omega: float) -> Bear
     # side flow: discrete flux through the first zeta face plus the Couette source of the
     # edge half-cell (exact for the parabolic axial profile of the short bearing), counted
     # where the adjacent interior node is pressurised (no side flow from a ruptured film)
-    coef = assemble(m, bearing.texture, bearing.beta, bearing.edge_pressure(om), e, np.zeros(4))
-    pa = coef.p_a
+    op = bearing.operator
+    coef = bearing.coefficients(e[None], np.zeros((1, 4)), om, derivatives=False)
+    out = edge_outflow(op, face_flux(op, coef, m.to_vector(p_int)[None]))[0]  # (2, N)
     h_edge_faces = (
         1.0
         - (e[0] + z_edge * e[2])[:, None] * m.cos_face[None, :]
@@ -195,11 +192,8 @@ def characteristics_at(bearing: FilmBearing, q: ArrayLike, omega: float) -> Bear
     )
     b_edge = flow_factors(h_edge_faces, bearing.texture).b1
     src = 0.5 * sgn * (b_edge - b_edge[:, m.j_prev]) * (0.5 * m.d_zeta)  # (2, N)
-    out_lo = coef.t_zeta[0] * (p_int[0] - pa) - src[0]
-    out_hi = coef.t_zeta[-1] * (p_int[-1] - pa) - src[1]
-    phi_out = np.sum(np.where(sol.active[0], out_lo, 0.0)) + np.sum(
-        np.where(sol.active[-1], out_hi, 0.0)
-    )
+    out -= src
+    phi_out = np.sum(np.where(sol.active[[0, -1]], out, 0.0))
     side = float(C * abs(om) * R * L * phi_out)
 
     K4, D4 = -jq, -jd

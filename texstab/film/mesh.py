@@ -52,13 +52,10 @@ class FilmMesh:
     perm: NDArray[np.intp]  # (n,) interior flat index (row-major (M-1, N)) at each position
     kd: int  # half bandwidth
     n_unknowns: int
-    idx_theta: NDArray[np.intp]  # (M-1, N) flat index in band storage of theta-face entries
-    idx_zeta: NDArray[np.intp]  # (M-2, N) flat index of the interior zeta-face entries
     j_next: NDArray[np.intp]  # (N,) index of theta_{j+1}
     j_prev: NDArray[np.intp]  # (N,) index of theta_{j-1}
     dh_de: NDArray[np.float64]  # (4, n_pts) dh0/de at theta faces, zeta faces, interior nodes
     force_matrix: NDArray[np.float64]  # (4, (M+1) N) weights x (cos, sin, zeta cos, zeta sin)
-    adjoint_rhs: NDArray[np.float64]  # (4, M-1, N) the same on the interior nodes
     n_tf: int  # number of theta faces, (M-1) N
     n_zf: int  # number of zeta faces, M N
 
@@ -91,16 +88,6 @@ class FilmMesh:
         perm = np.empty(n, dtype=np.intp)
         perm[pos.ravel()] = np.arange(n)
         kd = 2 * nz if N > 2 else nz
-
-        def band_flat(a: NDArray[np.intp], b: NDArray[np.intp]) -> NDArray[np.intp]:
-            lo = np.minimum(a, b)
-            off = np.abs(a - b)
-            if np.any(off > kd) or np.any(off == 0):
-                raise AssertionError("stencil outside the band")
-            return off * n + lo
-
-        idx_theta = band_flat(pos, np.roll(pos, -1, axis=1))
-        idx_zeta = band_flat(pos[:-1], pos[1:])
         zi = zeta[1:-1]
         ones_i = np.ones(nz)
         ct, st = np.cos(thf), np.sin(thf)
@@ -134,13 +121,10 @@ class FilmMesh:
             weights=weights,
             pos=pos,
             perm=perm,
-            idx_theta=idx_theta,
-            idx_zeta=idx_zeta,
             j_next=(np.arange(N) + 1) % N,
             j_prev=(np.arange(N) - 1) % N,
             dh_de=dh_de,
             force_matrix=g.reshape(4, -1).copy(),
-            adjoint_rhs=g[:, 1:-1].copy(),
         )
         for v in arrays.values():
             v.setflags(write=False)

@@ -1,0 +1,117 @@
+"""Reynolds (Swift-Stieber) cavitation of ``S`` journal states at once: the hot path of
+every dynamic computation (one state per time step of ``simulate``, ``Nt`` states per
+harmonic-balance residual), on the operator of :mod:`~texstab.film.reynolds`.
+
+* the restricted matrix of the primal-dual active-set LCP (:mod:`~texstab.film.lcp`)
+  zeroes the couplings of cavitated nodes and puts 1 on their diagonal, stored directly
+  in LAPACK lower band layout (``(n, kd+1)`` C order, i.e. Fortran ``(kd+1, n)``) and
+  factorised in place by one ``dpbsv`` per state and iteration;
+* forces are the pressure integrals ``G p``; the exact Jacobians come from four adjoint
+  solves on the same factor: ``lam = H_AA^-1 G_A^T`` and
+  ``dF/de_k = lam^T dr/de_k`` with ``dr/dh0_f = dq_f/dh0 (lam_a - lam_b)``
+  (:func:`~texstab.film.reynolds.flux_sensitivity`) summed against ``dh0_f/de_k``.
+
+Shapes: ``S`` states, ``n`` interior unknowns in band order. Everything is dimensionless.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.linalg import get_lapack_funcs
+
+from texstab.film.lcp import active_set_lcp
+from texstab.film.reynolds import FaceCoefficients, FaceOperator, flux_sensitivity, residual
+
+_PBSV, _PBTRS = get_lapack_funcs(("pbsv", "pbtrs"), dtype=np.float64)
+
+
+class FilmStates(NamedTuple):
+    """Solved LCPs of ``S`` states (band order)."""
+
+    p: NDArray[np.float64]  # (S, n) interior pressure, >= 0
+    active: NDArray[np.bool_]  # (S, n) pressurised nodes
+    iterations: NDArray[np.intp]  # (S,) linear solves
+    converged: NDArray[np.bool_]  # (S,)
+    violation: NDArray[np.float64]  # (S,) complementarity violation / max p (unconverged)
+    factors: NDArray[np.float64]  # (S, n, kd+1) Cholesky factors of the final H_AA
+    coef: FaceCoefficients
+
+
+def solve_states(
+    op: FaceOperator,
+    coef: FaceCoefficients,
+    active: NDArray[np.bool_],
+    tol: float,
+    max_iter: int,
+) -> FilmStates:
+    """Reynolds LCP of every state from the starting sets ``active`` (S, n), in lock step.
+
+    Never raises on non-convergence: check ``converged``.
+    """
+    s, n = coef.diag.shape
+    ab = np.empty((s, n, op.kd + 1))
+    inner = op.inner
+    a_in, b_in = op.face_a[inner], op.face_b[inner]
+    t_inner = coef.t.take(inner, axis=1)
+    np.negative(t_inner, out=t_inner)
+
+    def solve(rows: NDArray[np.intp], act: NDArray[np.bool_]) -> NDArray[np.float64]:
+        full = rows.size == s
+        keep = act.take(a_in, axis=1)
+        keep &= act.take(b_in, axis=1)
+        off = (t_inner if full else t_inner[rows]) * keep
+        dg = np.where(act, coef.diag if full else coef.diag[rows], 1.0)
+        x = np.where(act, coef.rhs if full else coef.rhs[rows], 0.0)
+        for k, r in enumerate(rows):
+            band = ab[r]
+            flat = band.reshape(-1)
+            flat.fill(0.0)
+            flat.put(op.diag_idx, dg[k])
+            flat.put(op.band_idx, off[k])
+            _, _, info = _PBSV(band.T, x[k], lower=1, overwrite_ab=1, overwrite_b=1)
+            if info != 0:
+                raise np.linalg.LinAlgError(f"banded Cholesky failed (dpbsv info={info})")
+        return x
+
+    def slack(rows: NDArray[np.intp], p: NDArray[np.float64]) -> NDArray[np.float64]:
+        return residual(op, coef, p, rows)
+
+    res = active_set_lcp(solve, slack, coef.diag, active, max_iter=max_iter, tol=tol)
+    return FilmStates(res.p, res.active, res.iterations, res.converged, res.violation, ab, coef)
+
+
+def forces(op: FaceOperator, states: FilmStates) -> NDArray[np.float64]:
+    """Pressure integrals ``(int p cos, int p sin, int p zeta cos, int p zeta sin)``
+    over ``dtheta dzeta``, shape (S, 4)."""
+    f = states.p @ op.forces.T
+    f += states.coef.p_a * op.forces_edge
+    return f
+
+
+def jacobians(op: FaceOperator, states: FilmStates) -> tuple[NDArray, NDArray]:
+    """Derivatives of the pressure integrals (:func:`forces`) w.r.t. ``e`` and ``edot``,
+    each (S, 4, 4), exact for the discrete problem with the converged active sets held
+    fixed (requires ``derivatives=True`` coefficients): ``d int/de = -lam^T dr/de``."""
+    coef = states.coef
+    if coef.dt is None or coef.db is None:
+        raise ValueError("jacobians need coefficients assembled with derivatives=True")
+    s, n = states.p.shape
+    lam = np.zeros((s, 4, n + 1))
+    rhs_all = op.forces * states.active[:, None, :]  # (S, 4, n): G restricted to A
+    for k in range(s):
+        x, info = _PBTRS(states.factors[k].T, rhs_all[k].T, lower=1, overwrite_b=1)
+        if info != 0:
+            raise np.linalg.LinAlgError(f"banded solve failed (dpbtrs info={info})")
+        lam[k, :, :n] = x.T
+    weight = flux_sensitivity(op, coef, states.p)
+    dlam = lam.take(op.face_a, axis=2)  # (S, 4, F)
+    dlam -= lam.take(op.face_b, axis=2)
+    dlam *= weight[:, None, :]
+    ds = dlam @ op.dh_face.T
+    dr = lam[:, :, :n] @ op.rate.T
+    np.negative(ds, out=ds)
+    np.negative(dr, out=dr)
+    return ds, dr
