@@ -20,14 +20,16 @@ def dense_void_transport(b: FilmBearing, q, sign: float) -> np.ndarray:
     N, M = b.n_theta, b.n_zeta
     dth, dz = 2 * np.pi / N, 1.0 / M
     ex0, ey0 = q[0] / C, q[1] / C
+    ex1, ey1 = q[2] * b.length / C, q[3] * b.length / C
     n = N * (M - 1)
     D = np.zeros((n, n))
     for k in range(1, M):
+        z = -0.5 + k * dz
         for j in range(N):
             i = (k - 1) * N + j
             for face, out in ((j + 0.5, +1.0), (j - 0.5, -1.0)):  # east face out, west in
                 t = face * dth
-                h = 1 - ex0 * np.cos(t) - ey0 * np.sin(t)
+                h = 1 - (ex0 + z * ex1) * np.cos(t) - (ey0 + z * ey1) * np.sin(t)
                 bf = 0.5 * sign * dz * flow_factors(np.array([h]), b.texture).b1[0]
                 up = int(np.floor(face)) if sign > 0 else int(np.ceil(face))
                 D[i, (k - 1) * N + up % N] += out * bf

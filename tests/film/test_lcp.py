@@ -195,6 +195,6 @@ def test_operator_equals_dense_loop_assembly(texture) -> None:
     w = residual(b.operator, face, p[None])[0]
     np.testing.assert_allclose(m.to_grid(w).ravel(), ref, rtol=0, atol=1e-12 * np.abs(f).max())
     # the same balance from the face fluxes plus the squeeze storage
-    bal = node_balance(b.operator, face, face_flux(b.operator, face, p[None]))[0]
+    bal = node_balance(b.operator, face_flux(b.operator, face, p[None]))[0]
     bal += ed @ b.operator.rate
     np.testing.assert_allclose(m.to_grid(bal).ravel(), ref, rtol=0, atol=1e-12 * np.abs(f).max())

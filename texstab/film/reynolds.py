@@ -172,10 +172,6 @@ class FaceOperator:
         """Upstream node (n_tf,) of every theta face for the rotation ``sign``."""
         return self.face_a[: self.n_tf] if sign > 0 else self.face_b[: self.n_tf]
 
-    def downstream(self, sign: float) -> NDArray[np.intp]:
-        """Downstream node (n_tf,) of every theta face."""
-        return self.face_b[: self.n_tf] if sign > 0 else self.face_a[: self.n_tf]
-
 
 class FaceCoefficients(NamedTuple):
     """Per-state data of the operator, shapes with a leading state axis ``S``."""
@@ -309,13 +305,9 @@ def face_flux(
     return q
 
 
-def node_balance(
-    op: FaceOperator,
-    coef: FaceCoefficients,
-    flux: NDArray[np.float64],
-) -> NDArray[np.float64]:
-    """Net outflow (S, n) of every control volume from the face fluxes ``flux`` (S, F)
-    (:func:`face_flux`); the storage term is the caller's."""
+def node_balance(op: FaceOperator, flux: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Net outflow (S, n) of every control volume from the face values ``flux`` (S, F)
+    (:func:`face_flux`, or its derivatives); the storage term is the caller's."""
     s = flux.shape[0]
     out = np.zeros((s, op.n + 1))
     rows = np.arange(s)[:, None]
