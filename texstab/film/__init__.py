@@ -4,8 +4,10 @@ Homogenized Reynolds equation on a periodic finite-volume grid, Reynolds (Swift-
 cavitation as a linear complementarity problem solved by a primal-dual active set method
 on a banded Cholesky factorisation, generalised forces on the journal (two forces, two
 moments) with exact Jacobians, steady bearing characteristics, numerical cell problems
-for arbitrary periodic textures (``cell``) and steady mass-conserving JFO cavitation
-(``jfo``).
+for arbitrary periodic textures (``cell``), mass-conserving JFO cavitation, steady
+(``jfo``) and transient (``transient``), and the periodic film along a prescribed
+journal motion with either model (``periodic``). The discrete operator is defined once,
+in ``reynolds``.
 
 Submodules ``flow_factors`` and ``characteristics`` hold the functions of the same
 name (not re-exported here, so that the module names stay importable). This package
@@ -18,6 +20,8 @@ from texstab.film.errors import FilmContactError, FilmConvergenceError
 from texstab.film.flow_factors import FlowFactors, Texture
 from texstab.film.jfo import JfoSolution, solve_jfo
 from texstab.film.mesh import FilmMesh
+from texstab.film.periodic import PeriodicFilm, periodic_film
+from texstab.film.transient import JfoStep, jfo_step
 
 __all__ = [
     "BatchResult",
@@ -29,8 +33,12 @@ __all__ = [
     "FilmSolution",
     "FlowFactors",
     "JfoSolution",
+    "JfoStep",
+    "PeriodicFilm",
     "Texture",
     "characteristics_at",
     "equilibrium",
+    "jfo_step",
+    "periodic_film",
     "solve_jfo",
 ]

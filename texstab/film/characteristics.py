@@ -97,9 +97,11 @@ class BearingCharacteristics:
     solution: FilmSolution
 
 
-def _film_fraction(h_nodes: NDArray[np.float64], active: NDArray[np.bool_]) -> NDArray:
-    """Striated film fraction on each interior row (M-1, N): 1 where pressurised, the
-    rupture film over the local film downstream (in the sense of increasing theta)."""
+def striated_fill_fraction(h_nodes: NDArray[np.float64], active: NDArray[np.bool_]) -> NDArray:
+    """Striated film fraction (M-1, N) of a Swift-Stieber film with plain film
+    ``h_nodes`` and pressurised nodes ``active`` (M-1, N): 1 where pressurised, the
+    rupture film over the local film downstream (in the sense of increasing theta) on each
+    interior row (a Couette flux conserved from the rupture line)."""
     phi = np.ones_like(h_nodes)
     n = h_nodes.shape[1]
     for k in range(h_nodes.shape[0]):
@@ -163,7 +165,7 @@ def characteristics_at(bearing: FilmBearing, q: ArrayLike, omega: float) -> Bear
     # friction on the journal
     e = bearing.eccentricity_state(q)
     h_n = m.to_grid(node_film(bearing.operator, e[None])[0])
-    phi = _film_fraction(h_n, sol.active)
+    phi = striated_fill_fraction(h_n, sol.active)
     p_int = sol.pressure[1:-1]
     dp = (p_int[:, m.j_next] - p_int[:, m.j_prev]) / (2 * m.d_theta)
     shear = phi / h_n + sgn * 6.0 * h_n * dp

@@ -307,13 +307,14 @@ def face_flux(
 
 def node_balance(op: FaceOperator, flux: NDArray[np.float64]) -> NDArray[np.float64]:
     """Net outflow (S, n) of every control volume from the face values ``flux`` (S, F)
-    (:func:`face_flux`, or its derivatives); the storage term is the caller's."""
-    s = flux.shape[0]
-    out = np.zeros((s, op.n + 1))
-    rows = np.arange(s)[:, None]
-    np.add.at(out, (rows, op.face_a[None, :]), flux)
-    np.add.at(out, (rows, op.face_b[None, :]), -flux)
-    return out[:, : op.n]
+    (:func:`face_flux`, or its derivatives): out through the east and upper faces (the
+    node is their ``a_f``), in through the west and lower ones; the storage term is the
+    caller's."""
+    out = flux.take(op.node_faces[0], axis=1)
+    out -= flux.take(op.node_faces[1], axis=1)
+    out -= flux.take(op.node_faces[2], axis=1)
+    out += flux.take(op.node_faces[3], axis=1)
+    return out
 
 
 def edge_outflow(op: FaceOperator, flux: NDArray[np.float64]) -> NDArray[np.float64]:

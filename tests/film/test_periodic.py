@@ -1,0 +1,202 @@
+"""Periodic film along a prescribed journal motion (``texstab.film.periodic_film``).
+
+References: the Reynolds film (full film), the steady JFO film in the whirling frame
+(circular whirl), the discrete mass balance, central finite differences of the
+periodic forces, and the public one-step function marching one more period.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from texstab.film import FilmBearing, jfo_step, periodic_film, solve_jfo
+from texstab.testing import record_validation
+
+R, L, C, MU, OM = 2.5e-3, 5e-3, 1e-5, 0.002, 2500.0
+SCALE = np.array([C, C, C / L, C / L])
+
+
+def bearing(n_theta=24, n_zeta=6, p_amb=0.0) -> FilmBearing:
+    return FilmBearing(R, L, C, MU, p_amb, -1e5, n_theta=n_theta, n_zeta=n_zeta)
+
+
+def plain_film(b: FilmBearing, q) -> np.ndarray:
+    """h0 at the interior nodes (n_zeta-1, n_theta) of journal state ``q``."""
+    z = b.mesh.zeta[1:-1, None]
+    ex, ey = q[0] / C + z * q[2] * L / C, q[1] / C + z * q[3] * L / C
+    return 1 - ex * np.cos(b.mesh.theta) - ey * np.sin(b.mesh.theta)
+
+
+def orbit(nt, amp, phase, offset=(0.0, 0.0, 0.0, 0.0), w=OM):
+    """Samples of ``q = offset + amp cos(w t + phase)`` (dimensionless amplitudes in units
+    of C and C/L) over one period ``2 pi / w``."""
+    t = np.arange(nt) * (2 * np.pi / w) / nt
+    a = np.asarray(amp) * SCALE
+    arg = w * t[:, None] + np.asarray(phase)
+    return np.asarray(offset) * SCALE + a * np.cos(arg), -a * w * np.sin(arg), 2 * np.pi / w
+
+
+ELLIPSE = dict(amp=[0.5, 0.3, 0.1, 0.05], phase=[0.0, 1.7, 0.3, 2.0], offset=[0.1, -0.1, 0, 0])
+
+
+def circular(nt, eps, nu):
+    w = nu * OM
+    Q, Qd, T = orbit(nt, [eps, eps, 0, 0], [0.0, -np.pi / 2, 0, 0], w=w)
+    return Q, Qd, T, w * np.arange(nt) * T / nt
+
+
+def test_full_film_periodic_equals_reynolds() -> None:
+    """A small orbit that never cavitates (edges 1 bar above cavitation): the JFO
+    periodic forces and dense Jacobians are the Reynolds ones (block-diagonal)."""
+    b = bearing(24, 6)
+    Q, Qd, T = orbit(12, [0.05, 0.04, 0.02, 0.0], [0.0, 1.0, 0.5, 0.0])
+    jfo = periodic_film(b, OM, T, Q, Qd, "jfo")
+    rey = periodic_film(b, OM, T, Q, Qd, "reynolds")
+    assert rey.active.all() and jfo.active.all() and np.all(jfo.fill_fraction == 1.0)
+    scale_f = np.abs(rey.force).max()
+    err = max(
+        np.abs(jfo.force - rey.force).max() / scale_f,
+        np.abs(jfo.dF_dq - rey.dF_dq).max() / np.abs(rey.dF_dq).max(),
+        np.abs(jfo.dF_dqdot - rey.dF_dqdot).max() / np.abs(rey.dF_dqdot).max(),
+    )
+    assert err < 1e-12
+    assert jfo.memory == 0.0 and jfo.cavitated_fraction.max() == 0.0
+    record_validation(err)
+
+
+def test_periodic_jacobian_matches_finite_differences() -> None:
+    """The dense-in-time Jacobian of the periodic JFO forces (tangent through the periodic
+    problem) against central differences of periodic solutions, along random directions
+    of all sample states (and single columns); the film has memory: off-diagonal blocks
+    are a sizeable part."""
+    b = bearing(24, 6)
+    Q, Qd, T = orbit(16, **ELLIPSE)
+    pf = periodic_film(b, OM, T, Q, Qd, "jfo")
+    assert 0.3 < pf.cavitated_fraction.mean() < 0.7
+    idx = np.arange(16)
+    off = pf.dF_dq.copy()
+    off[idx, :, idx, :] = 0
+    assert np.abs(off).max() > 0.05 * np.abs(pf.dF_dq[idx, :, idx, :]).max()
+    rng = np.random.default_rng(0)
+    worst = 0.0
+    for trial in range(4):
+        dq = rng.normal(size=(16, 4)) * SCALE * 1e-7
+        dqd = rng.normal(size=(16, 4)) * SCALE * 1e-7 * OM
+        if trial == 0:
+            dqd[:] = 0.0
+        elif trial == 1:
+            dq[:] = 0.0
+        elif trial == 2:  # one column: the x position of sample 5
+            dq[:], dqd[:] = 0.0, 0.0
+            dq[5, 0] = 1e-7 * C
+        plus = periodic_film(b, OM, T, Q + dq, Qd + dqd, "jfo", derivatives=False, tol=1e-13)
+        minus = periodic_film(b, OM, T, Q - dq, Qd - dqd, "jfo", derivatives=False, tol=1e-13)
+        assert np.array_equal(plus.active, pf.active) and np.array_equal(minus.active, pf.active)
+        fd = (plus.force - minus.force) / 2
+        exact = np.einsum("kijl,jl->ki", pf.dF_dq, dq) + np.einsum("kijl,jl->ki", pf.dF_dqdot, dqd)
+        worst = max(worst, np.abs(fd - exact).max() / np.abs(exact).max())
+    assert worst < 1e-6
+    record_validation(worst)
+
+
+def test_mass_balance_over_one_period() -> None:
+    """Over one period of a cavitating, tilted, off-centre orbit, what the JFO film takes
+    in through the edges it gives back, to round-off; the Swift-Stieber film creates
+    mass (net outflow)."""
+    b = bearing(24, 6)
+    Q, Qd, T = orbit(16, **ELLIPSE)
+    jfo = periodic_film(b, OM, T, Q, Qd, "jfo", derivatives=False, tol=1e-14)
+    rey = periodic_film(b, OM, T, Q, Qd, "reynolds", derivatives=False)
+    throughput = np.abs(jfo.edge_outflow).sum()
+    assert np.ptp(jfo.edge_outflow) > 0.1 * throughput / 16  # a real in/out exchange
+    residual = abs(jfo.edge_outflow.sum()) / throughput
+    assert residual < 1e-12
+    assert rey.edge_outflow.sum() > 0.1 * np.abs(rey.edge_outflow).sum()
+    record_validation(residual)
+
+
+def test_periodic_state_is_periodic_and_forgets_its_start() -> None:
+    """The periodic film does not depend on the start (full film vs the steady JFO void
+    of sample 0), and marching one more period with the public step function from the
+    last two sample contents reproduces the forces at every sample."""
+    b = bearing(24, 6)
+    Q, Qd, T = orbit(16, **ELLIPSE)
+    pf = periodic_film(b, OM, T, Q, Qd, "jfo", derivatives=False, tol=1e-13)
+    steady = solve_jfo(b, Q[0], OM)
+    start = (1 - steady.saturation) * plain_film(b, Q[0])
+    other = periodic_film(b, OM, T, Q, Qd, "jfo", derivatives=False, start=start, tol=1e-13)
+    scale = np.abs(pf.force).max()
+    err_start = np.abs(other.force - pf.force).max() / scale
+    assert err_start < 1e-10
+    content = [(1 - pf.fill_fraction[k]) * plain_film(b, Q[k]) for k in (-1, -2)]
+    v, vp, act = content[0], content[1], pf.active[-1]
+    err_march = 0.0
+    for k in range(16):
+        s = jfo_step(b, OM, T / 16, Q[k], Qd[k], v, vp, act)
+        err_march = max(err_march, np.abs(s.force - pf.force[k]).max() / scale)
+        vp, v, act = v, s.content, s.active
+    assert err_march < 1e-10
+    assert pf.periodicity < 1e-13 and pf.periods <= 10
+    record_validation(max(err_start, err_march))
+
+
+def whirl_errors(n_theta, n_zeta, cases):
+    """Max over ``cases`` of the force error in the whirling frame against the steady JFO
+    film at shaft speed Omega (1 - 2 nu) (same dimensional edge pressure), and the spread
+    of that force over the period; Nt = n_theta steps per whirl period, so each step turns
+    the journal by one grid cell."""
+    b = bearing(n_theta, n_zeta)
+    out = []
+    for eps, nu in cases:
+        Q, Qd, T, phase = circular(n_theta, eps, nu)
+        pf = periodic_film(b, OM, T, Q, Qd, "jfo", derivatives=False)
+        c, s = np.cos(phase), np.sin(phase)
+        fx, fy = pf.force[:, 0], pf.force[:, 1]
+        rot = np.stack([c * fx + s * fy, -s * fx + c * fy], 1)
+        ref = solve_jfo(b, [eps * C, 0, 0, 0], OM * (1 - 2 * nu))
+        assert ref.converged and not ref.active.all()
+        size = np.hypot(*ref.force[:2])
+        out.append((np.abs(rot - ref.force[:2]).max() / size, np.ptp(rot, axis=0).max() / size))
+    return np.array(out)
+
+
+CASES = [(0.3, 0.25), (0.3, 1.0), (0.6, 0.25), (0.6, 1.0)]
+
+
+def test_circular_whirl_equals_steady_jfo_in_whirling_frame() -> None:
+    """Circular whirl of radius eps C at nu Omega: once periodic, the force is constant in
+    the whirling frame (to round-off: every step turns the journal by one grid cell) and
+    equals the steady JFO force at shaft speed Omega (1 - 2 nu), nu = 1 turning the steady
+    problem the other way; the difference (discretisation error) shrinks on a finer mesh
+    with a proportionally smaller step (all four cases on three meshes: the slow test)."""
+    coarse = whirl_errors(24, 6, CASES)
+    assert coarse[:, 1].max() < 1e-10
+    assert coarse[:, 0].max() < 0.05
+    refined = [CASES[0], CASES[3]]
+    fine = whirl_errors(48, 12, refined)
+    assert fine[:, 1].max() < 1e-10
+    assert np.all(fine[:, 0] < 0.5 * coarse[[0, 3], 0])
+    record_validation(float(fine[:, 0].max()))
+
+
+@pytest.mark.slow
+def test_circular_whirl_converges_with_mesh_and_step() -> None:
+    """The whirl check of the default suite on three meshes (Nt = n_theta): the error
+    against the steady JFO force falls by about 2 per refinement (first-order upwind
+    transport)."""
+    errs = [whirl_errors(n, m, CASES)[:, 0] for n, m in ((24, 6), (48, 12), (96, 24))]
+    assert np.all(errs[1] < 0.6 * errs[0]) and np.all(errs[2] < 0.6 * errs[1])
+    assert errs[2].max() < 0.006
+    record_validation(float(errs[2].max()))
+
+
+def test_bad_arguments_are_named() -> None:
+    b = bearing()
+    Q, Qd, T = orbit(8, [0.1, 0.1, 0, 0], [0, 1, 0, 0])
+    with pytest.raises(ValueError, match="cavitation"):
+        periodic_film(b, OM, T, Q, Qd, "elrod")
+    with pytest.raises(ValueError, match="period"):
+        periodic_film(b, OM, 0.0, Q, Qd)
+    with pytest.raises(ValueError, match="Qdot"):
+        periodic_film(b, OM, T, Q, Qd[:4])
