@@ -41,6 +41,33 @@ def config_options(func: Callable[..., Any]) -> Callable[..., Any]:
     return wrapper
 
 
+def cavitation_config_options(func: Callable[..., Any]) -> Callable[..., Any]:
+    """:func:`config_options` plus ``--cavitation reynolds|jfo`` for every bearing.
+
+    ``--cavitation M`` is the override ``bearings[*].cavitation=M``, applied after
+    the ``--set`` overrides.
+    """
+
+    @click.argument("config", required=False, type=click.Path(dir_okay=False))
+    @set_option
+    @click.option(
+        "--cavitation",
+        type=click.Choice(["reynolds", "jfo"]),
+        default=None,
+        help="Cavitation model of every bearing (default: each bearing's `cavitation`): "
+        "reynolds (Swift-Stieber) or jfo (mass-conserving, periodic film with memory).",
+    )
+    @functools.wraps(func)
+    def wrapper(
+        config: str | None, overrides: tuple[str, ...], cavitation: str | None, **kwargs: Any
+    ) -> Any:
+        if cavitation is not None:
+            overrides = (*overrides, f"bearings[*].cavitation={cavitation}")
+        return func(cfg=load_config(config, overrides), **kwargs)
+
+    return wrapper
+
+
 def config_label(cfg: Config) -> str:
     return cfg.name or "configuration"
 

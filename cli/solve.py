@@ -13,7 +13,13 @@ from texstab.plots.orbit import orbit_figure
 from texstab.system.model import RotorBearingSystem
 from texstab.system.operating_point import journal_orbits, solve_operating_point
 
-from .common import config_label, config_options, console, emit_json, operating_point_options
+from .common import (
+    cavitation_config_options,
+    config_label,
+    console,
+    emit_json,
+    operating_point_options,
+)
 
 
 def solver_options(func):
@@ -42,7 +48,7 @@ def resolved_solver(cfg: Config, harmonics: int | None, samples: int | None):
 
 
 @click.command()
-@config_options
+@cavitation_config_options
 @operating_point_options
 @solver_options
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
@@ -101,6 +107,7 @@ def solve(
             {
                 "speed_rad_s": speed,
                 "unbalance_kg_m": u,
+                "cavitation": {b.name: b.cavitation for b in cfg.bearings},
                 "converged": op.converged,
                 "failure": op.failure,
                 "stable": op.stable,
@@ -120,7 +127,8 @@ def solve(
             raise SystemExit(1)
         return
     head = f"[bold]{config_label(cfg)}[/bold] at {speed:g} rad/s, unbalance {u * 1e6:.4g} g mm"
-    console.print(head + f" (Nh = {solver.harmonics}, Nt = {solver.samples})")
+    models = ", ".join(sorted({b.cavitation for b in cfg.bearings}))
+    console.print(head + f" (Nh = {solver.harmonics}, Nt = {solver.samples}, cavitation {models})")
     if not op.ok:
         console.print(f"[red]failed[/red]: {op.failure}")
         raise SystemExit(1)

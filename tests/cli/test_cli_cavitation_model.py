@@ -1,9 +1,10 @@
-"""`cavitation: jfo` is refused, never silently replaced, by every dynamic command.
+"""Every command honours the bearing's cavitation model or refuses it: never a substitution.
 
-The mass-conserving film exists for steady films only (``texstab bearing
---cavitation jfo``).  Before this test existed, ``solve``, ``simulate``, ``modes
---support film`` and every study accepted ``cavitation: jfo`` and ran the Reynolds
-film instead: a wrong answer without a word (issue 10).
+Before issue 10, ``solve``, ``simulate``, ``modes --support film`` and every study
+accepted ``cavitation: jfo`` and ran the Reynolds film instead: a wrong answer
+without a word.  The harmonic balance (``solve``, studies) now runs the
+mass-conserving film; time integration and the linearised equilibrium, which have
+the Reynolds film only, refuse it naming the key.
 """
 
 from __future__ import annotations
@@ -14,8 +15,11 @@ import pytest
 from click.testing import CliRunner
 
 from texstab.cli.main import main
+from texstab.config import load_config
+from texstab.studies.runner import study_settings
 
 JFO_B = "bearings[1].cavitation=jfo"
+FAST = ("--harmonics", "3", "--samples", "16", "--set", "solver.floquet_modes=8")
 
 
 def run(*args: str):
@@ -23,42 +27,41 @@ def run(*args: str):
 
 
 @pytest.mark.parametrize(
-    "args",
+    ("args", "computation"),
     [
-        ("solve", "--speed", "2500", "--unbalance", "1g*mm"),
-        ("simulate", "--speed", "2500", "--unbalance", "1g*mm", "--revolutions", "1"),
-        ("modes", "--support", "film", "--speeds", "100,2500"),
+        (("simulate", "--speed", "2500", "--unbalance", "1g*mm", "--revolutions", "1"),
+         "time integration"),
+        (("modes", "--support", "film", "--speeds", "100,2500"), "linearised equilibrium"),
     ],
-    ids=["solve", "simulate", "modes-film"],
+    ids=["simulate", "modes-film"],
 )
-def test_dynamic_commands_refuse_jfo_naming_the_key(args):
+def test_commands_without_the_jfo_film_refuse_it_naming_the_key(args, computation):
     result = run(*args, "--set", JFO_B)
     assert result.exit_code == 2, result.output
     assert "bearings[1].cavitation" in result.output
-    assert "steady films only" in result.output
+    assert computation in result.output
     assert "Traceback" not in result.output
 
 
-@pytest.mark.parametrize("study", ["quick-grid", "quick-fig5", "quick-fig4", "quick-fig6"])
-def test_studies_refuse_jfo_before_creating_a_store(study, tmp_path):
-    out = tmp_path / "x.h5"
-    result = run("sweep", f"studies/{study}.yaml", "-o", str(out), "--quiet", "--set", JFO_B)
-    assert result.exit_code == 2, result.output
-    assert "bearings[1].cavitation" in result.output
-    assert not out.exists()
+def test_solve_runs_the_mass_conserving_film_and_says_so():
+    result = run("solve", "--speed", "2500", "--unbalance", "1g*mm", "--cavitation", "jfo",
+                 "--json", *FAST)
+    assert result.exit_code == 0, result.output
+    d = json.loads(result.output)
+    assert d["cavitation"] == {"A": "jfo", "B": "jfo"}
+    assert d["converged"] and d["stable"] is not None
+    rey = json.loads(run("solve", "--speed", "2500", "--unbalance", "1g*mm", "--json",
+                         *FAST).output)
+    assert rey["cavitation"] == {"A": "reynolds", "B": "reynolds"}
+    assert d["spectral_radius"] != pytest.approx(rey["spectral_radius"], rel=1e-3)
 
 
-def test_bisect_unbalance_refuses_jfo(tmp_path):
-    out = tmp_path / "x.h5"
-    result = run("bisect-unbalance", "--speeds", "2500:3000:2", "-o", str(out), "--quiet",
-                 "--set", JFO_B)
-    assert result.exit_code == 2, result.output
-    assert "bearings[1].cavitation" in result.output
-    assert not out.exists()
+def test_study_settings_record_the_cavitation_model():
+    cfg = load_config("studies/quick-grid.yaml", [JFO_B])
+    assert study_settings(cfg)["cavitation"] == {"A": "reynolds", "B": "jfo"}
 
 
-def test_steady_bearing_command_still_honours_jfo():
-    """The steady JFO film is implemented: `bearing` runs it and says so."""
+def test_steady_bearing_command_honours_jfo():
     result = run("bearing", "--cavitation", "jfo", "--eccentricity", "0.3", "--json")
     assert result.exit_code == 0, result.output
     assert json.loads(result.output)["cavitation"] == "jfo"

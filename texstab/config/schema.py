@@ -273,8 +273,8 @@ class BearingConfig:
         default="reynolds",
         choices=("reynolds", "jfo"),
         doc=(
-            "cavitation model: reynolds (Swift-Stieber LCP) or jfo (mass-conserving; "
-            "steady `texstab bearing` only: dynamic commands and studies refuse it)"
+            "cavitation model: reynolds (Swift-Stieber LCP) or jfo (mass-conserving: "
+            "bearing, solve and studies; simulate and modes --support film refuse it)"
         ),
     )
 

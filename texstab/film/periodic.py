@@ -85,6 +85,13 @@ class PeriodicFilm:
         Spectral radius of the linearised one-period map of the JFO film state (0 for
         Reynolds, or a film that never ruptures); ``None`` when not computed (JFO
         without derivatives).
+    steps:
+        JFO only: the solved steps of the periodic period (band order, with their
+        factorisations), for tangents through it (the Floquet analysis of
+        :mod:`texstab.system.jfo`); ``None`` for Reynolds.
+    content:
+        JFO only: void content ``(n_zeta-1, n_theta)`` at the last sample, the periodic
+        state entering the period (a warm ``start`` for a nearby orbit).
     """
 
     cavitation: str
@@ -99,6 +106,8 @@ class PeriodicFilm:
     periods: int
     periodicity: float
     memory: float | None
+    steps: tuple[StepData, ...] | None = None
+    content: NDArray[np.float64] | None = None
 
 
 def _check_samples(
@@ -403,4 +412,6 @@ def _jfo(
         periods,
         periodicity,
         memory,
+        tuple(steps),
+        mesh.to_grid(steps[-1].void),
     )

@@ -36,13 +36,14 @@ class AFTResult:
         Harmonics of the nonlinear force [N].
     jacobian : ndarray, shape ((2Nh+1) n, (2Nh+1) n)
         ``d force.ravel() / d X.ravel()`` (harmonic-major flattening) [N/m].
-    d_force_dw : ndarray, shape (2Nh+1, n)
-        ``d force / d w`` at fixed harmonics [N s/rad].
+    d_force_dw : ndarray, shape (2Nh+1, n), or None
+        ``d force / d w`` at fixed harmonics [N s/rad]; ``None`` for a force with
+        memory that cannot give its explicit dependence on the period.
     """
 
     force: np.ndarray
     jacobian: np.ndarray
-    d_force_dw: np.ndarray
+    d_force_dw: np.ndarray | None
 
 
 def sample_states(

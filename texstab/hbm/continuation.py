@@ -796,6 +796,12 @@ def hbm_frequency_evaluator(
             cache.clear()
             cache[w] = problem
         res = residual(x, problem)
+        if res.d_dw is None:
+            raise ValueError(
+                "continuation in the base frequency needs dR/dw, which this nonlinear "
+                "force (a force with memory) does not provide: continue in a parameter "
+                "with hbm_parameter_evaluator (numerical dR/dp) instead"
+            )
         return res.value.ravel(), res.jacobian, res.d_dw.ravel()
 
     return evaluate

@@ -21,8 +21,9 @@ Protocol (:class:`MemoryForce`)::
     out = force.evaluate_periodic(x, v, w)   # x, v: (Nt, n); w: base frequency
     out.force            # (Nt, n)             f_j
     out.dfdx, out.dfdv   # (Nt, n, Nt, n)      d f_j / d x_k, d f_j / d v_k
-    out.dfdw             # (Nt, n)             d f_j / d w at fixed samples x, v
-                         #                     (the step length is T / Nt)
+    out.dfdw             # (Nt, n) or None     d f_j / d w at fixed samples x, v
+                         #                     (the step length is T / Nt); None
+                         #                     if the force cannot give it
     out.steps            # StepLinearization   for Floquet
 
 This module is generic: it knows no bearing.  :class:`LinearLag` is the simplest
@@ -108,7 +109,7 @@ class PeriodicEvaluation:
     force: np.ndarray
     dfdx: np.ndarray
     dfdv: np.ndarray
-    dfdw: np.ndarray
+    dfdw: np.ndarray | None
     steps: StepLinearization
 
 
@@ -141,6 +142,8 @@ def check_periodic_output(out: PeriodicEvaluation, n_samples: int, n_dofs: int) 
     }
     for name, shape in expected.items():
         arr = getattr(out, name)
+        if arr is None and name == "dfdw":
+            continue
         if np.shape(arr) != shape:
             raise ForceEvaluationError(
                 f"memory force returned {name} of shape {np.shape(arr)}, expected {shape}"
@@ -175,7 +178,8 @@ def aft_memory(
 
     Same contract as :func:`texstab.hbm.aft.aft`; ``d_force_dw`` includes the
     dependence through the velocities and the explicit one through the step
-    length ``T / Nt`` (``out.dfdw``).
+    length ``T / Nt`` (``out.dfdw``); it is ``None`` when the force cannot give the
+    explicit part (then nothing that needs ``dR/dw`` may use the result).
     """
     harmonics = np.asarray(harmonics, dtype=float)
     n = harmonics.shape[1]
@@ -185,11 +189,12 @@ def aft_memory(
     out = force.evaluate_periodic(x, v, w)
     check_periodic_output(out, basis.n_samples, n)
     jac = coupled_jacobian_to_harmonic(basis, out.dfdx, out.dfdv, w)
-    dvdw = basis.to_time_derivative(harmonics, 1.0)
-    dfdw = np.einsum("jakb,kb->ja", out.dfdv, dvdw) + out.dfdw
-    return AFTResult(
-        force=basis.to_harmonics(out.force), jacobian=jac, d_force_dw=basis.to_harmonics(dfdw)
-    )
+    d_force_dw = None
+    if out.dfdw is not None:
+        dvdw = basis.to_time_derivative(harmonics, 1.0)
+        dfdw = np.einsum("jakb,kb->ja", out.dfdv, dvdw) + out.dfdw
+        d_force_dw = basis.to_harmonics(dfdw)
+    return AFTResult(force=basis.to_harmonics(out.force), jacobian=jac, d_force_dw=d_force_dw)
 
 
 def _exp_and_integral(a: np.ndarray, dts: tuple[float, ...]) -> list[tuple[np.ndarray, ...]]:
@@ -259,9 +264,24 @@ class HybridMonodromy:
             z = e_full @ z + i_full @ g
         return np.vstack([z, y])
 
+    @property
+    def support(self) -> np.ndarray:
+        """Indices of the full state ``[dx, dx', dy]`` that can be nonzero at the
+        period's start: all of ``z`` and the memory's ``steps.support()`` if it has one
+        (a film's void lives on its ruptured nodes only), else all of ``dy``."""
+        mem = getattr(self.steps, "support", None)
+        idx = np.arange(self.steps.n_states) if mem is None else np.asarray(mem(), dtype=int)
+        return np.concatenate([np.arange(2 * self.n), 2 * self.n + idx])
+
+    def _restricted_apply(self, block: np.ndarray) -> np.ndarray:
+        sup = self.support
+        full = np.zeros((self.size, block.shape[1]))
+        full[sup] = block
+        return self.apply(full)[sup]
+
     def matrix(self) -> np.ndarray:
-        """The monodromy (2N + m, 2N + m) over ``[-dt/2, T - dt/2]``."""
-        return self.apply(np.eye(self.size))
+        """The monodromy over ``[-dt/2, T - dt/2]`` on :attr:`support` (square)."""
+        return self._restricted_apply(np.eye(self.support.size))
 
     def multipliers(self, count: int | None = None) -> np.ndarray:
         """Multipliers by decreasing modulus: all (dense), or the ``count`` dominant ones.
@@ -269,15 +289,16 @@ class HybridMonodromy:
         With ``count`` the matrix is never formed: ARPACK on :meth:`apply` (needs
         ``count < size - 1``).
         """
-        if count is None or count >= self.size - 1:
+        size = self.support.size
+        if count is None or count >= size - 1:
             mu = np.linalg.eigvals(self.matrix())
         else:
             from scipy.sparse.linalg import LinearOperator, eigs
 
             op = LinearOperator(
-                (self.size, self.size),
-                matvec=lambda v: self.apply(v.reshape(-1, 1)).ravel(),
-                matmat=self.apply,
+                (size, size),
+                matvec=lambda v: self._restricted_apply(v.reshape(-1, 1)).ravel(),
+                matmat=self._restricted_apply,
                 dtype=float,
             )
             mu = eigs(op, k=count, which="LM", return_eigenvectors=False, tol=1e-12)
@@ -290,7 +311,10 @@ def monodromy_memory(
     steps: StepLinearization,
     period: float,
 ) -> np.ndarray:
-    """Monodromy (2N + m, 2N + m) of the hybrid linearised system (:class:`HybridMonodromy`)."""
+    """Monodromy of the hybrid linearised system (:class:`HybridMonodromy`), on its support.
+
+    ``(2N + m, 2N + m)`` unless the memory restricts its state (``steps.support``).
+    """
     return HybridMonodromy(system, nl_dofs, steps, period).matrix()
 
 
@@ -319,7 +343,8 @@ def floquet_memory(
     Returns
     -------
     FloquetResult
-        ``monodromy`` of shape (2N + m, 2N + m), or ``None`` with ``count``.
+        ``monodromy`` on the support of the state (:attr:`HybridMonodromy.support`),
+        or ``None`` with ``count``.
     """
     harmonics_nl = np.atleast_2d(np.asarray(harmonics_nl, dtype=float))
     nh = (harmonics_nl.shape[0] - 1) // 2

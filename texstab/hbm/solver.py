@@ -154,15 +154,17 @@ class Residual:
         ``R`` [N].
     jacobian : ndarray, shape ((2Nh+1) nr, (2Nh+1) nr)
         ``dR.ravel()/dX.ravel()`` [N/m].
-    d_dw : ndarray, shape (2Nh+1, nr)
-        ``dR/dw`` at fixed harmonics, matrices and excitation [N s/rad].
+    d_dw : ndarray, shape (2Nh+1, nr), or None
+        ``dR/dw`` at fixed harmonics, matrices and excitation [N s/rad]; ``None``
+        when the nonlinear force cannot give it (a force with memory, see
+        :mod:`texstab.hbm.memory`).
     force : ndarray, shape (2Nh+1, n_nl)
         Nonlinear force harmonics [N].
     """
 
     value: np.ndarray
     jacobian: np.ndarray
-    d_dw: np.ndarray
+    d_dw: np.ndarray | None
     force: np.ndarray
 
 
@@ -188,8 +190,11 @@ def residual(harmonics: np.ndarray, problem: HBMProblem) -> Residual:
     jac = problem.linear_matrix.copy()
     idx = problem.flat_nl_index()
     jac[np.ix_(idx, idx)] -= res_aft.jacobian
-    d_dw = (problem.linear_matrix_dw @ x.ravel()).reshape(problem.shape) - problem.excitation_dw
-    d_dw[:, pos] -= res_aft.d_force_dw
+    d_dw = None
+    if res_aft.d_force_dw is not None:
+        d_dw = (problem.linear_matrix_dw @ x.ravel()).reshape(problem.shape)
+        d_dw -= problem.excitation_dw
+        d_dw[:, pos] -= res_aft.d_force_dw
     return Residual(value=value, jacobian=jac, d_dw=d_dw, force=res_aft.force)
 
 

@@ -17,12 +17,11 @@ import numpy as np
 
 from texstab.config import Config
 from texstab.hbm.continuation import Branch, continue_branch, hbm_parameter_evaluator
-from texstab.hbm.floquet import floquet_hbm
 from texstab.hbm.solver import build_problem
 from texstab.store import PointRecord, point_key
 from texstab.studies.dispatch import Task
 from texstab.system.model import RotorBearingSystem
-from texstab.system.operating_point import floquet_system, solve_operating_point
+from texstab.system.operating_point import floquet_system, orbit_floquet, solve_operating_point
 
 
 @dataclasses.dataclass(frozen=True)
@@ -87,14 +86,14 @@ def continue_orbit(job: BranchJob) -> Branch:
         f = forces if system is base else system.forces(speed)
         f.speed = speed
         model, dofs = floquet_system(system, system.linear(speed), settings.floquet_modes)
-        res = floquet_hbm(
+        res = orbit_floquet(
             model,
             f,
             dofs,
             x.reshape(2 * nh + 1, -1),
             speed,
             settings.floquet_samples or nt,
-            tol=settings.stability_tolerance,
+            settings.stability_tolerance,
         )
         return res.multipliers, res.spectral_radius, res.stable, res.bifurcation
 

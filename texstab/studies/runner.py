@@ -43,7 +43,7 @@ from texstab.studies.points import (
     threshold_record,
 )
 from texstab.studies.progress import StudyProgress
-from texstab.system.model import check_dynamic_models
+from texstab.system.model import check_cavitation
 
 
 def texture_label(t: TextureConfig) -> str:
@@ -69,7 +69,11 @@ def texture_variants(cfg: Config) -> list[tuple[str, Config]]:
 
 def study_settings(cfg: Config) -> dict:
     """Solver settings and study definition stored with the results (plain data)."""
-    return {"solver": dataclasses.asdict(cfg.solver), "study": dataclasses.asdict(cfg.study)}
+    return {
+        "solver": dataclasses.asdict(cfg.solver),
+        "study": dataclasses.asdict(cfg.study),
+        "cavitation": {b.name: b.cavitation for b in cfg.bearings},
+    }
 
 
 def grid_tasks(cfg: Config, src: Source) -> list[Task]:
@@ -216,7 +220,7 @@ def run_study(
     study: StudyConfig | None = cfg.study
     if study is None:
         raise ValueError("the configuration has no `study:` section")
-    check_dynamic_models(cfg)  # before any file is created
+    check_cavitation(cfg, "harmonic balance")  # before any file is created
     output = Path(output)
     fp = fingerprint(dump_config(cfg))
     if resume:

@@ -17,7 +17,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from texstab.hbm.solver import solve_hbm
-from texstab.system.model import RotorBearingSystem
+from texstab.system.model import RotorBearingSystem, check_cavitation
 
 
 class EquilibriumError(RuntimeError):
@@ -68,7 +68,12 @@ def static_equilibrium(
     max_iter: int = 50,
     initial: np.ndarray | None = None,
 ) -> Equilibrium:
-    """Equilibrium of the rotor under gravity on its films at ``speed`` (rad/s)."""
+    """Equilibrium of the rotor under gravity on its films at ``speed`` (rad/s).
+
+    Raises ``ConfigError`` for mass-conserving bearings: the linearisation below has
+    the Reynolds film only (:func:`~texstab.system.model.check_cavitation`).
+    """
+    check_cavitation(system.config, "linearised equilibrium")
     forces = system.forces(speed)
     linear = system.linear(speed)
     x0 = np.zeros((1, system.nl_dofs.size)) if initial is None else np.atleast_2d(initial)[:1]

@@ -23,33 +23,38 @@ from texstab.rotor.assembly import RotorModel
 from texstab.rotor.forcing import unbalance_force
 from texstab.system.build import film_bearing, rotor_model
 from texstab.system.forces import BearingForces
+from texstab.system.jfo import MemoryBearingForces
 
-DYNAMIC_CAVITATION_MODELS = ("reynolds",)
-"""Cavitation models of the film in time integration, harmonic balance and Floquet."""
+#: Cavitation models each kind of dynamic computation implements.
+CAVITATION_SUPPORT: dict[str, tuple[str, ...]] = {
+    "harmonic balance": ("reynolds", "jfo"),  # solve, Floquet, continuation, studies
+    "time integration": ("reynolds",),  # simulate
+    "linearised equilibrium": ("reynolds",),  # modes --support film, whirl onset
+}
 
 
-def check_dynamic_models(cfg: Config) -> None:
-    """Refuse a configuration whose bearings need a film model the dynamics lacks.
+def check_cavitation(cfg: Config, computation: str) -> None:
+    """Refuse a configuration whose bearings need a film model ``computation`` lacks.
 
-    The mass-conserving (JFO) film exists for steady films only
-    (:func:`texstab.film.solve_jfo`, ``texstab bearing --cavitation jfo``); every
-    dynamic computation (``solve``, ``simulate``, ``modes --support film``, studies)
-    uses the Reynolds (Swift-Stieber) film.  Running those with ``cavitation: jfo``
-    would answer with another model than the one asked for, so it is an error.
+    The mass-conserving (JFO) film is implemented for steady films
+    (:func:`texstab.film.solve_jfo`) and for periodic orbits (harmonic balance and
+    Floquet, :mod:`texstab.system.jfo`); time integration and the linearisation of
+    the static equilibrium have the Reynolds (Swift-Stieber) film only.  Running
+    them with ``cavitation: jfo`` would answer with another model than the one asked
+    for, so it is an error.
 
     Raises:
         ConfigError: naming ``bearings[i].cavitation`` of the first such bearing.
     """
+    models = CAVITATION_SUPPORT[computation]
     for i, b in enumerate(cfg.bearings):
-        if b.cavitation not in DYNAMIC_CAVITATION_MODELS:
+        if b.cavitation not in models:
             raise ConfigError(
                 f"bearings[{i}].cavitation",
-                f"bearing {b.name!r} asks for cavitation model {b.cavitation!r}, which is "
-                "available for steady films only (texstab bearing --cavitation "
-                f"{b.cavitation}); the dynamics (solve, simulate, modes --support film, "
-                "studies) implement "
-                + ", ".join(DYNAMIC_CAVITATION_MODELS)
-                + ": set `cavitation: reynolds` to run them",
+                f"bearing {b.name!r} asks for cavitation model {b.cavitation!r}, which "
+                f"texstab's {computation} does not implement (it has "
+                + ", ".join(models)
+                + "): set `cavitation: reynolds` for this computation",
             )
 
 
@@ -73,15 +78,10 @@ class RotorBearingSystem:
 
     @classmethod
     def from_config(cls, cfg: Config) -> RotorBearingSystem:
-        """The coupled system of ``cfg``; refuses what the dynamics cannot honour.
-
-        Raises:
-            ConfigError: a bearing asks for a cavitation model the dynamic film does
-                not implement (see :func:`check_dynamic_models`).
-        """
+        """The coupled system of ``cfg`` (each computation checks the cavitation models
+        it implements, :func:`check_cavitation`)."""
         if not cfg.bearings:
             raise ValueError("the configuration has no bearings")
-        check_dynamic_models(cfg)
         rotor = rotor_model(cfg)
         nodes = tuple(rotor.node_at(b.position) for b in cfg.bearings)
         nl = np.array([4 * n + k for n in nodes for k in range(4)], dtype=int)
@@ -98,9 +98,21 @@ class RotorBearingSystem:
             M=self.rotor.M, C=self.rotor.damping(speed), K=self.rotor.stiffness(speed)
         )
 
-    def forces(self, speed: float) -> BearingForces:
-        """A fresh film-force object (own warm-start cache) at ``speed`` (rad/s)."""
-        return BearingForces(self.films, speed, self.bearing_names)
+    @property
+    def cavitation(self) -> tuple[str, ...]:
+        """Cavitation model of each bearing."""
+        return tuple(b.cavitation for b in self.config.bearings)
+
+    def forces(self, speed: float) -> BearingForces | MemoryBearingForces:
+        """A fresh film-force object (own warm-start cache) at ``speed`` (rad/s).
+
+        Memoryless (:class:`BearingForces`) when every bearing has Reynolds
+        cavitation; a force with memory (:class:`MemoryBearingForces`, periodic
+        films) as soon as one is mass-conserving.
+        """
+        if all(c == "reynolds" for c in self.cavitation):
+            return BearingForces(self.films, speed, self.bearing_names)
+        return MemoryBearingForces(self.films, speed, self.bearing_names, self.cavitation)
 
     def unbalance_harmonics(
         self, speed: float, unbalance: float | None = None

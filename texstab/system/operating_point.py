@@ -18,6 +18,7 @@ import numpy as np
 from texstab.config import SolverConfig
 from texstab.hbm.floquet import FloquetResult, floquet_hbm
 from texstab.hbm.fourier import sample_phases, synthesis_matrix
+from texstab.hbm.memory import floquet_memory
 from texstab.hbm.nonlinear import ForceEvaluationError
 from texstab.hbm.reduction import craig_bampton
 from texstab.hbm.solver import HBMResult, solve_hbm
@@ -128,6 +129,34 @@ def floquet_system(
     return cb.system, np.arange(system.nl_dofs.size)
 
 
+#: Dominant multipliers computed for an orbit on films with memory (JFO): enough for
+#: the verdict and the type of the critical one; the rest are the film's own, ~0.
+MEMORY_MULTIPLIERS = None
+
+
+def orbit_floquet(
+    model: LinearSystem,
+    forces: object,
+    dofs: np.ndarray,
+    harmonics_nl: np.ndarray,
+    w: float,
+    n_samples: int,
+    tol: float,
+) -> FloquetResult:
+    """Floquet multipliers of an orbit on the films ``forces``, with or without memory.
+
+    Memoryless films (Reynolds): the exponential midpoint product
+    (:func:`texstab.hbm.floquet.floquet_hbm`).  Films with memory (JFO): the hybrid
+    monodromy of rotor and film states (:func:`texstab.hbm.memory.floquet_memory`),
+    the periodic film re-solved at ``n_samples`` steps per period.
+    """
+    if hasattr(forces, "evaluate_periodic"):
+        return floquet_memory(
+            model, forces, dofs, harmonics_nl, w, n_samples, count=MEMORY_MULTIPLIERS, tol=tol
+        )
+    return floquet_hbm(model, forces, dofs, harmonics_nl, w, n_samples, tol=tol)
+
+
 def solve_operating_point(
     system: RotorBearingSystem,
     speed: float,
@@ -206,14 +235,14 @@ def solve_operating_point(
         )
     model, dofs = floquet_system(system, linear, settings.floquet_modes)
     try:
-        fl: FloquetResult = floquet_hbm(
+        fl: FloquetResult = orbit_floquet(
             model,
             forces,
             dofs,
             hbm.harmonics_nl,
             w,
             settings.floquet_samples or settings.samples,
-            tol=settings.stability_tolerance,
+            settings.stability_tolerance,
         )
     except ForceEvaluationError as err:
         return _failed(

@@ -36,7 +36,7 @@ import scipy.linalg as sla
 from texstab.film.errors import FilmContactError
 from texstab.hbm.fourier import nabla_matrix, synthesis_matrix
 from texstab.system.equilibrium import EquilibriumError, static_equilibrium
-from texstab.system.model import RotorBearingSystem
+from texstab.system.model import RotorBearingSystem, check_cavitation
 from texstab.system.operating_point import solve_operating_point
 
 
@@ -147,7 +147,11 @@ def simulate(
         tol: Newton tolerance on the bearing displacement increment, fraction of C.
         rho_inf: generalized-alpha spectral radius at infinite frequency, in [0, 1].
         state0: explicit (x0, v0) (N,) instead of ``start``.
+
+    Raises ``ConfigError`` for a mass-conserving bearing (the film state is not yet
+    part of the integrated state: :func:`~texstab.system.model.check_cavitation`).
     """
+    check_cavitation(system.config, "time integration")
     t0 = time.perf_counter()
     rotor = system.rotor
     n = rotor.n_dof

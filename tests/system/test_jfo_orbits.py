@@ -1,0 +1,121 @@
+"""Periodic orbits and Floquet stability of the rotor on mass-conserving (JFO) films.
+
+Independent references:
+
+* a full film (no node cavitates anywhere on the orbit): the JFO film is exactly the
+  Reynolds one, so the whole chain through the force with memory (periodic films,
+  dense-in-time AFT Jacobian, hybrid rotor + film monodromy) must give the
+  Reynolds chain's orbit and multipliers (block-diagonal AFT, exponential product),
+  two different code paths;
+* the exact Jacobian of the harmonic-balance residual with JFO films against
+  central finite differences of the residual on a cavitating orbit;
+* the film part of the hybrid monodromy (rotor frozen) against the film's own
+  one-period memory computed by texstab.film.periodic_film's tangent march.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from texstab.config import load_config
+from texstab.hbm.fourier import nabla_matrix, sample_phases, synthesis_matrix
+from texstab.hbm.solver import build_problem, residual
+from texstab.system.jfo import MemoryBearingForces
+from texstab.system.model import RotorBearingSystem
+from texstab.system.operating_point import solve_operating_point
+from texstab.testing import record_validation
+
+FAST = ["solver.harmonics=3", "solver.samples=16", "solver.floquet_modes=8"]
+SPEED = 2500.0
+
+
+def _system(model: str) -> RotorBearingSystem:
+    return RotorBearingSystem.from_config(
+        load_config(None, [*FAST, f"bearings[*].cavitation={model}"])
+    )
+
+
+def test_full_film_jfo_orbit_and_multipliers_equal_reynolds():
+    """0.001 g mm: the nearly centred journal never cavitates (film edges at +1 bar)."""
+    points = {m: solve_operating_point(_system(m), SPEED, 1e-9) for m in ("reynolds", "jfo")}
+    rey, jfo = points["reynolds"], points["jfo"]
+    assert rey.ok and jfo.ok, (rey.failure, jfo.failure)
+    err_h = np.max(np.abs(jfo.harmonics - rey.harmonics)) / np.max(np.abs(rey.harmonics))
+    assert err_h < 1e-8
+    err_rho = abs(jfo.spectral_radius - rey.spectral_radius) / rey.spectral_radius
+    assert err_rho < 1e-8
+    assert jfo.critical_type == rey.critical_type
+    top = np.sort_complex(rey.multipliers[:6])
+    assert np.sort_complex(jfo.multipliers[:6]) == pytest.approx(top, rel=1e-7, abs=1e-9)
+    record_validation(max(err_h, err_rho))
+
+
+@pytest.fixture(scope="module")
+def cavitating():
+    """A JFO orbit at 1 g mm (about 6 % of each film ruptured over the period)."""
+    system = _system("jfo")
+    op = solve_operating_point(system, SPEED, 1e-6, stability=False)
+    assert op.ok, op.failure
+    return system, op
+
+
+def test_jfo_hbm_residual_jacobian_matches_finite_differences(cavitating):
+    system, op = cavitating
+    s = system.config.solver
+    forces = system.forces(SPEED)
+    assert isinstance(forces, MemoryBearingForces)
+    problem = build_problem(
+        system.linear(SPEED), system.excitation(SPEED, 1e-6), forces, SPEED,
+        s.harmonics, s.samples, nl_dofs=system.nl_dofs,
+    )
+    x = op.harmonics[:, system.nl_dofs].ravel()
+    res = residual(x, problem)
+    rng = np.random.default_rng(5)
+    errors = []
+    for _ in range(2):
+        # steps small enough not to move a node across the cavitation boundary at any
+        # sample (larger ones see the kinks of the piecewise-smooth force: 4.5e-4 at
+        # 1e-6, the same for the Reynolds film)
+        d = rng.normal(size=x.size) * np.abs(x).max()
+        h = 1e-7
+        fd = (residual(x + h * d, problem).value - residual(x - h * d, problem).value) / (2 * h)
+        exact = res.jacobian @ d
+        errors.append(np.max(np.abs(fd.ravel() - exact)) / np.max(np.abs(exact)))
+    assert max(errors) < 1e-8
+    record_validation(max(errors))
+
+
+def test_film_part_of_the_hybrid_monodromy_is_the_films_memory(cavitating):
+    system, op = cavitating
+    nt = system.config.solver.samples
+    forces = system.forces(SPEED)
+    harm = op.harmonics[:, system.nl_dofs]
+    nh = (harm.shape[0] - 1) // 2
+    e = synthesis_matrix(nh, sample_phases(nt))
+    out = forces.evaluate_periodic(e @ harm, SPEED * (e @ nabla_matrix(nh)) @ harm, SPEED)
+    steps = out.steps
+    support = steps.support()
+    assert 0 < support.size < steps.n_states  # the void lives on the ruptured nodes only
+    y = np.zeros((steps.n_states, support.size))
+    y[support, np.arange(support.size)] = 1.0
+    still = np.zeros((steps.n_dofs, support.size))
+    for j in range(nt):
+        y = steps.advance(j, still, still, y)
+    rho = np.max(np.abs(np.linalg.eigvals(y[support])))
+    memory = max(film.memory for film in forces.last)
+    assert rho == pytest.approx(memory, rel=1e-8)
+    assert rho < 0.05  # short memory: transported liquid is absorbed where the film reforms
+
+
+def test_jfo_orbit_is_stable_with_its_multipliers_and_differs_from_reynolds(cavitating):
+    """Regression (values of this run's first implementation, 2026-12-18, Nh 3, Nt 16):
+    the JFO orbit at 1 g mm is stable and its orbit differs from Reynolds' by a few %."""
+    system, _ = cavitating
+    jfo = solve_operating_point(system, SPEED, 1e-6)
+    rey = solve_operating_point(_system("reynolds"), SPEED, 1e-6)
+    assert jfo.ok and rey.ok
+    assert jfo.stable and rey.stable
+    assert jfo.multipliers.size > rey.multipliers.size  # rotor + ruptured film states
+    diff = abs(jfo.amplitudes["orbit_max"] / rey.amplitudes["orbit_max"] - 1)
+    assert 0.005 < diff < 0.2

@@ -1,0 +1,217 @@
+"""Bearing films with mass-conserving (JFO) cavitation as one force with memory.
+
+The JFO film carries its void content from time sample to time sample, so the film
+forces of a periodic orbit are those of the *periodic* film along the orbit
+(:func:`texstab.film.periodic_film`), and they depend on the motion at earlier
+samples.  :class:`MemoryBearingForces` implements
+:class:`texstab.hbm.memory.MemoryForce` for the bearing DOFs ``(u_x, u_y, s_x, s_y)``
+of every bearing: the periodic forces, their exact Jacobian dense in time
+(``(Nt, 4 nb, Nt, 4 nb)``, block-diagonal across bearings, which do not share a
+film), and for the Floquet analysis the per-step linearisation of the films
+(:class:`FilmSteps`), matrix-free: the film state of a JFO bearing is its BDF2 pair
+of void contents ``(v^j, v^{j-1})`` (``2 n`` per bearing) and its tangents are
+back-substitutions on the factorised steps of the periodic film.
+
+Bearings with Reynolds cavitation in the same rotor keep their memoryless film
+(block-diagonal in time, no state).
+
+The explicit dependence of the periodic film on the period at fixed samples (the
+step length) is not available: ``dfdw`` is ``None``, so a continuation in the base
+frequency refuses such a force (continuation in speed or unbalance differentiates
+the residual numerically and is unaffected).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from texstab.film.bearing import FilmBearing
+from texstab.film.errors import FilmContactError, FilmConvergenceError
+from texstab.film.periodic import PeriodicFilm, periodic_film
+from texstab.film.transient import tangent
+from texstab.hbm.memory import PeriodicEvaluation
+from texstab.hbm.nonlinear import ForceEvaluationError
+
+
+class FilmSteps:
+    """Step linearisation of the periodic films of a rotor's bearings (matrix-free).
+
+    State layout: for each JFO bearing in order, ``(dv^j, dv^{j-1})`` in the band
+    order of its film (``2 n_b`` entries); Reynolds bearings have none.  Implements
+    the interface of :class:`texstab.hbm.memory.StepLinearization` used by
+    :class:`texstab.hbm.memory.HybridMonodromy`: ``instantaneous(j)``,
+    ``memory_force(j, dy)``, ``advance(j, dx, dv, dy)``.
+    """
+
+    def __init__(
+        self, bearings: Sequence[FilmBearing], films: Sequence[PeriodicFilm], speed: float
+    ) -> None:
+        self.bearings = tuple(bearings)
+        self.films = tuple(films)
+        self.speed = float(speed)
+        self.n_samples = int(self.films[0].force.shape[0])
+        self.n_dofs = 4 * len(self.bearings)
+        self._offsets: list[int | None] = []
+        offset = 0
+        for bearing, film in zip(self.bearings, self.films, strict=True):
+            if film.cavitation == "jfo":
+                self._offsets.append(offset)
+                offset += 2 * bearing.operator.n
+            else:
+                self._offsets.append(None)
+        self.n_states = offset
+        nt, nd = self.n_samples, self.n_dofs
+        self._fx = np.zeros((nt, nd, nd))
+        self._fv = np.zeros((nt, nd, nd))
+        eye = np.eye(4)
+        for i, (bearing, film) in enumerate(zip(self.bearings, self.films, strict=True)):
+            sl = slice(4 * i, 4 * i + 4)
+            if film.cavitation != "jfo":  # memoryless: the diagonal blocks of its Jacobian
+                idx = np.arange(nt)
+                self._fx[:, sl, sl] = film.dF_dq[idx, :, idx, :]
+                self._fv[:, sl, sl] = film.dF_dqdot[idx, :, idx, :]
+                continue
+            unit, sq = self._units(bearing)
+            for j, st in enumerate(film.steps):
+                df_e, _ = tangent(bearing, st, None, None, 4, de=eye)
+                df_ed, _ = tangent(bearing, st, None, None, 4, dedot=eye)
+                self._fx[j, sl, sl] = unit[:, None] * df_e * sq[None, :]
+                self._fv[j, sl, sl] = unit[:, None] * df_ed * (sq / abs(self.speed))[None, :]
+
+    def support(self) -> np.ndarray:
+        """State entries that can be nonzero entering the period: the void contents
+        ``v^{-1}``, ``v^{-2}`` live on the nodes ruptured at the last two steps."""
+        out = []
+        for bearing, film, offset in zip(self.bearings, self.films, self._offsets, strict=True):
+            if offset is None:
+                continue
+            n = bearing.operator.n
+            out.append(offset + np.flatnonzero(~film.steps[-1].solved.active))
+            out.append(offset + n + np.flatnonzero(~film.steps[-2].solved.active))
+        return np.concatenate(out) if out else np.zeros(0, dtype=int)
+
+    def _units(self, bearing: FilmBearing) -> tuple[np.ndarray, np.ndarray]:
+        return bearing.force_unit(self.speed), bearing.state_scale
+
+    def instantaneous(self, j: int) -> tuple[np.ndarray, np.ndarray]:
+        """``dF_j/dq_j`` and ``dF_j/dqdot_j`` (4 nb, 4 nb) at fixed previous contents."""
+        return self._fx[j], self._fv[j]
+
+    def _split(self, bearing: FilmBearing, offset: int, dy: np.ndarray):
+        n = bearing.operator.n
+        return dy[offset : offset + n], dy[offset + n : offset + 2 * n]
+
+    def memory_force(self, j: int, dy: np.ndarray) -> np.ndarray:
+        """Force (4 nb, k) of the previous-content perturbations ``dy`` (m, k) at step ``j``."""
+        out = np.zeros((self.n_dofs, dy.shape[1]))
+        for i, (bearing, film, offset) in enumerate(
+            zip(self.bearings, self.films, self._offsets, strict=True)
+        ):
+            if offset is None:
+                continue
+            dv1, dv2 = self._split(bearing, offset, dy)
+            dfint, _ = tangent(bearing, film.steps[j], dv1, dv2, dy.shape[1])
+            out[4 * i : 4 * i + 4] = bearing.force_unit(self.speed)[:, None] * dfint
+        return out
+
+    def advance(self, j: int, dx: np.ndarray, dv: np.ndarray, dy: np.ndarray) -> np.ndarray:
+        """New state (m, k) after step ``j`` from ``dq_j, dqdot_j`` (4 nb, k) and ``dy``."""
+        out = np.zeros_like(dy)
+        for i, (bearing, film, offset) in enumerate(
+            zip(self.bearings, self.films, self._offsets, strict=True)
+        ):
+            if offset is None:
+                continue
+            sq = bearing.state_scale
+            dv1, dv2 = self._split(bearing, offset, dy)
+            sl = slice(4 * i, 4 * i + 4)
+            _, dv_new = tangent(
+                bearing,
+                film.steps[j],
+                dv1,
+                dv2,
+                dy.shape[1],
+                de=sq[:, None] * dx[sl],
+                dedot=(sq / abs(self.speed))[:, None] * dv[sl],
+            )
+            n = bearing.operator.n
+            out[offset : offset + n] = dv_new
+            out[offset + n : offset + 2 * n] = dv1
+        return out
+
+
+class MemoryBearingForces:
+    """Film forces of several bearings, some with JFO cavitation (a force with memory).
+
+    ``evaluate_periodic(x, v, w)`` with ``x, v`` of shape (Nt, 4 nb) (m, rad; m/s,
+    rad/s), samples ``t_j = j T / Nt`` of a motion of period ``T = 2 pi / w``, returns
+    a :class:`texstab.hbm.memory.PeriodicEvaluation`.  ``speed`` is the shaft speed
+    (rad/s), which may change between calls.  The periodic void content of each JFO
+    bearing starts the next evaluation with the same number of samples (Newton
+    iterations move the orbit little).
+    """
+
+    def __init__(
+        self,
+        bearings: Sequence[FilmBearing],
+        speed: float,
+        names: Sequence[str],
+        cavitation: Sequence[str],
+    ) -> None:
+        self.bearings = tuple(bearings)
+        self.speed = float(speed)
+        self.names = tuple(names)
+        self.cavitation = tuple(cavitation)
+        self.n_dofs = 4 * len(self.bearings)
+        self.n_states = sum(
+            2 * b.operator.n for b, c in zip(self.bearings, self.cavitation, strict=True)
+            if c == "jfo"
+        )
+        self._start: dict[tuple[int, int], np.ndarray] = {}
+        self.n_film_solves = 0
+        self.last: tuple[PeriodicFilm, ...] | None = None
+
+    def evaluate_periodic(self, x: np.ndarray, v: np.ndarray, w: float) -> PeriodicEvaluation:
+        nt = x.shape[0]
+        period = 2.0 * np.pi / w
+        nd = self.n_dofs
+        f = np.zeros((nt, nd))
+        jx = np.zeros((nt, nd, nt, nd))
+        jv = np.zeros((nt, nd, nt, nd))
+        films = []
+        for i, (bearing, model) in enumerate(zip(self.bearings, self.cavitation, strict=True)):
+            sl = slice(4 * i, 4 * i + 4)
+            try:
+                film = periodic_film(
+                    bearing,
+                    self.speed,
+                    period,
+                    x[:, sl],
+                    v[:, sl],
+                    cavitation=model,
+                    derivatives=True,
+                    start=self._start.get((i, nt)),
+                )
+            except FilmContactError as err:
+                raise ForceEvaluationError(f"bearing {self.names[i]}: {err}") from err
+            except FilmConvergenceError as err:
+                raise ForceEvaluationError(
+                    f"bearing {self.names[i]}: {model} film did not converge: {err}"
+                ) from err
+            if film.content is not None:
+                self._start[(i, nt)] = film.content
+            self.n_film_solves += nt * max(film.periods, 1)
+            f[:, sl] = film.force
+            jx[:, sl, :, sl] = film.dF_dq
+            jv[:, sl, :, sl] = film.dF_dqdot
+            films.append(film)
+        self.last = tuple(films)
+        return PeriodicEvaluation(
+            force=f,
+            dfdx=jx,
+            dfdv=jv,
+            dfdw=None,
+            steps=FilmSteps(self.bearings, films, self.speed),  # type: ignore[arg-type]
+        )
