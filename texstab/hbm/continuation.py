@@ -467,6 +467,7 @@ def continue_branch(
     locate_folds: bool = True,
     crossing_tol: float = 1e-6,
     errors: tuple[type[Exception], ...] = EVALUATION_ERRORS,
+    start_tangent: np.ndarray | None = None,
 ) -> Branch:
     """Pseudo-arclength continuation of ``R(X, p) = 0`` from ``(x0, p0)``.
 
@@ -515,6 +516,13 @@ def continue_branch(
         the location.
     errors : tuple of exception types
         Exceptions of ``evaluate``/``stability`` treated as failed evaluations.
+    start_tangent : ndarray, shape (n+1,), optional
+        Branch switching: the direction ``(dX, dp)`` [units of X and p] in which the
+        branch leaves ``(x0, p0)``, e.g. ``(phi, 0)`` at a branch point where ``phi``
+        spans the new null direction (:mod:`texstab.hbm.branch_switch`). ``(x0, p0)``
+        must then already be a solution: it is kept as the first point without the
+        correction at fixed ``p0`` (the bordered matrix is singular at a branch
+        point), and ``direction`` is ignored.
 
     Returns
     -------
@@ -652,12 +660,20 @@ def continue_branch(
         kind = classify_crossing(crit) if crit.size else unstable.critical or "fold"
         bifs.append(point(i, kind, "stability", loc))
 
-    # initial correction at fixed p0
     u0 = np.append(x0 / sx, p0 / sp)
-    corr = _correct(model, u0, e_p, p0 / sp, tol, max(max_corrector_iterations, 20))
-    if not corr.ok:
-        return finish(False, f"initial point not converged: {corr.reason}")
-    t = _tangent(corr.jac, None, direction)
+    if start_tangent is None:
+        # initial correction at fixed p0
+        corr = _correct(model, u0, e_p, p0 / sp, tol, max(max_corrector_iterations, 20))
+        if not corr.ok:
+            return finish(False, f"initial point not converged: {corr.reason}")
+        t = _tangent(corr.jac, None, direction)
+    else:
+        t = np.asarray(start_tangent, dtype=float).ravel()
+        if t.shape != (n + 1,) or not np.all(np.isfinite(t)) or not np.any(t):
+            raise ValueError(f"start_tangent must be a nonzero finite vector of size {n + 1}")
+        t = np.append(t[:n] / sx, t[n] / sp)
+        t /= np.linalg.norm(t)
+        corr = _Correction(True, u0, None, 0, "")
     try:
         stab0 = model.stab(corr.u) if stability is not None else None
     except _EvaluationFailure as err:
@@ -770,17 +786,24 @@ def hbm_frequency_evaluator(
     *,
     nl_dofs: np.ndarray | None = None,
     condense_linear: bool = True,
+    subharmonic: int = 1,
 ) -> Evaluate:
-    """``evaluate(X, w)`` for a continuation in the base frequency ``w`` [rad/s].
+    """``evaluate(X, w)`` for a continuation in the excitation frequency ``w`` [rad/s].
 
-    The problem (condensation at ``w``) is rebuilt at each new ``w``; ``dR/dw`` is
-    exact (``Residual.d_dw``: matrices and excitation harmonics independent of ``w``).
-    ``X`` is the flattened retained harmonics ``((2Nh+1) nr,)`` (harmonic-major).
-    Raises ``ForceEvaluationError`` / ``SingularDynamicStiffnessError`` as the solver does.
+    The base frequency of the harmonics is ``w / subharmonic`` (``subharmonic = 2``:
+    a period-doubled orbit, the excitation then given on harmonic 2). The problem
+    (condensation at the base frequency) is rebuilt at each new ``w``; ``dR/dw`` is
+    exact (``Residual.d_dw / subharmonic``: matrices and excitation harmonics
+    independent of ``w``). ``X`` is the flattened retained harmonics
+    ``((2Nh+1) nr,)`` (harmonic-major). Raises ``ForceEvaluationError`` /
+    ``SingularDynamicStiffnessError`` as the solver does.
     """
+    if subharmonic < 1:
+        raise ValueError(f"subharmonic must be >= 1, got {subharmonic}")
     cache: dict[float, HBMProblem] = {}
 
-    def evaluate(x: np.ndarray, w: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def evaluate(x: np.ndarray, p: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        w = p / subharmonic
         problem = cache.get(w)
         if problem is None:
             problem = build_problem(
@@ -796,7 +819,7 @@ def hbm_frequency_evaluator(
             cache.clear()
             cache[w] = problem
         res = residual(x, problem)
-        return res.value.ravel(), res.jacobian, res.d_dw.ravel()
+        return res.value.ravel(), res.jacobian, res.d_dw.ravel() / subharmonic
 
     return evaluate
 
