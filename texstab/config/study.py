@@ -32,7 +32,7 @@ SEARCH_METHODS = ("dichotomy", "illinois")
 KIND_KEYS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
     "continuation": (
         ("parameter", "start", "stop"),
-        ("textures", "step", "max_step", "max_points", "unbalance", "speed"),
+        ("textures", "step", "max_step", "max_points", "unbalance", "speed", "period_doubling"),
     ),
     "bisect-unbalance": (
         ("speeds",),
@@ -120,6 +120,11 @@ class StudyConfig:
         default=None,
         check=positive,
         doc="continuation: the fixed unbalance when another parameter varies (default: configured)",
+    )
+    period_doubling: bool = spec(
+        default=True,
+        doc="continuation: at each located flip, switch to the period-doubled branch "
+        "(base frequency Omega/2) and follow it too",
     )
     parameters: dict[str, Any] | None = spec(
         default=None, doc="grid: configuration path -> list of values (as for --set)"

@@ -16,6 +16,7 @@ import dataclasses
 import numpy as np
 
 from texstab.config import Config
+from texstab.hbm.branch_switch import PeriodDoubling, period_doubled_branch
 from texstab.hbm.continuation import Branch, continue_branch, hbm_parameter_evaluator
 from texstab.hbm.floquet import floquet_hbm
 from texstab.hbm.solver import build_problem
@@ -48,77 +49,128 @@ def _with_amplitude(cfg: Config, amplitude: float) -> Config:
     return dataclasses.replace(cfg, bearings=bearings)
 
 
+class _OrbitModel:
+    """Residual and Floquet stability of the orbit at base frequency Omega / subharmonic."""
+
+    def __init__(self, job: BranchJob) -> None:
+        self.job = job
+        self.base = RotorBearingSystem.from_config(job.config)
+        self.forces = self.base.forces(job.speed)
+        self.systems: dict[float, RotorBearingSystem] = {}
+
+    def state(self, p: float) -> tuple[RotorBearingSystem, float, float | None]:
+        job = self.job
+        if job.parameter == "speed":
+            return self.base, p, job.unbalance
+        if job.parameter == "unbalance":
+            return self.base, job.speed, p
+        if p not in self.systems:
+            if len(self.systems) > 8:
+                self.systems.clear()
+            self.systems[p] = RotorBearingSystem.from_config(_with_amplitude(job.config, p))
+        return self.systems[p], job.speed, job.unbalance
+
+    def _forces(self, system: RotorBearingSystem, speed: float):
+        f = self.forces if system is self.base else system.forces(speed)
+        f.speed = speed
+        return f
+
+    def evaluate(self, subharmonic: int = 1):
+        settings = self.job.config.solver
+        nh, nt = subharmonic * settings.harmonics, subharmonic * settings.samples
+
+        def problem_at(p: float):
+            system, speed, unbalance = self.state(p)
+            return build_problem(
+                system.linear(speed),
+                system.excitation(speed, unbalance, subharmonic),
+                self._forces(system, speed),
+                speed / subharmonic,
+                nh,
+                nt,
+                nl_dofs=system.nl_dofs,
+            )
+
+        return hbm_parameter_evaluator(problem_at)
+
+    def stability(self, subharmonic: int = 1):
+        settings = self.job.config.solver
+        nh = subharmonic * settings.harmonics
+        n_floquet = subharmonic * (settings.floquet_samples or settings.samples)
+
+        def stability(x: np.ndarray, p: float):
+            system, speed, _ = self.state(p)
+            model, dofs = floquet_system(system, system.linear(speed), settings.floquet_modes)
+            res = floquet_hbm(
+                model,
+                self._forces(system, speed),
+                dofs,
+                x.reshape(2 * nh + 1, -1),
+                speed / subharmonic,
+                n_floquet,
+                tol=settings.stability_tolerance,
+            )
+            return res.multipliers, res.spectral_radius, res.stable, res.bifurcation
+
+        return stability
+
+    def options(self) -> dict:
+        """Step, bounds and tolerance of the continuation (scaled by the parameter range)."""
+        job = self.job
+        p_scale = abs(job.stop - job.start)
+        return dict(
+            ds=job.step / p_scale,
+            ds_max=job.max_step / p_scale,
+            ds_min=1e-6,
+            p_min=min(job.start, job.stop),
+            p_max=max(job.start, job.stop),
+            max_points=job.max_points,
+            p_scale=p_scale,
+            tol=1e-9,
+        )
+
+
 def continue_orbit(job: BranchJob) -> Branch:
     """The continued branch (harmonics of the bearing DOFs, condensed layout)."""
-    cfg = job.config
-    settings = cfg.solver
-    nh, nt = settings.harmonics, settings.samples
-    base = RotorBearingSystem.from_config(cfg)
-    forces = base.forces(job.speed)
-    systems: dict[float, RotorBearingSystem] = {}
-
-    def state(p: float) -> tuple[RotorBearingSystem, float, float | None]:
-        if job.parameter == "speed":
-            return base, p, job.unbalance
-        if job.parameter == "unbalance":
-            return base, job.speed, p
-        if p not in systems:
-            if len(systems) > 8:
-                systems.clear()
-            systems[p] = RotorBearingSystem.from_config(_with_amplitude(cfg, p))
-        return systems[p], job.speed, job.unbalance
-
-    def problem_at(p: float):
-        system, speed, unbalance = state(p)
-        f = forces if system is base else system.forces(speed)
-        f.speed = speed
-        return build_problem(
-            system.linear(speed),
-            system.excitation(speed, unbalance),
-            f,
-            speed,
-            nh,
-            nt,
-            nl_dofs=system.nl_dofs,
-        )
-
-    def stability(x: np.ndarray, p: float):
-        system, speed, _ = state(p)
-        f = forces if system is base else system.forces(speed)
-        f.speed = speed
-        model, dofs = floquet_system(system, system.linear(speed), settings.floquet_modes)
-        res = floquet_hbm(
-            model,
-            f,
-            dofs,
-            x.reshape(2 * nh + 1, -1),
-            speed,
-            settings.floquet_samples or nt,
-            tol=settings.stability_tolerance,
-        )
-        return res.multipliers, res.spectral_radius, res.stable, res.bifurcation
-
-    system0, speed0, unbalance0 = state(job.start)
-    first = solve_operating_point(system0, speed0, unbalance0, settings, stability=False)
+    model = _OrbitModel(job)
+    system0, speed0, unbalance0 = model.state(job.start)
+    first = solve_operating_point(system0, speed0, unbalance0, job.config.solver, stability=False)
     if not first.ok:
         raise RuntimeError(f"no orbit at the start of the branch: {first.failure}")
     x0 = first.harmonics[:, system0.nl_dofs].ravel()
-    p_scale = abs(job.stop - job.start)
     return continue_branch(
-        hbm_parameter_evaluator(problem_at),
+        model.evaluate(),
         x0,
         job.start,
-        stability=stability,
+        stability=model.stability(),
         direction=1.0 if job.stop > job.start else -1.0,
-        ds=job.step / p_scale,
-        ds_max=job.max_step / p_scale,
-        ds_min=1e-6,
-        p_min=min(job.start, job.stop),
-        p_max=max(job.start, job.stop),
-        max_points=job.max_points,
-        p_scale=p_scale,
-        tol=1e-9,
+        **model.options(),
     )
+
+
+def period_doublings(job: BranchJob, primary: Branch) -> list[PeriodDoubling]:
+    """The period-doubled branch (base Omega/2) born at each located flip of ``primary``.
+
+    Each is continued within the study's parameter range and point budget, with
+    its own Floquet multipliers and bifurcations; its direction and stability give
+    the flip's criticality (:mod:`texstab.hbm.branch_switch`).
+    """
+    model = _OrbitModel(job)
+    out = []
+    for flip in primary.bifurcations:
+        if flip.kind != "flip":
+            continue
+        out.append(
+            period_doubled_branch(
+                primary,
+                flip,
+                model.evaluate(2),
+                job.config.solver.harmonics,
+                stability=model.stability(2),
+                **model.options(),
+            )
+        )
+    return out
 
 
 def branch_tasks(cfg: Config) -> list[Task]:

@@ -25,8 +25,9 @@ back-substitution and an 8x8 solve besides the film.
 
 from __future__ import annotations
 
+import math
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Literal
 
@@ -38,6 +39,7 @@ from texstab.hbm.fourier import nabla_matrix, synthesis_matrix
 from texstab.system.equilibrium import EquilibriumError, static_equilibrium
 from texstab.system.model import RotorBearingSystem
 from texstab.system.operating_point import solve_operating_point
+from texstab.system.profile import ConstantSpeed, SpeedRamp
 
 
 @dataclass(frozen=True, eq=False)
@@ -51,6 +53,9 @@ class Simulation:
         disks: (n, nd, 2) disk centre displacements ``(ux, uy)``.
         poincare: (r + 1, nb, 2) bearing ``(ux, uy)`` once per revolution (t = k T).
         failure: '' if the run completed, else why and when it stopped.
+        speeds, angles: (n,) spin speed (rad/s) and spin angle (rad) at ``t`` (a ramp
+            has ``steps_per_revolution`` steps per revolution at its highest speed; the
+            per-revolution methods below assume a constant speed).
         newton_iterations: (n - 1,) iterations per step.
         n_film_solves: film solves spent; wall_s: wall time (s).
     """
@@ -67,6 +72,8 @@ class Simulation:
     wall_s: float
     steps_per_revolution: int
     clearances: np.ndarray
+    speeds: np.ndarray | None = None
+    angles: np.ndarray | None = None
 
     def last_revolution_amplitude(self, bearing: int = 0) -> float:
         """max |u - mean u| / C over the last revolution at a bearing (the HBM ``orbit_*``)."""
@@ -122,100 +129,138 @@ def initial_state(
     return x0, v0
 
 
-def simulate(
-    system: RotorBearingSystem,
-    speed: float,
-    unbalance: float | None = None,
-    revolutions: int = 50,
-    steps_per_revolution: int = 128,
-    start: Literal["equilibrium", "hbm"] = "equilibrium",
-    perturbation: float = 0.0,
+@dataclass(frozen=True, eq=False)
+class Integration:
+    """Raw history of :func:`integrate` (SI units).
+
+    Attributes:
+        t: (n,) times (s).
+        recorded: (n, len(record)) the recorded DOFs.
+        speeds, angles: (n,) spin speed (rad/s) and spin angle (rad) at ``t``.
+        failure: '' if every step converged, else why and when it stopped.
+        newton_iterations: (n - 1,) iterations per step.
+        n_force_calls: calls of the bearing force.
+    """
+
+    t: np.ndarray
+    recorded: np.ndarray
+    speeds: np.ndarray
+    angles: np.ndarray
+    failure: str
+    newton_iterations: np.ndarray
+    n_force_calls: int
+
+
+def unbalance_load(
+    cos_unit: np.ndarray, sin_unit: np.ndarray, speed: float, acceleration: float, angle: float
+) -> np.ndarray:
+    """Unbalance force (N,) at a time-varying spin speed.
+
+    ``cos_unit, sin_unit`` are the parts at unit speed (``f = c cos(phi) + s sin(phi)``
+    times ``Omega^2`` at constant speed). The unbalance sits at ``phi + phase``; its
+    inertia force is ``-m e`` times its acceleration, which adds the tangential
+    term ``Omega'``::
+
+        f = c (Omega^2 cos phi + Omega' sin phi) + s (Omega^2 sin phi - Omega' cos phi)
+
+    (for ``c = m e (1, 0)``, ``s = m e (0, 1)``: ``m e (Omega^2 cos phi + Omega' sin phi,
+    Omega^2 sin phi - Omega' cos phi)``).
+    """
+    cp, sp = math.cos(angle), math.sin(angle)
+    w2 = speed * speed
+    return cos_unit * (w2 * cp + acceleration * sp) + sin_unit * (w2 * sp - acceleration * cp)
+
+
+def integrate(
+    mass: np.ndarray,
+    damping: Callable[[float], np.ndarray],
+    stiffness: Callable[[float], np.ndarray],
+    nl_dofs: np.ndarray,
+    bearing_force: Callable[
+        [np.ndarray, np.ndarray, float], tuple[np.ndarray, np.ndarray, np.ndarray]
+    ],
+    external: Callable[[float, float, float, float], np.ndarray],
+    profile: ConstantSpeed | SpeedRamp,
+    x0: np.ndarray,
+    v0: np.ndarray,
+    dt: float,
+    n_steps: int,
+    record: np.ndarray,
+    newton_scale: np.ndarray,
     tol: float = 1e-10,
     max_newton: int = 25,
     rho_inf: float = 0.8,
-    state0: tuple[np.ndarray, np.ndarray] | None = None,
-) -> Simulation:
-    """Integrate the rotor-bearing system over ``revolutions`` shaft revolutions.
+) -> Integration:
+    """Generalized-alpha integration of ``M x'' + C(W) x' + K(W) x = f(t) + P^T F(P x, P x', W)``.
+
+    ``W = Omega(t)`` from ``profile``; ``C`` and ``K`` are refactorised whenever the
+    speed changes (a run-up) and reused at constant speed.
 
     Args:
-        system: the rotor-bearing system.
-        speed: shaft speed (rad/s); unbalance: first unbalance magnitude (kg m).
-        revolutions: number of revolutions; steps_per_revolution: fixed steps per revolution.
-        start: initial state: static equilibrium at rest, or on the HBM orbit.
-        perturbation: initial rigid translation of the whole rotor along +x, as a
-            fraction of the smallest clearance (to kick an orbit off an unstable solution).
-        tol: Newton tolerance on the bearing displacement increment, fraction of C.
-        rho_inf: generalized-alpha spectral radius at infinite frequency, in [0, 1].
-        state0: explicit (x0, v0) (N,) instead of ``start``.
+        mass: (N, N) ``M``, symmetric positive definite.
+        damping, stiffness: ``C(W)``, ``K(W)`` (N, N) at spin speed ``W``.
+        nl_dofs: (n,) DOFs of the bearing force (may be empty).
+        bearing_force: ``(x_nl, v_nl, W) -> (F (n,), dF/dx (n, n), dF/dv (n, n))``; raises
+            ``FilmContactError`` at the bearing wall.
+        external: ``(t, W, W', phi) -> f (N,)``.
+        profile: spin speed in time.
+        x0, v0: (N,) initial state.
+        dt, n_steps: fixed step (s) and number of steps.
+        record: DOFs stored at every step.
+        newton_scale: (n,) Newton converges when ``beta dt^2 |da|`` on every bearing DOF
+            is ``<= tol * newton_scale`` (``inf``: not checked).
     """
-    t0 = time.perf_counter()
-    rotor = system.rotor
-    n = rotor.n_dof
-    nl = system.nl_dofs
-    nb = len(system.films)
-    clear = np.array([f.clearance for f in system.films])
-    x, v = state0 if state0 is not None else initial_state(system, speed, unbalance, start)
-    x = np.array(x, dtype=float)
-    v = np.array(v, dtype=float)
-    x[0::4] += perturbation * clear.min()  # rigid translation: no spurious shaft bending
-    M = rotor.M
-    C = rotor.damping(speed)
-    K = rotor.stiffness(speed)
-    f_static = system.static_excitation().harmonics[0]
-    fc, fs = system.unbalance_harmonics(speed, unbalance)
-    period = 2.0 * np.pi / speed
-    dt = period / steps_per_revolution
-    n_steps = revolutions * steps_per_revolution
+    n = mass.shape[0]
+    nl = np.asarray(nl_dofs, dtype=int)
+    x = np.array(x0, dtype=float)
+    v = np.array(v0, dtype=float)
     am = (2.0 * rho_inf - 1.0) / (rho_inf + 1.0)
     af = rho_inf / (rho_inf + 1.0)
     gamma = 0.5 - am + af
     beta = 0.25 * (1.0 - am + af) ** 2
-    s0 = sla.lu_factor((1 - am) * M + (1 - af) * (gamma * dt * C + beta * dt * dt * K))
     p = np.zeros((n, nl.size))
     p[nl, np.arange(nl.size)] = 1.0
-    s0_inv_p = sla.lu_solve(s0, p)  # (N, 8)
-    s0_inv_p_nl = s0_inv_p[nl]  # (8, 8)
     eye = np.eye(nl.size)
-    disk_nodes = [rotor.node_at(d.position) for d in system.config.disks]
-    active: list[np.ndarray | None] = [None] * nb
-    film_calls = 0
+    calls = 0
+    factor: dict[str, object] = {"speed": None}
 
-    def film(xq: np.ndarray, vq: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        nonlocal film_calls
-        f = np.zeros(nl.size)
-        jx = np.zeros((nl.size, nl.size))
-        jv = np.zeros((nl.size, nl.size))
-        for i, b in enumerate(system.films):
-            sl = slice(4 * i, 4 * i + 4)
-            fi, jq, jd, active[i] = b.force_and_jacobian(xq[nl[sl]], vq[nl[sl]], speed, active[i])
-            f[sl], jx[sl, sl], jv[sl, sl] = fi, jq, jd
-            film_calls += 1
-        return f, jx, jv
+    def matrices(speed: float):
+        """``C, K``, LU of ``S0``, ``S0^-1 P`` and its bearing rows at ``speed``."""
+        if factor["speed"] != speed:
+            c, k = damping(speed), stiffness(speed)
+            s0 = sla.lu_factor((1 - am) * mass + (1 - af) * (gamma * dt * c + beta * dt * dt * k))
+            s0_inv_p = sla.lu_solve(s0, p)
+            factor.update(speed=speed, value=(c, k, s0, s0_inv_p, s0_inv_p[nl]))
+        return factor["value"]
 
-    def external(t: float) -> np.ndarray:
-        return f_static + fc * np.cos(speed * t) + fs * np.sin(speed * t)
+    def force(xq: np.ndarray, vq: np.ndarray, speed: float):
+        nonlocal calls
+        calls += 1
+        return bearing_force(xq[nl], vq[nl], speed)
+
+    def load(t: float) -> np.ndarray:
+        return external(
+            t, profile.speed_at(t), profile.acceleration_at(t), profile.angle_at(t)
+        )
 
     times = np.arange(n_steps + 1) * dt
-    hist_b = np.empty((n_steps + 1, nb, 4))
-    hist_d = np.empty((n_steps + 1, len(disk_nodes), 2))
+    hist = np.empty((n_steps + 1, len(record)))
     iters = np.zeros(n_steps, dtype=int)
     failure = ""
-
-    def record(k: int) -> None:
-        hist_b[k] = x[nl].reshape(nb, 4)
-        for j, node in enumerate(disk_nodes):
-            hist_d[k, j] = x[4 * node : 4 * node + 2]
-
     done = 0
     try:
-        fn, _, _ = film(x, v)
+        w0 = profile.speed_at(0.0)
+        fn, _, _ = force(x, v, w0)
         fnl = np.zeros(n)
         fnl[nl] = fn
-        a = sla.solve(M, external(0.0) + fnl - C @ v - K @ x, assume_a="pos")
-        record(0)
+        c0, k0 = damping(w0), stiffness(w0)
+        a = sla.solve(mass, load(0.0) + fnl - c0 @ v - k0 @ x, assume_a="pos")
+        hist[0] = x[record]
         for k in range(n_steps):
             t_alpha = times[k] + (1 - af) * dt
-            f_alpha = external(t_alpha)
+            speed = profile.speed_at(t_alpha)
+            c_mat, k_mat, s0, s0_inv_p, s0_inv_p_nl = matrices(speed)
+            f_alpha = load(t_alpha)
             x_pred = x + dt * v + (0.5 - beta) * dt * dt * a
             v_pred = v + (1 - gamma) * dt * a
             # initial iterate: the displacement extrapolated at constant velocity (the
@@ -230,7 +275,7 @@ def simulate(
                     xa = (1 - af) * x1 + af * x
                     va = (1 - af) * v1 + af * v
                     try:
-                        fn, jx, jv = film(xa, va)
+                        fn, jx, jv = force(xa, va, speed)
                         break
                     except FilmContactError:
                         if it == 1 and halving == 0:
@@ -241,7 +286,7 @@ def simulate(
                     raise RuntimeError(
                         f"Newton steps kept touching the bearing at t = {times[k + 1]:.6g} s"
                     )
-                r = M @ ((1 - am) * a1 + am * a) + C @ va + K @ xa - f_alpha
+                r = mass @ ((1 - am) * a1 + am * a) + c_mat @ va + k_mat @ xa - f_alpha
                 r[nl] -= fn
                 j = (1 - af) * (gamma * dt * jv + beta * dt * dt * jx)
                 y = sla.lu_solve(s0, r)
@@ -249,39 +294,145 @@ def simulate(
                 da = y + s0_inv_p @ np.linalg.solve(eye - j @ s0_inv_p_nl, j @ y[nl])
                 a1 = a1 - da
                 iters[k] = it
-                step = beta * dt * dt * np.abs(da[nl]).reshape(nb, 4)[:, :2].max(axis=1)
-                if np.all(step <= tol * clear):
+                if np.all(beta * dt * dt * np.abs(da[nl]) <= tol * newton_scale):
                     break
             else:
                 raise RuntimeError(
                     f"Newton did not converge at t = {times[k + 1]:.6g} s "
-                    f"(revolution {times[k + 1] / period:.2f})"
+                    f"(speed {profile.speed_at(times[k + 1]):.6g} rad/s)"
                 )
             x = x_pred + beta * dt * dt * a1
             v = v_pred + gamma * dt * a1
             a = a1
-            record(k + 1)
+            hist[k + 1] = x[record]
             done = k + 1
     except (FilmContactError, RuntimeError) as err:
         failure = str(err) if "t =" in str(err) else f"stopped at t = {times[done]:.6g} s: {err}"
-        times, hist_b, hist_d, iters = (
-            times[: done + 1],
-            hist_b[: done + 1],
-            hist_d[: done + 1],
-            iters[:done],
-        )
-    poincare = hist_b[::steps_per_revolution, :, :2]
+        times, hist, iters = times[: done + 1], hist[: done + 1], iters[:done]
+    return Integration(
+        t=times,
+        recorded=hist,
+        speeds=np.array([profile.speed_at(t) for t in times]),
+        angles=np.array([profile.angle_at(t) for t in times]),
+        failure=failure,
+        newton_iterations=iters,
+        n_force_calls=calls,
+    )
+
+
+def simulate(
+    system: RotorBearingSystem,
+    speed: float,
+    unbalance: float | None = None,
+    revolutions: int = 50,
+    steps_per_revolution: int = 128,
+    start: Literal["equilibrium", "hbm"] = "equilibrium",
+    perturbation: float = 0.0,
+    tol: float = 1e-10,
+    max_newton: int = 25,
+    rho_inf: float = 0.8,
+    state0: tuple[np.ndarray, np.ndarray] | None = None,
+    profile: SpeedRamp | None = None,
+) -> Simulation:
+    """Integrate the rotor-bearing system over ``revolutions`` shaft revolutions.
+
+    Args:
+        system: the rotor-bearing system.
+        speed: shaft speed (rad/s); unbalance: first unbalance magnitude (kg m).
+        revolutions: number of revolutions; steps_per_revolution: fixed steps per revolution.
+        start: initial state: static equilibrium at rest, or on the HBM orbit.
+        perturbation: initial rigid translation of the whole rotor along +x, as a
+            fraction of the smallest clearance (to kick an orbit off an unstable solution).
+        tol: Newton tolerance on the bearing displacement increment, fraction of C.
+        rho_inf: generalized-alpha spectral radius at infinite frequency, in [0, 1].
+        state0: explicit (x0, v0) (N,) instead of ``start``.
+        profile: a speed ramp (run-up / run-down) instead of the constant ``speed``:
+            ``speed`` must then be ``profile.start`` (the initial state's speed), the
+            run lasts ``profile.duration`` and ``revolutions`` is ignored; the step is
+            fixed at ``steps_per_revolution`` per revolution at the highest speed.
+            Gyroscopic and circulatory matrices, film surface speed and unbalance
+            (with its ``Omega'`` term, :func:`unbalance_load`) follow ``Omega(t)``.
+    """
+    t0 = time.perf_counter()
+    rotor = system.rotor
+    nl = system.nl_dofs
+    nb = len(system.films)
+    clear = np.array([f.clearance for f in system.films])
+    if profile is not None and speed != profile.start:
+        raise ValueError(f"speed {speed} must be the ramp's start speed {profile.start}")
+    x, v = state0 if state0 is not None else initial_state(system, speed, unbalance, start)
+    x = np.array(x, dtype=float)
+    v = np.array(v, dtype=float)
+    x[0::4] += perturbation * clear.min()  # rigid translation: no spurious shaft bending
+    f_static = system.static_excitation().harmonics[0]
+    fc, fs = system.unbalance_harmonics(1.0, unbalance)
+    active: list[np.ndarray | None] = [None] * nb
+
+    def film(xq: np.ndarray, vq: np.ndarray, w: float):
+        f = np.zeros(nl.size)
+        jx = np.zeros((nl.size, nl.size))
+        jv = np.zeros((nl.size, nl.size))
+        for i, b in enumerate(system.films):
+            sl = slice(4 * i, 4 * i + 4)
+            f[sl], jx[sl, sl], jv[sl, sl], active[i] = b.force_and_jacobian(
+                xq[sl], vq[sl], w, active[i]
+            )
+        return f, jx, jv
+
+    def external(t: float, w: float, dw: float, phi: float) -> np.ndarray:
+        return f_static + unbalance_load(fc, fs, w, dw, phi)
+
+    law = profile if profile is not None else ConstantSpeed(speed)
+    period = 2.0 * np.pi / law.max_speed
+    dt = period / steps_per_revolution
+    n_steps = (
+        revolutions * steps_per_revolution
+        if profile is None
+        else math.ceil(profile.duration / dt - 1e-9)
+    )
+    disk_nodes = [rotor.node_at(d.position) for d in system.config.disks]
+    disk_dofs = [4 * node + k for node in disk_nodes for k in range(2)]
+    record = np.concatenate([nl, np.array(disk_dofs, dtype=int)])
+    scale = np.repeat(clear, 4)
+    scale[2::4] = scale[3::4] = np.inf  # converged on the journal displacements
+    run = integrate(
+        rotor.M,
+        rotor.damping,
+        rotor.stiffness,
+        nl,
+        film,
+        external,
+        law,
+        x,
+        v,
+        dt,
+        n_steps,
+        record,
+        scale,
+        tol=tol,
+        max_newton=max_newton,
+        rho_inf=rho_inf,
+    )
+    hist_b = run.recorded[:, : nl.size].reshape(-1, nb, 4)
+    hist_d = run.recorded[:, nl.size :].reshape(-1, len(disk_nodes), 2)
+    if profile is None:
+        poincare = hist_b[::steps_per_revolution, :, :2]
+    else:  # nearest sample to each completed revolution of the spin angle
+        marks = np.arange(0.0, run.angles[-1] + 1e-12, 2.0 * np.pi)
+        poincare = hist_b[np.searchsorted(run.angles, marks).clip(0, run.t.size - 1), :, :2]
     return Simulation(
         speed=float(speed),
         unbalance=unbalance,
-        t=times,
+        t=run.t,
         bearings=hist_b,
         disks=hist_d,
         poincare=poincare,
-        failure=failure,
-        newton_iterations=iters,
-        n_film_solves=film_calls,
+        failure=run.failure,
+        newton_iterations=run.newton_iterations,
+        n_film_solves=run.n_force_calls * nb,
         wall_s=time.perf_counter() - t0,
         steps_per_revolution=steps_per_revolution,
         clearances=clear,
+        speeds=run.speeds,
+        angles=run.angles,
     )

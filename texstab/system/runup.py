@@ -1,0 +1,175 @@
+"""Run-up and run-down: time integration through a speed ramp and what a test rig measures.
+
+The rotor is integrated (:func:`texstab.system.simulate.simulate` with a
+:class:`~texstab.system.profile.SpeedRamp`: gyroscopic and circulatory matrices,
+film surface speed and unbalance force, including its ``Omega'`` term, at the
+instantaneous speed). The journal motion is then cut into windows of
+``window_revolutions`` shaft revolutions (by spin angle ``phi``); in each, per
+bearing, the complex displacement ``z = (u_x + i u_y) / C`` is fitted by least
+squares with ``z0 + A e^{i phi} + B e^{-i phi}``:
+
+* ``synchronous``: ``|A| + |B|``, the largest radius of the fitted 1x ellipse;
+* ``subsynchronous``: the largest ``|z - fit|`` over the window, the non-synchronous
+  (oil whirl) motion;
+* ``amplitude``: the largest ``|z - mean z|``, the orbit amplitude of the studies.
+
+The whirl speed is where ``subsynchronous`` (largest over the bearings) crosses
+``whirl_threshold`` for the last time: on a run-up the speed from which the whirl
+has died out, on a run-down the speed at which it appears. The spectrogram is the
+Hann-windowed FFT of ``z`` of the first bearing per window (positive frequencies:
+forward whirl), frequencies in rad/s.
+
+Not modelled: the ``Omega'``-proportional gyroscopic stiffness (for a disk
+``I_p Omega' theta``), smaller than the gyroscopic term ``I_p Omega theta'`` by
+``Omega' / Omega^2`` (< 1e-3 for the ramps of interest here).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from texstab.system.model import RotorBearingSystem
+from texstab.system.profile import SpeedRamp
+from texstab.system.simulate import Simulation, simulate
+
+
+@dataclass(frozen=True, eq=False)
+class RunUp:
+    """A simulated ramp and its per-window measures (SI units, amplitudes / C).
+
+    Attributes:
+        ramp: the speed profile.
+        unbalance: first unbalance magnitude (kg m), None: configured.
+        simulation: the time history.
+        speed: (w,) mean speed of each window (rad/s).
+        amplitude, synchronous, subsynchronous: (w, nb) per window and bearing (see module).
+        frequencies: (f,) spectrogram frequencies (rad/s), negative = backward whirl.
+        spectrogram: (w, f) amplitude spectrum of the first bearing's z (units of C).
+        whirl_threshold: subsynchronous level (units of C) that counts as whirl.
+        whirl_speed: see module docstring; None if the whirl never crosses the level.
+        window_revolutions: revolutions per window.
+    """
+
+    ramp: SpeedRamp
+    unbalance: float | None
+    simulation: Simulation
+    speed: np.ndarray
+    amplitude: np.ndarray
+    synchronous: np.ndarray
+    subsynchronous: np.ndarray
+    frequencies: np.ndarray
+    spectrogram: np.ndarray
+    whirl_threshold: float
+    whirl_speed: float | None
+    window_revolutions: int
+
+
+def window_measures(
+    angles: np.ndarray, z: np.ndarray, window_revolutions: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Window index bounds and the amplitude, synchronous and sub-synchronous parts.
+
+    Args:
+        angles: (n,) spin angle (rad), increasing.
+        z: (n, nb) complex journal displacement / C.
+        window_revolutions: revolutions per window.
+
+    Returns:
+        ``(bounds (w + 1,), amplitude (w, nb), synchronous (w, nb), subsynchronous (w, nb))``.
+    """
+    marks = np.arange(0.0, angles[-1] + 1e-12, 2.0 * np.pi * window_revolutions)
+    bounds = np.searchsorted(angles, marks)
+    if bounds.size < 2:
+        raise ValueError("the run is shorter than one window")
+    nw, nb = bounds.size - 1, z.shape[1]
+    amp, sync, sub = (np.zeros((nw, nb)) for _ in range(3))
+    for i in range(nw):
+        sl = slice(bounds[i], bounds[i + 1])
+        e = np.exp(1j * angles[sl])
+        basis = np.stack([np.ones_like(e), e, e.conj()], axis=1)
+        coef, *_ = np.linalg.lstsq(basis, z[sl], rcond=None)
+        res = z[sl] - basis @ coef
+        amp[i] = np.abs(z[sl] - z[sl].mean(axis=0)).max(axis=0)
+        sync[i] = np.abs(coef[1]) + np.abs(coef[2])
+        sub[i] = np.abs(res).max(axis=0)
+    return bounds, amp, sync, sub
+
+
+def whirl_crossing(speed: np.ndarray, level: np.ndarray, threshold: float) -> float | None:
+    """Speed where ``level`` crosses ``threshold`` for the last time (linear interpolation
+    between windows); None if it never crosses."""
+    above = level > threshold
+    change = np.flatnonzero(above[1:] != above[:-1])
+    if change.size == 0:
+        return None
+    i = int(change[-1])
+    f0, f1 = level[i] - threshold, level[i + 1] - threshold
+    return float(speed[i] + (speed[i + 1] - speed[i]) * f0 / (f0 - f1))
+
+
+def run_up(
+    system: RotorBearingSystem,
+    ramp: SpeedRamp,
+    unbalance: float | None = None,
+    steps_per_revolution: int = 32,
+    start: Literal["equilibrium", "hbm"] = "hbm",
+    window_revolutions: int = 8,
+    whirl_threshold: float = 0.02,
+    perturbation: float = 0.0,
+) -> RunUp:
+    """Integrate through ``ramp`` and measure the whirl (see the module docstring).
+
+    Args:
+        system: the rotor-bearing system.
+        ramp: speed profile (``stop > start``: run-up).
+        unbalance: first unbalance magnitude (kg m); None: configured.
+        steps_per_revolution: fixed steps per revolution at the ramp's highest speed.
+        start: initial state at ``ramp.start``: the static equilibrium (from rest
+            vibration-wise) or the HBM orbit (a steady state).
+        window_revolutions: revolutions per analysis window (>= 2).
+        whirl_threshold: sub-synchronous amplitude / C counting as whirl.
+        perturbation: initial rigid offset along x, fraction of the clearance.
+    """
+    if window_revolutions < 2:
+        raise ValueError(f"window_revolutions must be >= 2, got {window_revolutions}")
+    if not whirl_threshold > 0:
+        raise ValueError(f"whirl_threshold must be positive, got {whirl_threshold}")
+    sim = simulate(
+        system,
+        ramp.start,
+        unbalance,
+        steps_per_revolution=steps_per_revolution,
+        start=start,
+        perturbation=perturbation,
+        profile=ramp,
+    )
+    z = (sim.bearings[:, :, 0] + 1j * sim.bearings[:, :, 1]) / sim.clearances[None, :]
+    bounds, amp, sync, sub = window_measures(sim.angles, z, window_revolutions)
+    speed = np.array(
+        [sim.speeds[bounds[i] : bounds[i + 1]].mean() for i in range(bounds.size - 1)]
+    )
+    length = int(np.min(np.diff(bounds)))
+    freqs = 2.0 * np.pi * np.fft.fftshift(np.fft.fftfreq(length, d=sim.t[1] - sim.t[0]))
+    hann = np.hanning(length)
+    spec = np.empty((bounds.size - 1, length))
+    for i in range(bounds.size - 1):
+        seg = z[bounds[i] : bounds[i] + length, 0]
+        seg = seg - seg.mean()
+        spec[i] = np.abs(np.fft.fftshift(np.fft.fft(seg * hann))) * 2.0 / hann.sum()
+    return RunUp(
+        ramp=ramp,
+        unbalance=unbalance,
+        simulation=sim,
+        speed=speed,
+        amplitude=amp,
+        synchronous=sync,
+        subsynchronous=sub,
+        frequencies=freqs,
+        spectrogram=spec,
+        whirl_threshold=whirl_threshold,
+        whirl_speed=whirl_crossing(speed, sub.max(axis=1), whirl_threshold),
+        window_revolutions=window_revolutions,
+    )
