@@ -1,8 +1,10 @@
 """Figures of stored studies (paper Figs. 4-6), drawn from the HDF5 file alone.
 
 * continuation (Fig. 4): vibration amplitude along each branch, stable segments
-  solid and unstable dashed, located bifurcations marked by kind; and the
-  Floquet multipliers at those bifurcations in the complex plane;
+  solid and unstable dashed, located bifurcations marked by kind, the
+  period-doubled branches born at the flips (thin, labelled with the flip's
+  criticality); and the Floquet multipliers at those bifurcations in the
+  complex plane;
 * bisect-unbalance (Fig. 5): minimum unbalance for a stable orbit vs speed per
   texture, with the vibration amplitude at that boundary in a second panel;
 * texture-sweep (Fig. 6): boundary amplitude and threshold vs hr/C per texture;
@@ -49,6 +51,8 @@ def continuation_figure(records: list[PointRecord], title: str) -> plt.Figure:
         y = np.asarray(r.arrays["orbit_max"])
         stable = np.asarray(r.arrays.get("stable", np.ones(x.size, dtype=bool)))
         _segments(x * _scale(parameter), y, stable, ax, color, r.params.get("texture", r.key))
+        for j in range(int(r.scalars.get("n_doubled", 0))):
+            _doubled(r, j, ax, color, parameter, seen)
         bif_p = np.asarray(r.arrays.get("bifurcation_parameter", []))
         kinds = [k for k in r.strings.get("bifurcation_kinds", "").split(",") if k]
         mus = r.arrays.get("bifurcation_multipliers")
@@ -85,6 +89,33 @@ def continuation_figure(records: list[PointRecord], title: str) -> plt.Figure:
     fig.suptitle(title)
     fig.tight_layout()
     return fig
+
+
+def _doubled(r: PointRecord, j: int, ax: plt.Axes, color, parameter: str, seen: set[str]):
+    """Period-doubled branch ``j`` of a continuation record (thin line, same colour)."""
+    pre = f"doubled_{j}_"
+    if pre + "parameter" not in r.arrays:
+        return  # the switch failed at this flip (reason in flip_criticality)
+    x = np.asarray(r.arrays[pre + "parameter"]) * _scale(parameter)
+    y = np.asarray(r.arrays[pre + "orbit_max"])
+    stable = np.asarray(r.arrays.get(pre + "stable", np.ones(x.size, dtype=bool)))
+    crit = r.strings.get(pre + "criticality", "")
+    start = 0
+    for i in range(1, x.size + 1):
+        if i == x.size or stable[i] != stable[start]:
+            stop = min(i + 1, x.size)
+            ax.plot(x[start:stop], y[start:stop], "-" if stable[start] else "--", color=color,
+                    lw=0.9, alpha=0.8)
+            start = i
+    ax.annotate(f"period 2 ({crit})", (x[-1], y[-1]), fontsize=7, color=color)
+    kinds = [k for k in r.strings.get(pre + "bifurcation_kinds", "").split(",") if k]
+    for p, kind in zip(np.asarray(r.arrays[pre + "bifurcation_parameter"]), kinds, strict=True):
+        marker, name = MARKERS.get(kind, ("o", kind))
+        order = np.argsort(x)
+        ax.plot(p * _scale(parameter), np.interp(p * _scale(parameter), x[order], y[order]),
+                marker, color=color, ms=6, mfc="white", mew=1.5,
+                label=name if name not in seen else None)
+        seen.add(name)
 
 
 def _scale(parameter: str) -> float:

@@ -17,7 +17,12 @@ import numpy as np
 
 from texstab.config import Config
 from texstab.hbm.branch_switch import PeriodDoubling, period_doubled_branch
-from texstab.hbm.continuation import Branch, continue_branch, hbm_parameter_evaluator
+from texstab.hbm.continuation import (
+    BifurcationPoint,
+    Branch,
+    continue_branch,
+    hbm_parameter_evaluator,
+)
 from texstab.hbm.floquet import floquet_hbm
 from texstab.hbm.solver import build_problem
 from texstab.store import PointRecord, point_key
@@ -39,6 +44,7 @@ class BranchJob:
     max_points: int
     speed: float
     unbalance: float | None
+    period_doubling: bool = True
 
 
 def _with_amplitude(cfg: Config, amplitude: float) -> Config:
@@ -148,8 +154,11 @@ def continue_orbit(job: BranchJob) -> Branch:
     )
 
 
-def period_doublings(job: BranchJob, primary: Branch) -> list[PeriodDoubling]:
-    """The period-doubled branch (base Omega/2) born at each located flip of ``primary``.
+def period_doublings(
+    job: BranchJob, primary: Branch, flips: list[BifurcationPoint] | None = None
+) -> list[PeriodDoubling]:
+    """The period-doubled branch (base Omega/2) born at each located flip of ``primary``
+    (or at ``flips``).
 
     Each is continued within the study's parameter range and point budget, with
     its own Floquet multipliers and bifurcations; its direction and stability give
@@ -157,7 +166,7 @@ def period_doublings(job: BranchJob, primary: Branch) -> list[PeriodDoubling]:
     """
     model = _OrbitModel(job)
     out = []
-    for flip in primary.bifurcations:
+    for flip in primary.bifurcations if flips is None else flips:
         if flip.kind != "flip":
             continue
         out.append(
@@ -194,30 +203,85 @@ def branch_tasks(cfg: Config) -> list[Task]:
             max_points=study.max_points,
             speed=float(speed if speed is not None else study.start),
             unbalance=study.unbalance,
+            period_doubling=study.period_doubling,
         )
         params = {"texture": label}
         tasks.append(Task(key=point_key(params), index=index, params=params, payload=job))
     return tasks
 
 
+def _orbit(harmonics: np.ndarray, clear: np.ndarray, samples: int = 128) -> np.ndarray:
+    """Vibration about the mean, max over ``samples`` phases of ``|u - u0|`` per bearing, / C.
+
+    ``harmonics`` (m, 2Nh+1, 4 nb) on the bearing DOFs; returns (m, nb).
+    """
+    nh = (harmonics.shape[1] - 1) // 2
+    phases = np.linspace(0, 2 * np.pi, samples + 1)[:-1]
+    k = np.arange(1, nh + 1)
+    cos, sin = np.cos(np.outer(phases, k)), np.sin(np.outer(phases, k))
+    orbit = np.zeros((harmonics.shape[0], clear.size))
+    for b in range(clear.size):
+        pair = slice(4 * b, 4 * b + 2)
+        u = np.einsum("tk,mka->mta", cos, harmonics[:, 1::2, pair]) + np.einsum(
+            "tk,mka->mta", sin, harmonics[:, 2::2, pair]
+        )
+        orbit[:, b] = np.hypot(u[..., 0], u[..., 1]).max(axis=1) / clear[b]
+    return orbit
+
+
+def _doubling_data(j: int, pd: PeriodDoubling, nh: int, clear: np.ndarray):
+    """Arrays, strings and scalars of the ``j``-th period-doubled branch."""
+    d = pd.branch
+    harm = d.X.reshape(d.n_points, 2 * (2 * nh) + 1, -1)
+    orbit = _orbit(harm, clear, 256)  # the same sampling in time: twice the period
+    pre = f"doubled_{j}_"
+    arrays = {
+        pre + "parameter": d.p,
+        pre + "harmonics": d.X,
+        pre + "orbit": orbit,
+        pre + "orbit_max": orbit.max(axis=1),
+        pre + "bifurcation_parameter": np.array([b.p for b in d.bifurcations], dtype=float),
+    }
+    if d.stable is not None:
+        arrays |= {
+            pre + "stable": np.asarray(d.stable, dtype=bool),
+            pre + "spectral_radius": np.asarray(d.spectral_radius, dtype=float),
+        }
+    strings = {
+        pre + "reason": d.reason,
+        pre + "bifurcation_kinds": ",".join(b.kind for b in d.bifurcations),
+        pre + "criticality": pd.criticality,
+    }
+    scalars = {
+        pre + "flip_parameter": pd.flip.p,
+        pre + "direction": pd.direction,
+        pre + "unstable_side": pd.unstable_side,
+        pre + "singular_ratio": pd.singular_ratio,
+    }
+    if pd.doubled_stable is not None:
+        strings[pre + "stable_at_departure"] = str(pd.doubled_stable)
+    return arrays, strings, scalars
+
+
 def branch_record(task: Task) -> PointRecord:
+    """The primary branch and, at each flip, the period-doubled branch and the criticality.
+
+    Doubled branch ``j`` (in flip order): arrays ``doubled_{j}_parameter``,
+    ``_harmonics`` (base Omega/2, 2 Nh harmonics), ``_orbit``, ``_orbit_max``,
+    ``_stable``, ``_spectral_radius``, ``_bifurcation_parameter``; strings
+    ``_criticality`` (supercritical / subcritical / undetermined), ``_reason``,
+    ``_bifurcation_kinds``, ``_stable_at_departure``; scalars ``_flip_parameter``,
+    ``_direction`` and ``_unstable_side`` (sides of the flip in the parameter),
+    ``_singular_ratio``. ``flip_criticality`` lists the criticalities; a doubled
+    branch that could not be started is listed there as ``failed: <reason>``.
+    """
     job: BranchJob = task.payload
     branch = continue_orbit(job)
     system = RotorBearingSystem.from_config(job.config)
     nh = job.config.solver.harmonics
     harm = branch.X.reshape(branch.n_points, 2 * nh + 1, -1)
     clear = np.array([f.clearance for f in system.films])
-    # vibration about the mean: max over the period of |u - u0| at each bearing, / C
-    phases = np.linspace(0, 2 * np.pi, 129)[:-1]
-    k = np.arange(1, nh + 1)
-    cos, sin = np.cos(np.outer(phases, k)), np.sin(np.outer(phases, k))
-    orbit = np.zeros((branch.n_points, len(system.films)))
-    for b in range(len(system.films)):
-        for axis_pair in (slice(4 * b, 4 * b + 2),):
-            hc = harm[:, 1::2, axis_pair]
-            hs = harm[:, 2::2, axis_pair]
-            u = np.einsum("tk,mka->mta", cos, hc) + np.einsum("tk,mka->mta", sin, hs)
-            orbit[:, b] = np.hypot(u[..., 0], u[..., 1]).max(axis=1) / clear[b]
+    orbit = _orbit(harm, clear)
     arrays = {
         "parameter": branch.p,
         "harmonics": branch.X,
@@ -247,6 +311,21 @@ def branch_record(task: Task) -> PointRecord:
         "n_evaluations": float(branch.n_evaluations),
         "speed_rad_s": job.speed,
     }
+    if job.period_doubling and any(b.kind == "flip" for b in bif):
+        kinds = []
+        for j, flip in enumerate(b for b in bif if b.kind == "flip"):
+            try:
+                pd = period_doublings(job, branch, [flip])[0]
+            except ValueError as err:
+                kinds.append(f"failed: {err}")
+                continue
+            a, st, sc = _doubling_data(j, pd, nh, clear)
+            arrays |= a
+            strings |= st
+            scalars |= sc
+            kinds.append(pd.criticality)
+        strings["flip_criticality"] = ",".join(kinds)
+        scalars["n_doubled"] = float(len(kinds))
     status = "ok" if branch.success else "failed"
     return PointRecord(
         key=task.key,

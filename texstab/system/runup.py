@@ -98,6 +98,34 @@ def window_measures(
     return bounds, amp, sync, sub
 
 
+def spectrogram(
+    t: np.ndarray, z: np.ndarray, bounds: np.ndarray, revolutions: int, speed: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Amplitude spectra of the complex signal ``z`` (n,) around each analysis window.
+
+    Segments of ``revolutions`` revolutions at the mean speed (fixed length in time,
+    the step being fixed), centred on each window and clipped to the run, mean
+    removed, Hann-weighted, zero padded to 4x; scaled so that a circular whirl
+    ``r e^{i w t}`` shows a peak ``r`` at ``+w``.
+
+    Returns:
+        ``(frequencies (f,) rad/s increasing, spectra (w, f))``.
+    """
+    dt = float(t[1] - t[0])
+    length = int(min(t.size, max(16, round(revolutions * 2 * np.pi / (speed.mean() * dt)))))
+    nfft = 4 * length
+    hann = np.hanning(length)
+    freqs = 2.0 * np.pi * np.fft.fftshift(np.fft.fftfreq(nfft, d=dt))
+    spec = np.empty((bounds.size - 1, nfft))
+    for i in range(bounds.size - 1):
+        centre = (bounds[i] + bounds[i + 1]) // 2
+        first = int(np.clip(centre - length // 2, 0, t.size - length))
+        seg = z[first : first + length]
+        seg = (seg - seg.mean()) * hann
+        spec[i] = np.abs(np.fft.fftshift(np.fft.fft(seg, nfft))) / hann.sum()
+    return freqs, spec
+
+
 def whirl_crossing(speed: np.ndarray, level: np.ndarray, threshold: float) -> float | None:
     """Speed where ``level`` crosses ``threshold`` for the last time (linear interpolation
     between windows); None if it never crosses."""
@@ -119,6 +147,8 @@ def run_up(
     window_revolutions: int = 8,
     whirl_threshold: float = 0.02,
     perturbation: float = 0.0,
+    state0: tuple[np.ndarray, np.ndarray] | None = None,
+    spectrum_revolutions: int = 32,
 ) -> RunUp:
     """Integrate through ``ramp`` and measure the whirl (see the module docstring).
 
@@ -132,6 +162,10 @@ def run_up(
         window_revolutions: revolutions per analysis window (>= 2).
         whirl_threshold: sub-synchronous amplitude / C counting as whirl.
         perturbation: initial rigid offset along x, fraction of the clearance.
+        state0: explicit initial (x, v) (N,) instead of ``start`` (e.g. the end of a
+            constant-speed :func:`simulate` on which a whirl has developed).
+        spectrum_revolutions: length of the spectrum segments in revolutions (at the
+            mean speed), centred on the analysis windows: resolution ``Omega / n``.
     """
     if window_revolutions < 2:
         raise ValueError(f"window_revolutions must be >= 2, got {window_revolutions}")
@@ -145,20 +179,14 @@ def run_up(
         start=start,
         perturbation=perturbation,
         profile=ramp,
+        state0=state0,
     )
     z = (sim.bearings[:, :, 0] + 1j * sim.bearings[:, :, 1]) / sim.clearances[None, :]
     bounds, amp, sync, sub = window_measures(sim.angles, z, window_revolutions)
     speed = np.array(
         [sim.speeds[bounds[i] : bounds[i + 1]].mean() for i in range(bounds.size - 1)]
     )
-    length = int(np.min(np.diff(bounds)))
-    freqs = 2.0 * np.pi * np.fft.fftshift(np.fft.fftfreq(length, d=sim.t[1] - sim.t[0]))
-    hann = np.hanning(length)
-    spec = np.empty((bounds.size - 1, length))
-    for i in range(bounds.size - 1):
-        seg = z[bounds[i] : bounds[i] + length, 0]
-        seg = seg - seg.mean()
-        spec[i] = np.abs(np.fft.fftshift(np.fft.fft(seg * hann))) * 2.0 / hann.sum()
+    freqs, spec = spectrogram(sim.t, z[:, 0], bounds, spectrum_revolutions, speed)
     return RunUp(
         ramp=ramp,
         unbalance=unbalance,
@@ -173,3 +201,46 @@ def run_up(
         whirl_speed=whirl_crossing(speed, sub.max(axis=1), whirl_threshold),
         window_revolutions=window_revolutions,
     )
+
+
+def threshold_speed(
+    system: RotorBearingSystem,
+    unbalance: float | None,
+    low: float,
+    high: float,
+    n_grid: int = 16,
+    xtol: float = 0.5,
+) -> float | None:
+    """Quasi-static stability threshold in speed: where the synchronous orbit changes
+    stability for the last time in ``[low, high]`` (rad/s).
+
+    Harmonic balance + Floquet (:func:`solve_operating_point`) on ``n_grid`` speeds,
+    warm-started, then Brent's method on ``spectral_radius - 1`` in the last interval
+    with a change, to ``xtol`` rad/s. None if the stability never changes there.
+
+    Raises:
+        RuntimeError: naming the speed where the orbit could not be solved.
+    """
+    from scipy.optimize import brentq
+
+    from texstab.system.operating_point import solve_operating_point
+
+    cache: dict[float, np.ndarray] = {}
+    guess: list[np.ndarray | None] = [None]
+
+    def margin(speed: float) -> float:
+        op = solve_operating_point(system, speed, unbalance, initial=guess[0])
+        if not op.ok:
+            raise RuntimeError(f"no synchronous orbit at {speed:.6g} rad/s: {op.failure}")
+        guess[0] = op.harmonics
+        cache[speed] = op.harmonics
+        return op.spectral_radius - 1.0
+
+    grid = np.linspace(min(low, high), max(low, high), n_grid)
+    values = np.array([margin(w) for w in grid])
+    change = np.flatnonzero(np.sign(values[1:]) != np.sign(values[:-1]))
+    if change.size == 0:
+        return None
+    i = int(change[-1])
+    guess[0] = cache[grid[i]]
+    return float(brentq(margin, grid[i], grid[i + 1], xtol=xtol))

@@ -56,6 +56,7 @@ class Simulation:
         speeds, angles: (n,) spin speed (rad/s) and spin angle (rad) at ``t`` (a ramp
             has ``steps_per_revolution`` steps per revolution at its highest speed; the
             per-revolution methods below assume a constant speed).
+        final_state: full (x, v) (N,) after the last completed step (to continue a run).
         newton_iterations: (n - 1,) iterations per step.
         n_film_solves: film solves spent; wall_s: wall time (s).
     """
@@ -74,6 +75,7 @@ class Simulation:
     clearances: np.ndarray
     speeds: np.ndarray | None = None
     angles: np.ndarray | None = None
+    final_state: tuple[np.ndarray, np.ndarray] | None = None
 
     def last_revolution_amplitude(self, bearing: int = 0) -> float:
         """max |u - mean u| / C over the last revolution at a bearing (the HBM ``orbit_*``)."""
@@ -140,6 +142,7 @@ class Integration:
         failure: '' if every step converged, else why and when it stopped.
         newton_iterations: (n - 1,) iterations per step.
         n_force_calls: calls of the bearing force.
+        final_state: (x, v) (N,) after the last completed step.
     """
 
     t: np.ndarray
@@ -149,6 +152,7 @@ class Integration:
     failure: str
     newton_iterations: np.ndarray
     n_force_calls: int
+    final_state: tuple[np.ndarray, np.ndarray]
 
 
 def unbalance_load(
@@ -317,6 +321,7 @@ def integrate(
         failure=failure,
         newton_iterations=iters,
         n_force_calls=calls,
+        final_state=(x, v),
     )
 
 
@@ -349,7 +354,7 @@ def simulate(
         profile: a speed ramp (run-up / run-down) instead of the constant ``speed``:
             ``speed`` must then be ``profile.start`` (the initial state's speed), the
             run lasts ``profile.duration`` and ``revolutions`` is ignored; the step is
-            fixed at ``steps_per_revolution`` per revolution at the highest speed.
+            fixed, at least ``steps_per_revolution`` per revolution at the highest speed.
             Gyroscopic and circulatory matrices, film surface speed and unbalance
             (with its ``Omega'`` term, :func:`unbalance_load`) follow ``Omega(t)``.
     """
@@ -385,11 +390,11 @@ def simulate(
     law = profile if profile is not None else ConstantSpeed(speed)
     period = 2.0 * np.pi / law.max_speed
     dt = period / steps_per_revolution
-    n_steps = (
-        revolutions * steps_per_revolution
-        if profile is None
-        else math.ceil(profile.duration / dt - 1e-9)
-    )
+    if profile is None:
+        n_steps = revolutions * steps_per_revolution
+    else:  # at most the nominal step, ending exactly at the end of the ramp
+        n_steps = math.ceil(profile.duration / dt - 1e-9)
+        dt = profile.duration / n_steps
     disk_nodes = [rotor.node_at(d.position) for d in system.config.disks]
     disk_dofs = [4 * node + k for node in disk_nodes for k in range(2)]
     record = np.concatenate([nl, np.array(disk_dofs, dtype=int)])
@@ -435,4 +440,5 @@ def simulate(
         clearances=clear,
         speeds=run.speeds,
         angles=run.angles,
+        final_state=run.final_state,
     )
