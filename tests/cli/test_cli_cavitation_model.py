@@ -2,9 +2,9 @@
 
 Before issue 10, ``solve``, ``simulate``, ``modes --support film`` and every study
 accepted ``cavitation: jfo`` and ran the Reynolds film instead: a wrong answer
-without a word.  The harmonic balance (``solve``, studies) now runs the
-mass-conserving film; time integration and the linearised equilibrium, which have
-the Reynolds film only, refuse it naming the key.
+without a word.  The harmonic balance (``solve``, studies) and time integration now
+run the mass-conserving film; the linearised equilibrium (``modes --support
+film``), which has the Reynolds film only, refuses it naming the key.
 """
 
 from __future__ import annotations
@@ -26,21 +26,23 @@ def run(*args: str):
     return CliRunner().invoke(main, list(args), catch_exceptions=False)
 
 
-@pytest.mark.parametrize(
-    ("args", "computation"),
-    [
-        (("simulate", "--speed", "2500", "--unbalance", "1g*mm", "--revolutions", "1"),
-         "time integration"),
-        (("modes", "--support", "film", "--speeds", "100,2500"), "linearised equilibrium"),
-    ],
-    ids=["simulate", "modes-film"],
-)
-def test_commands_without_the_jfo_film_refuse_it_naming_the_key(args, computation):
-    result = run(*args, "--set", JFO_B)
+def test_linearised_equilibrium_refuses_jfo_naming_the_key():
+    result = run("modes", "--support", "film", "--speeds", "100,2500", "--set", JFO_B)
     assert result.exit_code == 2, result.output
     assert "bearings[1].cavitation" in result.output
-    assert computation in result.output
+    assert "linearised equilibrium" in result.output
     assert "Traceback" not in result.output
+
+
+def test_simulate_with_jfo_needs_an_orbit_start_and_runs_from_it():
+    base = ("simulate", "--speed", "2500", "--unbalance", "1g*mm", "--revolutions", "1",
+            "--steps", "32", "--cavitation", "jfo")
+    refused = run(*base)
+    assert refused.exit_code != 0 and "--from hbm" in refused.output
+    assert "Traceback" not in refused.output
+    ran = run(*base, "--from", "hbm", "--json", "--set", "solver.harmonics=3",
+              "--set", "solver.samples=16", "--set", "solver.floquet_modes=8")
+    assert ran.exit_code == 0, ran.output
 
 
 def test_solve_runs_the_mass_conserving_film_and_says_so():

@@ -28,9 +28,11 @@ from collections.abc import Sequence
 import numpy as np
 
 from texstab.film.bearing import FilmBearing
+from texstab.film.characteristics import striated_fill_fraction
 from texstab.film.errors import FilmContactError, FilmConvergenceError
 from texstab.film.periodic import PeriodicFilm, periodic_film
-from texstab.film.transient import tangent
+from texstab.film.reynolds import node_film
+from texstab.film.transient import SCHEMES, journal_state, step, tangent
 from texstab.hbm.memory import PeriodicEvaluation
 from texstab.hbm.nonlinear import ForceEvaluationError
 
@@ -215,3 +217,111 @@ class MemoryBearingForces:
             dfdw=None,
             steps=FilmSteps(self.bearings, films, self.speed),  # type: ignore[arg-type]
         )
+
+
+class FilmHistory:
+    """The films of a rotor's bearings in time integration, JFO ones with their state.
+
+    Each step the integrator asks for the films at the *end* of the step,
+    :meth:`trial` ``(q, qdot)`` at ``t_{n+1}`` from the committed state, as many
+    times as its Newton iteration needs, then :meth:`commit` accepts the last trial.
+    A JFO bearing advances its void content by one step (backward Euler for the first
+    step, BDF2 after: second order, like the generalized-alpha rotor scheme) and
+    returns the exact ``dF/dq``, ``dF/dqdot`` at fixed previous contents; a Reynolds
+    bearing is the memoryless film at that state.  The JFO films start full (no
+    void): the film forgets its start within about a revolution (its one-period
+    memory is about 0.01 on the reference rotor); :meth:`start` sets the initial
+    state.
+    """
+
+    def __init__(self, bearings: Sequence[FilmBearing], cavitation: Sequence[str]) -> None:
+        self.bearings = tuple(bearings)
+        self.cavitation = tuple(cavitation)
+        nb = len(self.bearings)
+        self._content: list[np.ndarray | None] = [
+            np.zeros(b.operator.n) if c == "jfo" else None
+            for b, c in zip(self.bearings, self.cavitation, strict=True)
+        ]
+        self._content_prev: list[np.ndarray | None] = [None] * nb
+        self._active: list[np.ndarray | None] = [None] * nb
+        self._pending: list[tuple[np.ndarray | None, np.ndarray]] | None = None
+        self.n_film_solves = 0
+        self.cavitated_fraction = np.zeros(nb)
+
+    def start(
+        self, q: np.ndarray, qdot: np.ndarray, speed: float, period: float
+    ) -> np.ndarray:
+        """Set the films' state at the initial journal state and return their force (4 nb,).
+
+        A JFO film starts from the Reynolds (Swift-Stieber) film of that state with its
+        ruptured zone holding the striated content of a Couette flux conserved from the
+        rupture line: a state that does not depend on the time step, so that the
+        scheme keeps its order.  The force is the film's at that instant (a step of
+        ``1e-9 period`` from it, not committed).
+        """
+        for i, (b, model) in enumerate(zip(self.bearings, self.cavitation, strict=True)):
+            if model != "jfo":
+                continue
+            sl = slice(4 * i, 4 * i + 4)
+            sol = b.solve(q[sl], qdot[sl], speed)
+            if not sol.converged:
+                raise RuntimeError(f"initial Reynolds film did not converge: {sol.message}")
+            h = node_film(b.operator, b.eccentricity_state(q[sl])[None])[0]
+            grid_h = b.mesh.to_grid(h)
+            fill = striated_fill_fraction(grid_h, sol.active)
+            self._content[i] = b.mesh.to_vector((1.0 - fill) * grid_h)
+            self._content_prev[i] = None
+            self._active[i] = b.mesh.to_vector(sol.active)
+        f, _, _ = self.trial(q, qdot, speed, 1e-9 * period)
+        self._pending = None  # an instantaneous force: the state stays as set
+        return f
+
+    def trial(
+        self, q: np.ndarray, qdot: np.ndarray, speed: float, dt: float
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Films at the step's end state ``q, qdot`` (4 nb,) (m, rad; m/s, rad/s), after
+        ``dt`` (s) at shaft speed ``speed`` (rad/s): ``F`` (4 nb,), ``dF/dq``, ``dF/dqdot``
+        (4 nb, 4 nb).  Raises ``FilmContactError`` at the bearing wall."""
+        n4 = 4 * len(self.bearings)
+        f = np.zeros(n4)
+        jx = np.zeros((n4, n4))
+        jv = np.zeros((n4, n4))
+        pending = []
+        eye = np.eye(4)
+        for i, (b, model) in enumerate(zip(self.bearings, self.cavitation, strict=True)):
+            sl = slice(4 * i, 4 * i + 4)
+            self.n_film_solves += 1
+            if model != "jfo":
+                f[sl], jx[sl, sl], jv[sl, sl], act = b.force_and_jacobian(
+                    q[sl], qdot[sl], speed, self._active[i]
+                )
+                pending.append((None, act))
+                continue
+            e, edot = journal_state(b, q[sl], qdot[sl], speed)
+            v1, v2 = self._content[i], self._content_prev[i]
+            scheme = SCHEMES["euler" if v2 is None else "bdf2"]
+            start = self._active[i] if self._active[i] is not None else v1 <= 0.0
+            try:
+                st = step(b, speed, abs(speed) * dt, scheme, e, edot, v1, v2, start)
+            except FilmConvergenceError as err:
+                raise RuntimeError(f"JFO film step did not converge: {err}") from err
+            unit, sq = b.force_unit(speed), b.state_scale
+            df_e, _ = tangent(b, st, None, None, 4, de=eye)
+            df_ed, _ = tangent(b, st, None, None, 4, dedot=eye)
+            f[sl] = unit * st.fint
+            jx[sl, sl] = unit[:, None] * df_e * sq[None, :]
+            jv[sl, sl] = unit[:, None] * df_ed * (sq / abs(speed))[None, :]
+            pending.append((st.void, st.solved.active))
+        self._pending = pending
+        return f, jx, jv
+
+    def commit(self) -> None:
+        """Accept the last :meth:`trial` as the state at the end of the step."""
+        if self._pending is None:
+            raise RuntimeError("commit without a trial step")
+        for i, (void, act) in enumerate(self._pending):
+            self._active[i] = act
+            if void is not None:
+                self._content_prev[i], self._content[i] = self._content[i], void
+                self.cavitated_fraction[i] = float(np.mean(~act))
+        self._pending = None

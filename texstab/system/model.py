@@ -28,7 +28,7 @@ from texstab.system.jfo import MemoryBearingForces
 #: Cavitation models each kind of dynamic computation implements.
 CAVITATION_SUPPORT: dict[str, tuple[str, ...]] = {
     "harmonic balance": ("reynolds", "jfo"),  # solve, Floquet, continuation, studies
-    "time integration": ("reynolds",),  # simulate
+    "time integration": ("reynolds", "jfo"),  # simulate
     "linearised equilibrium": ("reynolds",),  # modes --support film, whirl onset
 }
 
@@ -37,9 +37,10 @@ def check_cavitation(cfg: Config, computation: str) -> None:
     """Refuse a configuration whose bearings need a film model ``computation`` lacks.
 
     The mass-conserving (JFO) film is implemented for steady films
-    (:func:`texstab.film.solve_jfo`) and for periodic orbits (harmonic balance and
-    Floquet, :mod:`texstab.system.jfo`); time integration and the linearisation of
-    the static equilibrium have the Reynolds (Swift-Stieber) film only.  Running
+    (:func:`texstab.film.solve_jfo`), for periodic orbits (harmonic balance and
+    Floquet) and in time integration (:mod:`texstab.system.jfo`); the
+    linearisation of the static equilibrium has the Reynolds (Swift-Stieber) film
+    only.  Running
     them with ``cavitation: jfo`` would answer with another model than the one asked
     for, so it is an error.
 
