@@ -274,7 +274,7 @@ class BearingConfig:
         choices=("reynolds", "jfo"),
         doc=(
             "cavitation model: reynolds (Swift-Stieber LCP) or jfo (mass-conserving: "
-            "bearing, solve and studies; simulate and modes --support film refuse it)"
+            "bearing, solve, simulate and studies; modes --support film refuses it)"
         ),
     )
 
