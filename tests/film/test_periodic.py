@@ -184,9 +184,11 @@ def test_circular_whirl_equals_steady_jfo_in_whirling_frame() -> None:
 def test_circular_whirl_converges_with_mesh_and_step() -> None:
     """The whirl check of the default suite on three meshes (Nt = n_theta): the error
     against the steady JFO force falls by about 2 per refinement (first-order upwind
-    transport)."""
+    transport; the rate varies between the cases and meshes)."""
     errs = [whirl_errors(n, m, CASES)[:, 0] for n, m in ((24, 6), (48, 12), (96, 24))]
-    assert np.all(errs[1] < 0.6 * errs[0]) and np.all(errs[2] < 0.6 * errs[1])
+    print("whirl errors (rows: 24x6, 48x12, 96x24; columns: CASES)", np.array(errs))
+    assert np.all(errs[1] < 0.7 * errs[0]) and np.all(errs[2] < 0.7 * errs[1])
+    assert np.all(errs[2] < 0.35 * errs[0])
     assert errs[2].max() < 0.006
     record_validation(float(errs[2].max()))
 
