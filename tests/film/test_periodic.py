@@ -117,9 +117,10 @@ def test_mass_balance_over_one_period() -> None:
 
 
 def test_periodic_state_is_periodic_and_forgets_its_start() -> None:
-    """The periodic film does not depend on the start (full film vs the steady JFO void
-    of sample 0), and marching one more period with the public step function from the
-    last two sample contents reproduces the forces at every sample."""
+    """The periodic film does not depend on the start (full film, the steady JFO void of
+    sample 0, the periodic film of a nearby orbit), and marching one more period with the
+    public step function from the last two sample contents reproduces the forces at every
+    sample."""
     b = bearing(24, 6)
     Q, Qd, T = orbit(16, **ELLIPSE)
     pf = periodic_film(b, OM, T, Q, Qd, "jfo", derivatives=False, tol=1e-13)
@@ -128,6 +129,11 @@ def test_periodic_state_is_periodic_and_forgets_its_start() -> None:
     other = periodic_film(b, OM, T, Q, Qd, "jfo", derivatives=False, start=start, tol=1e-13)
     scale = np.abs(pf.force).max()
     err_start = np.abs(other.force - pf.force).max() / scale
+    assert err_start < 1e-10
+    # warm start from the periodic film of a nearby orbit (a harmonic-balance iterate)
+    near = periodic_film(b, OM, T, Q * 1.01, Qd * 1.01, "jfo", derivatives=False, tol=1e-13)
+    warm = periodic_film(b, OM, T, Q, Qd, "jfo", derivatives=False, start=near, tol=1e-13)
+    err_start = max(err_start, np.abs(warm.force - pf.force).max() / scale)
     assert err_start < 1e-10
     content = [(1 - pf.fill_fraction[k]) * plain_film(b, Q[k]) for k in (-1, -2)]
     v, vp, act = content[0], content[1], pf.active[-1]

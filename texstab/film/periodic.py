@@ -76,6 +76,9 @@ class PeriodicFilm:
         ``(Nt,)`` net dimensionless volume flux out through both edges (units of
         ``C |Omega| R L``); its mean over the period vanishes to round-off for the JFO
         film (mass conservation), not for Reynolds.
+    content:
+        ``(Nt, n_zeta-1, n_theta)`` void content ``r h0`` (units of C) of the JFO film
+        (zeros for Reynolds); the film state.
     periods:
         Periods marched (JFO; 0 for Reynolds), including the checking one.
     periodicity:
@@ -96,6 +99,7 @@ class PeriodicFilm:
     fill_fraction: NDArray[np.float64]
     cavitated_fraction: NDArray[np.float64]
     edge_outflow: NDArray[np.float64]
+    content: NDArray[np.float64]
     periods: int
     periodicity: float
     memory: float | None
@@ -129,7 +133,7 @@ def periodic_film(
     Qdot: ArrayLike,
     cavitation: str = "jfo",
     derivatives: bool = True,
-    start: ArrayLike | None = None,
+    start: ArrayLike | PeriodicFilm | None = None,
     max_periods: int = 30,
     tol: float = 1e-10,
 ) -> PeriodicFilm:
@@ -151,9 +155,10 @@ def periodic_film(
     derivatives:
         Whether to return the exact Jacobians ``dF_dq``, ``dF_dqdot``.
     start:
-        JFO only: void content ``(n_zeta-1, n_theta)`` (units of C) the first march
-        starts from (e.g. the last periodic state at a nearby orbit); default a full
-        film.
+        JFO only: the periodic film of a nearby orbit with the same samples (its state
+        and partitions start the march: a harmonic-balance Newton iterate), or a void
+        content ``(n_zeta-1, n_theta)`` (units of C) for the state before sample 0;
+        default a full film.
     max_periods:
         JFO only: budget of marched periods.
     tol:
@@ -210,6 +215,7 @@ def _reynolds(
         fill,
         _cavitated(bearing, r.active),
         outflow,
+        np.zeros_like(fill),
         0,
         0.0,
         0.0,
@@ -310,7 +316,7 @@ def _jfo(
     Q: NDArray,
     Qd: NDArray,
     derivatives: bool,
-    start: ArrayLike | None,
+    start: ArrayLike | PeriodicFilm | None,
     max_periods: int,
     tol: float,
 ) -> PeriodicFilm:
@@ -320,15 +326,26 @@ def _jfo(
     E = Q * sq
     Ed = Qd * sq / abs(om)
     dtau = abs(om) * period / nt
-    if start is None:
-        v0 = np.zeros(n)
-    else:
-        v0 = mesh.to_vector(np.asarray(start, dtype=float))
-        if v0.shape != (n,) or not np.isfinite(v0).all() or (v0 < 0).any():
-            raise ValueError("start must be a finite non-negative void content field")
-    state = (v0, v0)
-    act = v0 <= 0.0
     prev_parts: NDArray[np.bool_] | None = None
+    if isinstance(start, PeriodicFilm):
+        if start.cavitation != "jfo" or start.content.shape != (nt, *mesh.pos.shape):
+            raise ValueError(
+                "start must be the JFO PeriodicFilm of the same bearing mesh and number of "
+                "samples, or a void content field"
+            )
+        content = start.content.reshape(nt, -1)[:, mesh.perm]
+        state = (content[-1], content[-2])
+        prev_parts = start.active.reshape(nt, -1)[:, mesh.perm]
+        act = prev_parts[-1]
+    else:
+        if start is None:
+            v0 = np.zeros(n)
+        else:
+            v0 = mesh.to_vector(np.asarray(start, dtype=float))
+            if v0.shape != (n,) or not np.isfinite(v0).all() or (v0 < 0).any():
+                raise ValueError("start must be a finite non-negative void content field")
+        state = (v0, v0)
+        act = v0 <= 0.0
     prev_periodicity = np.inf
     memory: float | None = None
     periodicity = np.inf
@@ -384,6 +401,7 @@ def _jfo(
     pressure[:, 1:-1] = np.array([st.solved.p for st in steps])[:, mesh.pos]
     active = np.array([st.solved.active for st in steps])[:, mesh.pos]
     fill = 1.0 - np.array([st.solved.r for st in steps])[:, mesh.pos]
+    content = np.array([st.void for st in steps])[:, mesh.pos]
     outflow = np.array(
         [
             float(edge_outflow(op, face_flux(op, st.coef, st.solved.p[None])).sum())
@@ -400,6 +418,7 @@ def _jfo(
         fill,
         _cavitated(bearing, active),
         outflow,
+        content,
         periods,
         periodicity,
         memory,
