@@ -68,8 +68,8 @@ def test_full_film_periodic_equals_reynolds() -> None:
 def test_periodic_jacobian_matches_finite_differences() -> None:
     """The dense-in-time Jacobian of the periodic JFO forces (tangent through the periodic
     problem) against central differences of periodic solutions, along random directions
-    of all sample states (and single columns); the film has memory: off-diagonal blocks
-    are a sizeable part."""
+    of all sample states (and single columns), and the derivative w.r.t. the period; the
+    film has memory: off-diagonal blocks are a sizeable part."""
     b = bearing(24, 6)
     Q, Qd, T = orbit(16, **ELLIPSE)
     pf = periodic_film(b, OM, T, Q, Qd, "jfo")
@@ -96,6 +96,13 @@ def test_periodic_jacobian_matches_finite_differences() -> None:
         fd = (plus.force - minus.force) / 2
         exact = np.einsum("kijl,jl->ki", pf.dF_dq, dq) + np.einsum("kijl,jl->ki", pf.dF_dqdot, dqd)
         worst = max(worst, np.abs(fd - exact).max() / np.abs(exact).max())
+    # the period at fixed samples (the time step of the film's memory)
+    dt = 1e-7 * T
+    plus = periodic_film(b, OM, T + dt, Q, Qd, "jfo", derivatives=False, tol=1e-13)
+    minus = periodic_film(b, OM, T - dt, Q, Qd, "jfo", derivatives=False, tol=1e-13)
+    assert np.array_equal(plus.active, pf.active) and np.array_equal(minus.active, pf.active)
+    fd = (plus.force - minus.force) / (2 * dt)
+    worst = max(worst, np.abs(fd - pf.dF_dperiod).max() / np.abs(pf.dF_dperiod).max())
     assert worst < 1e-6
     record_validation(worst)
 

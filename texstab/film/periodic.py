@@ -61,6 +61,10 @@ class PeriodicFilm:
         ``(Nt, 4, Nt, 4)``: ``[k, i, j, l] = dF_i(t_k) / dq_l(t_j)`` (and w.r.t. ``qdot``),
         exact; block-diagonal in time (``k = j`` only) for ``"reynolds"``. ``None`` when
         not requested.
+    dF_dperiod:
+        ``(Nt, 4)`` derivative of the forces w.r.t. the period at fixed samples (N/s, N m/s):
+        the film's memory makes it depend on the time between samples (0 for
+        ``"reynolds"``). ``None`` when not requested.
     pressure:
         ``(Nt, n_zeta+1, n_theta)`` in units of ``P`` (edges hold ``p_a``).
     active:
@@ -94,6 +98,7 @@ class PeriodicFilm:
     force: NDArray[np.float64]
     dF_dq: NDArray[np.float64] | None
     dF_dqdot: NDArray[np.float64] | None
+    dF_dperiod: NDArray[np.float64] | None
     pressure: NDArray[np.float64]
     active: NDArray[np.bool_]
     fill_fraction: NDArray[np.float64]
@@ -210,6 +215,7 @@ def _reynolds(
         r.force,
         jq,
         jd,
+        None if jq is None else np.zeros((nt, 4)),
         pressure,
         r.active,
         fill,
@@ -255,7 +261,8 @@ def _state_tangent(
 ) -> tuple[NDArray, NDArray, list[NDArray]]:
     """Tangent march over one period (fixed partitions) with the columns: unit
     perturbations of ``v^{-1}`` on ``support[0]`` and of ``v^{-2}`` on ``support[1]``,
-    then (``sample_dirs``) ``e_j``, ``edot_j`` of every sample ``j`` (8 per sample).
+    then (``sample_dirs``) ``e_j``, ``edot_j`` of every sample ``j`` (8 per sample) and
+    a unit change of the time step ``dtau`` (last column).
 
     Returns the end-state tangents ``(dv^{Nt-1}, dv^{Nt-2})`` (n, K) each and the force
     tangents of every step (4, K)."""
@@ -263,7 +270,11 @@ def _state_tangent(
     n, nt = op.n, len(steps)
     s1, s2 = support
     m = s1.size + s2.size
-    k_cols = m + (8 * nt if sample_dirs else 0)
+    k_cols = m + (8 * nt + 1 if sample_dirs else 0)
+    ddtau = None
+    if sample_dirs:
+        ddtau = np.zeros(k_cols)
+        ddtau[-1] = 1.0
     dv1 = np.zeros((n, k_cols))
     dv2 = np.zeros((n, k_cols))
     dv1[s1, np.arange(s1.size)] = 1.0
@@ -271,7 +282,7 @@ def _state_tangent(
     dforces = []
     for k, st in enumerate(steps):
         at = m + 8 * k if sample_dirs else None
-        df, dv = tangent(bearing, st, dv1, dv2, k_cols, at=at)
+        df, dv = tangent(bearing, st, dv1, dv2, k_cols, at=at, ddtau=ddtau)
         dforces.append(df)
         dv2, dv1 = dv1, dv
     return dv1, dv2, dforces
@@ -381,7 +392,7 @@ def _jfo(
         )
     unit = bearing.force_unit(om)
     force = np.array([st.fint for st in steps]) * unit
-    jq = jd = None
+    jq = jd = jt = None
     if derivatives:
         parts = [st.solved.active for st in steps]
         # the periodic state entering the final period: the end of the one before, on the
@@ -390,10 +401,12 @@ def _jfo(
         m = support[0].size + support[1].size
         dv1, dv2, dforces = _state_tangent(bearing, steps, support, True)
         end = _restricted_map(dv1, dv2, support)
-        z = np.linalg.solve(np.eye(m) - end[:, :m], end[:, m:]) if m else np.zeros((0, 8 * nt))
+        z = np.linalg.solve(np.eye(m) - end[:, :m], end[:, m:]) if m else np.zeros((0, 8 * nt + 1))
         memory = float(np.max(np.abs(np.linalg.eigvals(end[:, :m])))) if m else 0.0
-        d = np.array([df[:, m:] + df[:, :m] @ z for df in dforces])  # (Nt, 4, 8 Nt)
-        d = d.reshape(nt, 4, nt, 8) * unit[None, :, None, None]
+        d = np.array([df[:, m:] + df[:, :m] @ z for df in dforces])  # (Nt, 4, 8 Nt + 1)
+        d *= unit[None, :, None]
+        jt = d[:, :, -1] * (abs(om) / nt)  # dtau = |Omega| period / Nt
+        d = d[:, :, :-1].reshape(nt, 4, nt, 8)
         jq = d[..., :4] * sq
         jd = d[..., 4:] * (sq / abs(om))
     pressure = np.empty((nt, mesh.n_zeta + 1, mesh.n_theta))
@@ -413,6 +426,7 @@ def _jfo(
         force,
         jq,
         jd,
+        jt,
         pressure,
         active,
         fill,

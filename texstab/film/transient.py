@@ -71,6 +71,7 @@ class StepData(NamedTuple):
     void: NDArray[np.float64]  # (n,) new void content v = r h0
     fint: NDArray[np.float64]  # (4,) pressure integrals
     dres_de: NDArray[np.float64]  # (n, 4) d(balance)/de at fixed unknowns
+    dres_ddtau: NDArray[np.float64]  # (n,) d(balance)/d(dtau) at fixed unknowns
 
 
 def step(
@@ -105,7 +106,12 @@ def step(
     dres_de = node_balance(op, op.dh_face * w[None, :]).T
     dres_de -= (vol * a0) * r[:, None] * op.dh_node.T
     fint = op.forces @ p + coef.p_a * op.forces_edge
-    return StepData(e, h, coef, solved, alpha, dtau, r * h, fint, dres_de)
+    # the void storage -(V / dtau) (a0 v^{n+1} + a1 v^n + a2 v^{n-1}) of the balance
+    storage = a0 * (r * h) + a1 * v1
+    if a2 != 0.0:
+        storage += a2 * v2
+    dres_ddtau = (vol / dtau) * storage
+    return StepData(e, h, coef, solved, alpha, dtau, r * h, fint, dres_de, dres_ddtau)
 
 
 def tangent(
@@ -117,12 +123,13 @@ def tangent(
     de: NDArray[np.float64] | None = None,
     dedot: NDArray[np.float64] | None = None,
     at: int | None = None,
+    ddtau: NDArray[np.float64] | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Tangents of one step for ``k`` directions: the previous void contents ``dv1``,
     ``dv2`` (n, k) (``None`` = zero) and the journal state ``de``, ``dedot`` (4, k), or,
     with ``at``, the unit directions of ``e`` in columns ``at .. at+3`` and of ``edot``
-    in columns ``at+4 .. at+7``. Returns the tangents of the pressure integrals (4, k)
-    and of the new void content (n, k)."""
+    in columns ``at+4 .. at+7``; ``ddtau`` (k,) perturbs the time step. Returns the
+    tangents of the pressure integrals (4, k) and of the new void content (n, k)."""
     op = bearing.operator
     _, a1, a2 = st.alpha
     vol = op.volume / st.dtau
@@ -136,6 +143,8 @@ def tangent(
         rhs -= st.dres_de @ de
     if dedot is not None:
         rhs -= op.rate.T @ dedot
+    if ddtau is not None:
+        rhs -= st.dres_ddtau[:, None] * ddtau[None, :]
     dy = mixed_solve_again(op, st.solved, rhs)
     act = st.solved.active
     dfint = op.forces @ (dy * act[:, None])
