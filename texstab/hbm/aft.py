@@ -14,16 +14,48 @@ which is evaluated as one matrix product ``A @ (...)`` over the samples, with no
 Python loop. The derivative with respect to the base frequency at fixed
 harmonics, ``dF/dw = A (dfdv * (E nabla X))``, is returned as well (continuation
 in frequency needs it).
+
+Forces with memory (:class:`PeriodicForce`, ``has_memory = True``: e.g. a
+mass-conserving film, whose state is carried from sample to sample) return the
+force of the *periodic* solution along the sampled motion and Jacobians dense in
+time, ``dfdx[k, a, j, b] = d f_a(t_k) / d x_b(t_j)``; then ::
+
+    dF[h, a] / dX[g, b] = sum_k A[h, k] sum_j ( dfdx[k, a, j, b] E[j, g]
+                                              + w dfdv[k, a, j, b] (E nabla)[j, g] )
+
+and ``dF/dw`` gains the term of the period ``T = 2 pi / w`` at fixed samples,
+``A (df/dT) dT/dw``.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 
 from texstab.hbm.fourier import FourierBasis
-from texstab.hbm.nonlinear import NonlinearForce, check_force_output
+from texstab.hbm.nonlinear import ForceEvaluationError, NonlinearForce, check_force_output
+
+
+@runtime_checkable
+class PeriodicForce(Protocol):
+    """A nonlinear force with memory on ``n_dofs`` DOFs (``has_memory = True``).
+
+    ``evaluate_periodic(x, v, period)`` takes the samples ``x, v`` (Nt, n) of one period
+    of duration ``period`` [s] (``t_j = j period / Nt``) and returns the force of the
+    periodic solution at the samples ``f`` (Nt, n), its Jacobians dense in time
+    ``dfdx, dfdv`` (Nt, n, Nt, n) (``[k, a, j, b] = d f_a(t_k) / d x_b(t_j)``) and
+    ``dfdperiod`` (Nt, n), the derivative w.r.t. the period at fixed samples. Raises
+    :class:`ForceEvaluationError` where the force cannot be evaluated.
+    """
+
+    n_dofs: int
+    has_memory: bool
+
+    def evaluate_periodic(
+        self, x: np.ndarray, v: np.ndarray, period: float
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]: ...
 
 
 @dataclass(frozen=True, eq=False)
@@ -83,6 +115,48 @@ def time_jacobian_to_harmonic(
     return jac.reshape(h * n, h * n)
 
 
+def periodic_time_jacobian_to_harmonic(
+    basis: FourierBasis, dfdx: np.ndarray, dfdv: np.ndarray, w: float
+) -> np.ndarray:
+    """Harmonic-domain Jacobian from Jacobians dense in time (forces with memory).
+
+    ``dfdx``, ``dfdv`` (Nt, n, Nt, n) with ``[k, a, j, b] = d f_a(t_k) / d x_b(t_j)``;
+    returns ((2Nh+1) n, (2Nh+1) n), harmonic-major flattening on both sides.
+    """
+    n_samples, n = dfdx.shape[:2]
+    h = basis.n_coefficients
+    e = basis.synthesis  # (Nt, H)
+    ed = basis.synthesis_derivative * w
+    # B[k, a, b, g] = sum_j dfdx[k,a,j,b] E[j,g] + dfdv[k,a,j,b] w Enabla[j,g]
+    b = np.einsum("kajb,jg->kabg", dfdx, e) + np.einsum("kajb,jg->kabg", dfdv, ed)
+    jac = basis.analysis @ b.reshape(n_samples, -1)  # (H, n*n*H): [h, a, b, g]
+    jac = jac.reshape(h, n, n, h).transpose(0, 1, 3, 2)  # [h, a, g, b]
+    return jac.reshape(h * n, h * n)
+
+
+def _evaluate_with_memory(
+    basis: FourierBasis, harmonics: np.ndarray, w: float, force: PeriodicForce
+) -> AFTResult:
+    x, v = sample_states(basis, harmonics, w)
+    nt, n = x.shape
+    period = 2.0 * np.pi / w
+    f, dfdx, dfdv, dfdp = force.evaluate_periodic(x, v, period)
+    expected = ((nt, n), (nt, n, nt, n), (nt, n, nt, n), (nt, n))
+    for name, arr, shape in zip(
+        ("f", "dfdx", "dfdv", "dfdperiod"), (f, dfdx, dfdv, dfdp), expected, strict=True
+    ):
+        if np.shape(arr) != shape:
+            raise ForceEvaluationError(
+                f"force with memory returned {name} of shape {np.shape(arr)}, expected {shape}"
+            )
+        if not np.all(np.isfinite(arr)):
+            raise ForceEvaluationError(f"force with memory returned non-finite values in {name}")
+    jac = periodic_time_jacobian_to_harmonic(basis, dfdx, dfdv, w)
+    dvdw = basis.to_time_derivative(harmonics, 1.0)  # (Nt, n)
+    dfdw = np.einsum("kajb,jb->ka", dfdv, dvdw) + dfdp * (-period / w)
+    return AFTResult(force=basis.to_harmonics(f), jacobian=jac, d_force_dw=basis.to_harmonics(dfdw))
+
+
 def aft(basis: FourierBasis, harmonics: np.ndarray, w: float, force: NonlinearForce) -> AFTResult:
     """Force harmonics and exact Jacobian by AFT.
 
@@ -95,7 +169,8 @@ def aft(basis: FourierBasis, harmonics: np.ndarray, w: float, force: NonlinearFo
     w : float
         Base angular frequency [rad/s].
     force : NonlinearForce
-        With ``force.n_dofs == n``.
+        With ``force.n_dofs == n``; a :class:`PeriodicForce` with ``has_memory`` true
+        is evaluated along the periodic motion (dense-in-time Jacobians).
 
     Returns
     -------
@@ -110,6 +185,8 @@ def aft(basis: FourierBasis, harmonics: np.ndarray, w: float, force: NonlinearFo
     n = harmonics.shape[1]
     if force.n_dofs != n:
         raise ValueError(f"force acts on {force.n_dofs} DOFs, harmonics given for {n}")
+    if getattr(force, "has_memory", False):
+        return _evaluate_with_memory(basis, harmonics, w, force)  # type: ignore[arg-type]
     x, v = sample_states(basis, harmonics, w)
     f, dfdx, dfdv = force.evaluate(x, v)
     check_force_output(f, dfdx, dfdv, basis.n_samples, n)
