@@ -215,3 +215,24 @@ def test_bad_arguments_are_named() -> None:
         periodic_film(b, OM, 0.0, Q, Qd)
     with pytest.raises(ValueError, match="Qdot"):
         periodic_film(b, OM, T, Q, Qd[:4])
+
+
+def test_reversed_rotation_mirrors_the_periodic_film() -> None:
+    """Omega -> -Omega with the orbit mirrored in y (theta -> -theta maps the grid onto
+    itself and reverses the upwind transport): the JFO periodic forces and Jacobians are
+    the mirrored ones, to round-off."""
+    b = bearing(24, 6)
+    Q, Qd, T = orbit(16, **ELLIPSE)
+    mirror = np.array([1.0, -1.0, 1.0, -1.0])
+    plus = periodic_film(b, OM, T, Q, Qd, "jfo")
+    minus = periodic_film(b, -OM, T, Q * mirror, Qd * mirror, "jfo")
+    assert plus.cavitated_fraction.min() > 0.1
+    d = mirror[None, :, None, None] * mirror[None, None, None, :]
+    err = max(
+        np.abs(minus.force - plus.force * mirror).max() / np.abs(plus.force).max(),
+        np.abs(minus.dF_dq - plus.dF_dq * d).max() / np.abs(plus.dF_dq).max(),
+        np.abs(minus.dF_dqdot - plus.dF_dqdot * d).max() / np.abs(plus.dF_dqdot).max(),
+    )
+    assert err < 1e-10
+    mirrored = plus.fill_fraction[:, :, (-np.arange(24)) % 24]
+    np.testing.assert_allclose(minus.fill_fraction, mirrored, rtol=0, atol=1e-12)

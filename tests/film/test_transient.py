@@ -111,11 +111,12 @@ def test_step_balance_equals_dense_assembly() -> None:
     record_validation(float(np.abs(res).max() / scale))
 
 
-def test_step_derivatives_match_finite_differences() -> None:
+@pytest.mark.parametrize("texture", [SMOOTH, Texture("transverse", 0.2)], ids=lambda t: t.kind)
+def test_step_derivatives_match_finite_differences(texture) -> None:
     """Every exact derivative of a cavitating BDF2 step (force and new content w.r.t. q,
     qdot, v^n, v^{n-1}) against second-order one-sided differences with the partition
     fixed (the contents must stay >= 0)."""
-    b = FilmBearing(R, L, C, MU, 0.0, -0.2e5, n_theta=24, n_zeta=6)
+    b = FilmBearing(R, L, C, MU, 0.0, -0.2e5, texture=texture, n_theta=24, n_zeta=6)
     dt = T_REV / 24
     v, vp, act = cavitating_history(b, dt)
     q, qd = whirl(31 * dt)
