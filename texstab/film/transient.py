@@ -70,7 +70,6 @@ class StepData(NamedTuple):
     dtau: float
     void: NDArray[np.float64]  # (n,) new void content v = r h0
     fint: NDArray[np.float64]  # (4,) pressure integrals
-    dres_de: NDArray[np.float64]  # (n, 4) d(balance)/de at fixed unknowns
     dres_ddtau: NDArray[np.float64]  # (n,) d(balance)/d(dtau) at fixed unknowns
 
 
@@ -102,16 +101,24 @@ def step(
     if not solved.converged:
         raise FilmConvergenceError(f"transient JFO step: {solved.message}")
     p, r = solved.p, solved.r
-    w = flux_sensitivity(op, coef, p[None], r[None])[0]
-    dres_de = node_balance(op, op.dh_face * w[None, :]).T
-    dres_de -= (vol * a0) * r[:, None] * op.dh_node.T
     fint = op.forces @ p + coef.p_a * op.forces_edge
     # the void storage -(V / dtau) (a0 v^{n+1} + a1 v^n + a2 v^{n-1}) of the balance
     storage = a0 * (r * h) + a1 * v1
     if a2 != 0.0:
         storage += a2 * v2
     dres_ddtau = (vol / dtau) * storage
-    return StepData(e, h, coef, solved, alpha, dtau, r * h, fint, dres_de, dres_ddtau)
+    return StepData(e, h, coef, solved, alpha, dtau, r * h, fint, dres_ddtau)
+
+
+def balance_sensitivity(bearing: FilmBearing, st: StepData) -> NDArray[np.float64]:
+    """``d(balance)/de`` (n, 4) of a solved step at fixed unknowns: the face fluxes
+    through ``h0_f(e)`` and the implicit void storage through ``h0_i(e)``."""
+    op = bearing.operator
+    p, r = st.solved.p, st.solved.r
+    w = flux_sensitivity(op, st.coef, p[None], r[None])[0]
+    out = node_balance(op, op.dh_face * w[None, :]).T
+    out -= (op.volume / st.dtau * st.alpha[0]) * r[:, None] * op.dh_node.T
+    return out
 
 
 def tangent(
@@ -136,11 +143,13 @@ def tangent(
     rhs = (vol * a1) * dv1 if dv1 is not None else np.zeros((op.n, k))
     if dv2 is not None and a2 != 0.0:
         rhs += (vol * a2) * dv2
+    if at is not None or de is not None:
+        dres_de = balance_sensitivity(bearing, st)
     if at is not None:
-        rhs[:, at : at + 4] -= st.dres_de
+        rhs[:, at : at + 4] -= dres_de
         rhs[:, at + 4 : at + 8] -= op.rate.T
     if de is not None:
-        rhs -= st.dres_de @ de
+        rhs -= dres_de @ de
     if dedot is not None:
         rhs -= op.rate.T @ dedot
     if ddtau is not None:
@@ -180,7 +189,8 @@ class JfoStep:
         Exact ``dF/dq`` and ``dF/dqdot`` (4, 4) at the new time (SI), with the partition
         fixed; ``None`` unless ``derivatives=True``.
     dF_dcontent, dF_dcontent_prev:
-        ``dF/dv^n`` and ``dF/dv^{n-1}`` (4, n_zeta-1, n_theta) (N per unit of C...).
+        ``dF/dv^n`` and ``dF/dv^{n-1}`` (4, n_zeta-1, n_theta) (N and N m per unit of the
+        dimensionless void content).
     dcontent_dq, dcontent_dqdot:
         ``dv^{n+1}/dq`` and ``dv^{n+1}/dqdot`` (n_zeta-1, n_theta, 4).
     dcontent_dcontent, dcontent_dcontent_prev:
