@@ -94,3 +94,32 @@ def test_memoryless_evaluation_refuses_jfo_and_bad_models_are_named() -> None:
     with pytest.raises(ValueError, match="cavitation"):
         BearingForces([bearing(0.0)] * 2, OM, ["A", "B"], ["jfo"])
     assert not BearingForces([bearing(0.0)], OM).has_memory
+
+
+@pytest.mark.slow
+def test_harmonic_balance_with_jfo_films_converges_quadratically(reference_system) -> None:
+    """The reference rotor at 2500 rad/s with 1.5 g mm of unbalance (a cavitating orbit),
+    both films mass-conserving: Newton on the harmonic balance with the exact dense-in-time
+    film Jacobians converges quadratically from the Reynolds orbit, and the orbit moves
+    (the radial film stiffness changes with the cavitation model)."""
+    from texstab.hbm.solver import solve_hbm
+
+    system, speed, unbalance = reference_system, 2500.0, 1.5e-6
+    settings = system.config.solver
+    args = (system.linear(speed), system.excitation(speed, unbalance, 1))
+    kw = dict(nl_dofs=system.nl_dofs, tol=1e-12, max_iter=20)
+    nh, nt = settings.harmonics, settings.samples
+    films = list(system.films)
+    centred = np.zeros((2 * nh + 1, system.nl_dofs.size))
+    reynolds_forces = BearingForces(films, speed, system.bearing_names)
+    rey = solve_hbm(*args, reynolds_forces, speed, nh, nt, centred, **kw)
+    assert rey.converged
+    jfo_forces = BearingForces(films, speed, system.bearing_names, ["jfo"] * len(films))
+    jfo = solve_hbm(*args, jfo_forces, speed, nh, nt, rey.harmonics_nl, **kw)
+    assert jfo.converged, jfo.message
+    r = np.asarray(jfo.residual_norms)
+    assert r[0] > 1e-6 and len(r) <= 6
+    assert np.all(r[1:-1] < 1e3 * r[:-2] ** 2 / r[0])  # quadratic: r_k+1 ~ r_k^2 / r_0
+    assert all(f is not None and f.cavitated_fraction.max() > 0 for f in jfo_forces.periodic_films)
+    moved = np.abs(jfo.harmonics - rey.harmonics).max() / np.abs(rey.harmonics).max()
+    assert moved > 1e-3
