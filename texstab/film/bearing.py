@@ -238,7 +238,8 @@ class FilmBearing:
     def _generalised(self, f: NDArray[np.float64], omega: float) -> NDArray[np.float64]:
         """Dimensionless pressure integrals (S, 4) -> generalised forces (N, N, N m, N m),
         in place."""
-        f *= self.force_unit(omega)
+        f *= -self.force_scale(omega)
+        f[:, 2:] *= self.length
         return f
 
     def force_from_pressure(self, pressure: NDArray[np.float64], omega: float) -> NDArray:
