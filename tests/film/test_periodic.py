@@ -68,8 +68,8 @@ def test_full_film_periodic_equals_reynolds() -> None:
 def test_periodic_jacobian_matches_finite_differences() -> None:
     """The dense-in-time Jacobian of the periodic JFO forces (tangent through the periodic
     problem) against central differences of periodic solutions, along random directions
-    of all sample states (and single columns); the film has memory: off-diagonal blocks
-    are a sizeable part."""
+    of all sample states (and single columns), and the derivative w.r.t. the period; the
+    film has memory: off-diagonal blocks are a sizeable part."""
     b = bearing(24, 6)
     Q, Qd, T = orbit(16, **ELLIPSE)
     pf = periodic_film(b, OM, T, Q, Qd, "jfo")
@@ -96,6 +96,13 @@ def test_periodic_jacobian_matches_finite_differences() -> None:
         fd = (plus.force - minus.force) / 2
         exact = np.einsum("kijl,jl->ki", pf.dF_dq, dq) + np.einsum("kijl,jl->ki", pf.dF_dqdot, dqd)
         worst = max(worst, np.abs(fd - exact).max() / np.abs(exact).max())
+    # the period at fixed samples (the time step of the film's memory)
+    dt = 1e-7 * T
+    plus = periodic_film(b, OM, T + dt, Q, Qd, "jfo", derivatives=False, tol=1e-13)
+    minus = periodic_film(b, OM, T - dt, Q, Qd, "jfo", derivatives=False, tol=1e-13)
+    assert np.array_equal(plus.active, pf.active) and np.array_equal(minus.active, pf.active)
+    fd = (plus.force - minus.force) / (2 * dt)
+    worst = max(worst, np.abs(fd - pf.dF_dperiod).max() / np.abs(pf.dF_dperiod).max())
     assert worst < 1e-6
     record_validation(worst)
 
@@ -117,9 +124,10 @@ def test_mass_balance_over_one_period() -> None:
 
 
 def test_periodic_state_is_periodic_and_forgets_its_start() -> None:
-    """The periodic film does not depend on the start (full film vs the steady JFO void
-    of sample 0), and marching one more period with the public step function from the
-    last two sample contents reproduces the forces at every sample."""
+    """The periodic film does not depend on the start (full film, the steady JFO void of
+    sample 0, the periodic film of a nearby orbit), and marching one more period with the
+    public step function from the last two sample contents reproduces the forces at every
+    sample."""
     b = bearing(24, 6)
     Q, Qd, T = orbit(16, **ELLIPSE)
     pf = periodic_film(b, OM, T, Q, Qd, "jfo", derivatives=False, tol=1e-13)
@@ -128,6 +136,11 @@ def test_periodic_state_is_periodic_and_forgets_its_start() -> None:
     other = periodic_film(b, OM, T, Q, Qd, "jfo", derivatives=False, start=start, tol=1e-13)
     scale = np.abs(pf.force).max()
     err_start = np.abs(other.force - pf.force).max() / scale
+    assert err_start < 1e-10
+    # warm start from the periodic film of a nearby orbit (a harmonic-balance iterate)
+    near = periodic_film(b, OM, T, Q * 1.01, Qd * 1.01, "jfo", derivatives=False, tol=1e-13)
+    warm = periodic_film(b, OM, T, Q, Qd, "jfo", derivatives=False, start=near, tol=1e-13)
+    err_start = max(err_start, np.abs(warm.force - pf.force).max() / scale)
     assert err_start < 1e-10
     content = [(1 - pf.fill_fraction[k]) * plain_film(b, Q[k]) for k in (-1, -2)]
     v, vp, act = content[0], content[1], pf.active[-1]
@@ -184,9 +197,11 @@ def test_circular_whirl_equals_steady_jfo_in_whirling_frame() -> None:
 def test_circular_whirl_converges_with_mesh_and_step() -> None:
     """The whirl check of the default suite on three meshes (Nt = n_theta): the error
     against the steady JFO force falls by about 2 per refinement (first-order upwind
-    transport)."""
+    transport; the rate varies between the cases and meshes)."""
     errs = [whirl_errors(n, m, CASES)[:, 0] for n, m in ((24, 6), (48, 12), (96, 24))]
-    assert np.all(errs[1] < 0.6 * errs[0]) and np.all(errs[2] < 0.6 * errs[1])
+    print("whirl errors (rows: 24x6, 48x12, 96x24; columns: CASES)", np.array(errs))
+    assert np.all(errs[1] < 0.7 * errs[0]) and np.all(errs[2] < 0.7 * errs[1])
+    assert np.all(errs[2] < 0.35 * errs[0])
     assert errs[2].max() < 0.006
     record_validation(float(errs[2].max()))
 
@@ -200,3 +215,24 @@ def test_bad_arguments_are_named() -> None:
         periodic_film(b, OM, 0.0, Q, Qd)
     with pytest.raises(ValueError, match="Qdot"):
         periodic_film(b, OM, T, Q, Qd[:4])
+
+
+def test_reversed_rotation_mirrors_the_periodic_film() -> None:
+    """Omega -> -Omega with the orbit mirrored in y (theta -> -theta maps the grid onto
+    itself and reverses the upwind transport): the JFO periodic forces and Jacobians are
+    the mirrored ones, to round-off."""
+    b = bearing(24, 6)
+    Q, Qd, T = orbit(16, **ELLIPSE)
+    mirror = np.array([1.0, -1.0, 1.0, -1.0])
+    plus = periodic_film(b, OM, T, Q, Qd, "jfo")
+    minus = periodic_film(b, -OM, T, Q * mirror, Qd * mirror, "jfo")
+    assert plus.cavitated_fraction.min() > 0.1
+    d = mirror[None, :, None, None] * mirror[None, None, None, :]
+    err = max(
+        np.abs(minus.force - plus.force * mirror).max() / np.abs(plus.force).max(),
+        np.abs(minus.dF_dq - plus.dF_dq * d).max() / np.abs(plus.dF_dq).max(),
+        np.abs(minus.dF_dqdot - plus.dF_dqdot * d).max() / np.abs(plus.dF_dqdot).max(),
+    )
+    assert err < 1e-10
+    mirrored = plus.fill_fraction[:, :, (-np.arange(24)) % 24]
+    np.testing.assert_allclose(minus.fill_fraction, mirrored, rtol=0, atol=1e-12)

@@ -61,6 +61,10 @@ class PeriodicFilm:
         ``(Nt, 4, Nt, 4)``: ``[k, i, j, l] = dF_i(t_k) / dq_l(t_j)`` (and w.r.t. ``qdot``),
         exact; block-diagonal in time (``k = j`` only) for ``"reynolds"``. ``None`` when
         not requested.
+    dF_dperiod:
+        ``(Nt, 4)`` derivative of the forces w.r.t. the period at fixed samples (N/s, N m/s):
+        the film's memory makes it depend on the time between samples (0 for
+        ``"reynolds"``). ``None`` when not requested.
     pressure:
         ``(Nt, n_zeta+1, n_theta)`` in units of ``P`` (edges hold ``p_a``).
     active:
@@ -76,6 +80,9 @@ class PeriodicFilm:
         ``(Nt,)`` net dimensionless volume flux out through both edges (units of
         ``C |Omega| R L``); its mean over the period vanishes to round-off for the JFO
         film (mass conservation), not for Reynolds.
+    content:
+        ``(Nt, n_zeta-1, n_theta)`` void content ``r h0`` (units of C) of the JFO film
+        (zeros for Reynolds); the film state.
     periods:
         Periods marched (JFO; 0 for Reynolds), including the checking one.
     periodicity:
@@ -89,25 +96,23 @@ class PeriodicFilm:
         JFO only: the solved steps of the periodic period (band order, with their
         factorisations), for tangents through it (the Floquet analysis of
         :mod:`texstab.system.jfo`); ``None`` for Reynolds.
-    content:
-        JFO only: void content ``(n_zeta-1, n_theta)`` at the last sample, the periodic
-        state entering the period (a warm ``start`` for a nearby orbit).
     """
 
     cavitation: str
     force: NDArray[np.float64]
     dF_dq: NDArray[np.float64] | None
     dF_dqdot: NDArray[np.float64] | None
+    dF_dperiod: NDArray[np.float64] | None
     pressure: NDArray[np.float64]
     active: NDArray[np.bool_]
     fill_fraction: NDArray[np.float64]
     cavitated_fraction: NDArray[np.float64]
     edge_outflow: NDArray[np.float64]
+    content: NDArray[np.float64]
     periods: int
     periodicity: float
     memory: float | None
     steps: tuple[StepData, ...] | None = None
-    content: NDArray[np.float64] | None = None
 
 
 def _check_samples(
@@ -138,7 +143,7 @@ def periodic_film(
     Qdot: ArrayLike,
     cavitation: str = "jfo",
     derivatives: bool = True,
-    start: ArrayLike | None = None,
+    start: ArrayLike | PeriodicFilm | None = None,
     max_periods: int = 30,
     tol: float = 1e-10,
 ) -> PeriodicFilm:
@@ -160,9 +165,10 @@ def periodic_film(
     derivatives:
         Whether to return the exact Jacobians ``dF_dq``, ``dF_dqdot``.
     start:
-        JFO only: void content ``(n_zeta-1, n_theta)`` (units of C) the first march
-        starts from (e.g. the last periodic state at a nearby orbit); default a full
-        film.
+        JFO only: the periodic film of a nearby orbit with the same samples (its state
+        and partitions start the march: a harmonic-balance Newton iterate), or a void
+        content ``(n_zeta-1, n_theta)`` (units of C) for the state before sample 0;
+        default a full film.
     max_periods:
         JFO only: budget of marched periods.
     tol:
@@ -214,11 +220,13 @@ def _reynolds(
         r.force,
         jq,
         jd,
+        None if jq is None else np.zeros((nt, 4)),
         pressure,
         r.active,
         fill,
         _cavitated(bearing, r.active),
         outflow,
+        np.zeros_like(fill),
         0,
         0.0,
         0.0,
@@ -258,7 +266,8 @@ def _state_tangent(
 ) -> tuple[NDArray, NDArray, list[NDArray]]:
     """Tangent march over one period (fixed partitions) with the columns: unit
     perturbations of ``v^{-1}`` on ``support[0]`` and of ``v^{-2}`` on ``support[1]``,
-    then (``sample_dirs``) ``e_j``, ``edot_j`` of every sample ``j`` (8 per sample).
+    then (``sample_dirs``) ``e_j``, ``edot_j`` of every sample ``j`` (8 per sample) and
+    a unit change of the time step ``dtau`` (last column).
 
     Returns the end-state tangents ``(dv^{Nt-1}, dv^{Nt-2})`` (n, K) each and the force
     tangents of every step (4, K)."""
@@ -266,7 +275,11 @@ def _state_tangent(
     n, nt = op.n, len(steps)
     s1, s2 = support
     m = s1.size + s2.size
-    k_cols = m + (8 * nt if sample_dirs else 0)
+    k_cols = m + (8 * nt + 1 if sample_dirs else 0)
+    ddtau = None
+    if sample_dirs:
+        ddtau = np.zeros(k_cols)
+        ddtau[-1] = 1.0
     dv1 = np.zeros((n, k_cols))
     dv2 = np.zeros((n, k_cols))
     dv1[s1, np.arange(s1.size)] = 1.0
@@ -274,7 +287,7 @@ def _state_tangent(
     dforces = []
     for k, st in enumerate(steps):
         at = m + 8 * k if sample_dirs else None
-        df, dv = tangent(bearing, st, dv1, dv2, k_cols, at=at)
+        df, dv = tangent(bearing, st, dv1, dv2, k_cols, at=at, ddtau=ddtau)
         dforces.append(df)
         dv2, dv1 = dv1, dv
     return dv1, dv2, dforces
@@ -319,7 +332,7 @@ def _jfo(
     Q: NDArray,
     Qd: NDArray,
     derivatives: bool,
-    start: ArrayLike | None,
+    start: ArrayLike | PeriodicFilm | None,
     max_periods: int,
     tol: float,
 ) -> PeriodicFilm:
@@ -329,15 +342,26 @@ def _jfo(
     E = Q * sq
     Ed = Qd * sq / abs(om)
     dtau = abs(om) * period / nt
-    if start is None:
-        v0 = np.zeros(n)
-    else:
-        v0 = mesh.to_vector(np.asarray(start, dtype=float))
-        if v0.shape != (n,) or not np.isfinite(v0).all() or (v0 < 0).any():
-            raise ValueError("start must be a finite non-negative void content field")
-    state = (v0, v0)
-    act = v0 <= 0.0
     prev_parts: NDArray[np.bool_] | None = None
+    if isinstance(start, PeriodicFilm):
+        if start.cavitation != "jfo" or start.content.shape != (nt, *mesh.pos.shape):
+            raise ValueError(
+                "start must be the JFO PeriodicFilm of the same bearing mesh and number of "
+                "samples, or a void content field"
+            )
+        content = start.content.reshape(nt, -1)[:, mesh.perm]
+        state = (content[-1], content[-2])
+        prev_parts = start.active.reshape(nt, -1)[:, mesh.perm]
+        act = prev_parts[-1]
+    else:
+        if start is None:
+            v0 = np.zeros(n)
+        else:
+            v0 = mesh.to_vector(np.asarray(start, dtype=float))
+            if v0.shape != (n,) or not np.isfinite(v0).all() or (v0 < 0).any():
+                raise ValueError("start must be a finite non-negative void content field")
+        state = (v0, v0)
+        act = v0 <= 0.0
     prev_periodicity = np.inf
     memory: float | None = None
     periodicity = np.inf
@@ -373,7 +397,7 @@ def _jfo(
         )
     unit = bearing.force_unit(om)
     force = np.array([st.fint for st in steps]) * unit
-    jq = jd = None
+    jq = jd = jt = None
     if derivatives:
         parts = [st.solved.active for st in steps]
         # the periodic state entering the final period: the end of the one before, on the
@@ -382,10 +406,12 @@ def _jfo(
         m = support[0].size + support[1].size
         dv1, dv2, dforces = _state_tangent(bearing, steps, support, True)
         end = _restricted_map(dv1, dv2, support)
-        z = np.linalg.solve(np.eye(m) - end[:, :m], end[:, m:]) if m else np.zeros((0, 8 * nt))
+        z = np.linalg.solve(np.eye(m) - end[:, :m], end[:, m:]) if m else np.zeros((0, 8 * nt + 1))
         memory = float(np.max(np.abs(np.linalg.eigvals(end[:, :m])))) if m else 0.0
-        d = np.array([df[:, m:] + df[:, :m] @ z for df in dforces])  # (Nt, 4, 8 Nt)
-        d = d.reshape(nt, 4, nt, 8) * unit[None, :, None, None]
+        d = np.array([df[:, m:] + df[:, :m] @ z for df in dforces])  # (Nt, 4, 8 Nt + 1)
+        d *= unit[None, :, None]
+        jt = d[:, :, -1] * (abs(om) / nt)  # dtau = |Omega| period / Nt
+        d = d[:, :, :-1].reshape(nt, 4, nt, 8)
         jq = d[..., :4] * sq
         jd = d[..., 4:] * (sq / abs(om))
     pressure = np.empty((nt, mesh.n_zeta + 1, mesh.n_theta))
@@ -393,6 +419,7 @@ def _jfo(
     pressure[:, 1:-1] = np.array([st.solved.p for st in steps])[:, mesh.pos]
     active = np.array([st.solved.active for st in steps])[:, mesh.pos]
     fill = 1.0 - np.array([st.solved.r for st in steps])[:, mesh.pos]
+    content = np.array([st.void for st in steps])[:, mesh.pos]
     outflow = np.array(
         [
             float(edge_outflow(op, face_flux(op, st.coef, st.solved.p[None])).sum())
@@ -404,14 +431,15 @@ def _jfo(
         force,
         jq,
         jd,
+        jt,
         pressure,
         active,
         fill,
         _cavitated(bearing, active),
         outflow,
+        content,
         periods,
         periodicity,
         memory,
         tuple(steps),
-        mesh.to_grid(steps[-1].void),
     )

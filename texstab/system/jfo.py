@@ -15,10 +15,8 @@ back-substitutions on the factorised steps of the periodic film.
 Bearings with Reynolds cavitation in the same rotor keep their memoryless film
 (block-diagonal in time, no state).
 
-The explicit dependence of the periodic film on the period at fixed samples (the
-step length) is not available: ``dfdw`` is ``None``, so a continuation in the base
-frequency refuses such a force (continuation in speed or unbalance differentiates
-the residual numerically and is unaffected).
+The explicit dependence of the periodic film on the period at fixed samples (its
+step length) is exact too (``PeriodicFilm.dF_dperiod``), so ``dR/dw`` is exact.
 """
 
 from __future__ import annotations
@@ -30,7 +28,7 @@ import numpy as np
 from texstab.film.bearing import FilmBearing
 from texstab.film.characteristics import striated_fill_fraction
 from texstab.film.errors import FilmContactError, FilmConvergenceError
-from texstab.film.periodic import PeriodicFilm, periodic_film
+from texstab.film.periodic import CAVITATION_MODELS, PeriodicFilm, periodic_film
 from texstab.film.reynolds import node_film
 from texstab.film.transient import SCHEMES, journal_state, step, tangent
 from texstab.hbm.memory import PeriodicEvaluation
@@ -166,12 +164,23 @@ class MemoryBearingForces:
         self.speed = float(speed)
         self.names = tuple(names)
         self.cavitation = tuple(cavitation)
+        if len(self.cavitation) != len(self.bearings) or len(self.names) != len(self.bearings):
+            raise ValueError(
+                f"{len(self.bearings)} bearings need as many names and cavitation models, "
+                f"got {len(self.names)} and {len(self.cavitation)}"
+            )
+        for name, model in zip(self.names, self.cavitation, strict=True):
+            if model not in CAVITATION_MODELS:
+                raise ValueError(
+                    f"bearing {name}: cavitation must be one of {CAVITATION_MODELS}, "
+                    f"got {model!r}"
+                )
         self.n_dofs = 4 * len(self.bearings)
         self.n_states = sum(
             2 * b.operator.n for b, c in zip(self.bearings, self.cavitation, strict=True)
             if c == "jfo"
         )
-        self._start: dict[tuple[int, int], np.ndarray] = {}
+        self._start: dict[tuple[int, int], PeriodicFilm] = {}
         self.n_film_solves = 0
         self.last: tuple[PeriodicFilm, ...] | None = None
 
@@ -182,6 +191,7 @@ class MemoryBearingForces:
         f = np.zeros((nt, nd))
         jx = np.zeros((nt, nd, nt, nd))
         jv = np.zeros((nt, nd, nt, nd))
+        jp = np.zeros((nt, nd))
         films = []
         for i, (bearing, model) in enumerate(zip(self.bearings, self.cavitation, strict=True)):
             sl = slice(4 * i, 4 * i + 4)
@@ -202,19 +212,20 @@ class MemoryBearingForces:
                 raise ForceEvaluationError(
                     f"bearing {self.names[i]}: {model} film did not converge: {err}"
                 ) from err
-            if film.content is not None:
-                self._start[(i, nt)] = film.content
+            if model == "jfo":
+                self._start[(i, nt)] = film  # state and partitions start the next call
             self.n_film_solves += nt * max(film.periods, 1)
             f[:, sl] = film.force
             jx[:, sl, :, sl] = film.dF_dq
             jv[:, sl, :, sl] = film.dF_dqdot
+            jp[:, sl] = film.dF_dperiod
             films.append(film)
         self.last = tuple(films)
         return PeriodicEvaluation(
             force=f,
             dfdx=jx,
             dfdv=jv,
-            dfdw=None,
+            dfdw=jp * (-period / w),  # T = 2 pi / w
             steps=FilmSteps(self.bearings, films, self.speed),  # type: ignore[arg-type]
         )
 
