@@ -553,8 +553,8 @@ class BearingConfig(Section):
         default="reynolds",
         choices=("reynolds", "jfo"),
         doc=(
-            "cavitation model: reynolds (Swift-Stieber LCP) or jfo (mass-conserving; "
-            "steady `texstab bearing` only: dynamic commands and studies refuse it)"
+            "cavitation model: reynolds (Swift-Stieber LCP) or jfo (mass-conserving: "
+            "bearing, solve, simulate and studies; modes --support film refuses it)"
         ),
     )
 
