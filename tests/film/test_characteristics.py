@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from texstab.film.bearing import FilmBearing
-from texstab.film.characteristics import characteristics, equilibrium
+from texstab.film.characteristics import characteristics, characteristics_at, equilibrium
 from texstab.film.errors import FilmConvergenceError
 from texstab.film.flow_factors import Texture
 from texstab.testing import record_validation
@@ -115,3 +115,18 @@ def test_equilibrium_reports_load_beyond_contact() -> None:
     b = FilmBearing(2.5e-3, 5e-3, 1e-5, 0.002, 0.0, -1e5, texture=Texture("transverse", 0.5))
     with pytest.raises(FilmConvergenceError, match="not carried before contact"):
         equilibrium(b, np.array([0.0, -50.0]), 2500.0)
+
+
+def test_reversed_rotation_mirrors_friction_and_side_flow() -> None:
+    """Omega -> -Omega with the journal mirrored in y: same load magnitude, friction torque
+    and side flow (the striated film of the ruptured zone runs downstream of the rupture
+    line in the direction of rotation)."""
+    b = FilmBearing(2.5e-3, 5e-3, 1e-5, 0.002, 0.0, -1e5)
+    q = np.array([4e-6, 3e-6, 0.0, 0.0])
+    a = characteristics_at(b, q, 2500.0)
+    m = characteristics_at(b, q * np.array([1, -1, 1, -1]), -2500.0)
+    assert 0.05 < a.cavitated_fraction < 0.5
+    assert m.friction_torque == pytest.approx(a.friction_torque, rel=1e-12)
+    assert m.side_flow == pytest.approx(a.side_flow, rel=1e-12)
+    assert m.load_magnitude == pytest.approx(a.load_magnitude, rel=1e-12)
+    assert m.attitude_deg == pytest.approx(a.attitude_deg, abs=1e-9)

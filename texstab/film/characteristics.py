@@ -97,11 +97,16 @@ class BearingCharacteristics:
     solution: FilmSolution
 
 
-def striated_fill_fraction(h_nodes: NDArray[np.float64], active: NDArray[np.bool_]) -> NDArray:
+def striated_fill_fraction(
+    h_nodes: NDArray[np.float64], active: NDArray[np.bool_], sign: float = 1.0
+) -> NDArray:
     """Striated film fraction (M-1, N) of a Swift-Stieber film with plain film
     ``h_nodes`` and pressurised nodes ``active`` (M-1, N): 1 where pressurised, the
-    rupture film over the local film downstream (in the sense of increasing theta) on each
-    interior row (a Couette flux conserved from the rupture line)."""
+    rupture film over the local film downstream on each interior row (a Couette flux
+    conserved from the rupture line); downstream is increasing theta for ``sign > 0``
+    (``Omega > 0``), decreasing theta otherwise."""
+    if sign < 0:
+        return striated_fill_fraction(h_nodes[:, ::-1], active[:, ::-1])[:, ::-1]
     phi = np.ones_like(h_nodes)
     n = h_nodes.shape[1]
     for k in range(h_nodes.shape[0]):
@@ -165,7 +170,7 @@ def characteristics_at(bearing: FilmBearing, q: ArrayLike, omega: float) -> Bear
     # friction on the journal
     e = bearing.eccentricity_state(q)
     h_n = m.to_grid(node_film(bearing.operator, e[None])[0])
-    phi = striated_fill_fraction(h_n, sol.active)
+    phi = striated_fill_fraction(h_n, sol.active, sgn)
     p_int = sol.pressure[1:-1]
     dp = (p_int[:, m.j_next] - p_int[:, m.j_prev]) / (2 * m.d_theta)
     shear = phi / h_n + sgn * 6.0 * h_n * dp

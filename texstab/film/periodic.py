@@ -199,7 +199,7 @@ def _reynolds(
     for k in range(nt):
         sol = bearing.solve(Q[k], Qd[k], om, r.active[k])  # one solve from its final set
         pressure[k] = sol.pressure
-        fill[k] = striated_fill_fraction(mesh.to_grid(h[k]), sol.active)
+        fill[k] = striated_fill_fraction(mesh.to_grid(h[k]), sol.active, np.sign(om))
     coef = bearing.coefficients(e, Qd * bearing.state_scale / abs(om), om, derivatives=False)
     p = pressure[:, 1:-1].reshape(nt, -1)[:, mesh.perm]
     outflow[:] = edge_outflow(op, face_flux(op, coef, p)).sum(axis=(1, 2))
