@@ -279,7 +279,7 @@ class FilmHistory:
                 raise RuntimeError(f"initial Reynolds film did not converge: {sol.message}")
             h = node_film(b.operator, b.eccentricity_state(q[sl])[None])[0]
             grid_h = b.mesh.to_grid(h)
-            fill = striated_fill_fraction(grid_h, sol.active)
+            fill = striated_fill_fraction(grid_h, sol.active, np.sign(speed))
             self._content[i] = b.mesh.to_vector((1.0 - fill) * grid_h)
             self._content_prev[i] = None
             self._active[i] = b.mesh.to_vector(sol.active)
