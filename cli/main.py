@@ -1,19 +1,33 @@
-"""The ``texstab`` command: a thin layer that parses arguments and calls the library."""
+"""The ``texstab`` command: a thin layer that parses arguments and calls the library.
+
+The command is an application, so it configures its own process, first thing and
+before numpy is imported (BLAS reads its thread variables when it is loaded): one
+BLAS thread and glibc heap thresholds (:func:`texstab.process.configure_process`),
+and matplotlib's non-interactive backend for ``--plot`` (unless ``MPLBACKEND`` is
+set). Study workers inherit the environment and apply the heap setting themselves.
+"""
 
 from __future__ import annotations
 
-import click
+import os
 
-from texstab import __version__
+from texstab.process import configure_process
 
-from .bearing import bearing
-from .check import check
-from .common import TexstabGroup
-from .flow_factors import flow_factors_command
-from .modes import modes
-from .simulate import simulate
-from .solve import solve
-from .study import bisect_unbalance, compare, info, plot, sweep
+configure_process()
+os.environ.setdefault("MPLBACKEND", "Agg")
+
+import click  # noqa: E402
+
+from texstab import __version__  # noqa: E402
+
+from .bearing import bearing  # noqa: E402
+from .check import check  # noqa: E402
+from .common import TexstabGroup  # noqa: E402
+from .flow_factors import flow_factors_command  # noqa: E402
+from .modes import modes  # noqa: E402
+from .simulate import simulate  # noqa: E402
+from .solve import solve  # noqa: E402
+from .study import bisect_unbalance, compare, info, plot, sweep  # noqa: E402
 
 
 @click.group(cls=TexstabGroup, context_settings={"help_option_names": ["-h", "--help"]})

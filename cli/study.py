@@ -7,9 +7,8 @@ from pathlib import Path
 import click
 from rich.table import Table
 
-from texstab.config.build import build_config, load_source, reference_rotor_text
 from texstab.store import ResultStore, StoreError, describe
-from texstab.studies.runner import run_study
+from texstab.studies.study_file import StudyInterrupted, run_study_file
 
 from .common import console, set_option
 from .modes import parse_speeds
@@ -67,37 +66,26 @@ def _run(
     overwrite: bool,
     quiet: bool,
 ) -> None:
-    src = load_source(config, overrides)
-    cfg = build_config(src)
-    if cfg.study is None:
-        raise click.UsageError("the configuration has no `study:` section")
-    text = Path(config).read_text(encoding="utf-8") if config else reference_rotor_text()
-    if overrides:
-        text += "\n# command-line overrides:\n" + "".join(f"#   --set {o}\n" for o in overrides)
-    name = cfg.name or (Path(config).stem if config else "study")
-    target = Path(output) if output else Path("results") / f"{name}.h5"
-    target.parent.mkdir(parents=True, exist_ok=True)
-    if target.exists() and not (resume or overwrite):
-        raise click.UsageError(
-            f"{target} exists: use --resume to continue it or --overwrite to replace it"
-        )
     try:
-        run_study(
-            cfg,
-            text,
-            target,
+        target = run_study_file(
+            config,
+            output,
+            overrides=overrides,
             workers=workers,
             backend=backend,
             scheduler=scheduler,
-            resume=resume and target.exists(),
+            resume=resume,
             overwrite=overwrite,
             quiet=quiet,
-            src=src,
         )
+    except FileExistsError as err:
+        raise click.UsageError(str(err)) from None
     except StoreError as err:
         raise click.ClickException(str(err)) from None
-    except KeyboardInterrupt:
-        console.print(f"interrupted: the finished points are in {target}; continue with --resume")
+    except StudyInterrupted as exc:
+        console.print(
+            f"interrupted: the finished points are in {exc.output}; continue with --resume"
+        )
         raise SystemExit(130) from None
     if not quiet:
         console.print(f"results written to {target}")

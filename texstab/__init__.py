@@ -1,49 +1,126 @@
-"""texstab: nonlinear stability of small rotors on textured hydrodynamic journal bearings."""
+"""texstab: nonlinear stability of small rotors on textured hydrodynamic journal bearings.
 
-import os
+A configured rotor on its film bearings is solved by harmonic balance; Floquet
+multipliers say whether the synchronous orbit is stable. One operating point of the
+built-in reference rotor (Rebufa et al. 2016), SI units throughout::
 
-# texstab's matrices are small (at most a few hundred rows) and its parallelism is
-# process-level (one study point per worker).  Multi-threaded BLAS on such sizes
-# only adds contention: on a loaded 2-core machine a 100x100 LU took 160 ms with
-# OpenBLAS threads instead of 0.3 ms single-threaded.  Default to one BLAS
-# thread per process unless the user has chosen otherwise; this must happen
-# before numpy is first imported, which importing texstab first guarantees.
-for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ.setdefault(_var, "1")
+    import texstab
+    texstab.configure_process()                       # optional: the command's speed settings
+    system = texstab.RotorBearingSystem.from_config(texstab.load_config())
+    op = texstab.solve_operating_point(system, speed=2500.0, unbalance=1e-6)  # rad/s, kg m
+    print(op.stable, op.spectral_radius, op.amplitudes)
+
+Main entry points (each also in its sub-package; the full list with one line each is
+``docs/api.md``):
+
+* configuration: :func:`load_config` (a YAML file, or the reference rotor), ``overrides``
+  in the ``--set`` syntax, :class:`Config` and its parts;
+* the system: :class:`RotorBearingSystem`, :func:`solve_operating_point`,
+  :func:`simulate`, :func:`static_equilibrium`, :func:`film_campbell`;
+* stability boundaries: :func:`threshold_search` (minimum unbalance, paper Fig. 5),
+  :func:`continue_orbit` (a branch with its bifurcations, Fig. 4);
+* bearings: :class:`FilmBearing`, :func:`characteristics_at`, :func:`solve_jfo`, and
+  :mod:`texstab.film`;
+* studies: :func:`run_study_file` into an HDF5 :class:`ResultStore`, read back with
+  :meth:`ResultStore.open_read`;
+* figures (from plain arrays or a store; matplotlib figures returned, never shown):
+  :func:`orbit_figure`, :func:`campbell_figure`, :func:`design_chart_figure`,
+  :func:`threshold_figure`, :func:`plot_store`, ...
+
+Importing texstab changes nothing in the process; :func:`configure_process` applies the
+single-threaded BLAS and heap settings the ``texstab`` command runs with. Names are
+imported on first use, so ``import texstab`` is fast.
+"""
+
+from texstab._exports import lazy_exports
+
+_EXPORTS = {
+    # configuration
+    "BearingConfig": "texstab.config",
+    "Config": "texstab.config",
+    "ConfigError": "texstab.config",
+    "FilmMeshConfig": "texstab.config",
+    "SolverConfig": "texstab.config",
+    "TextureConfig": "texstab.config",
+    "UnbalanceConfig": "texstab.config",
+    "UnitError": "texstab.config",
+    "build_config": "texstab.config",
+    "load_config": "texstab.config",
+    "load_source": "texstab.config",
+    "loads_config": "texstab.config",
+    "parse_quantity": "texstab.config",
+    "reference_rotor_text": "texstab.config",
+    # the process
+    "ProcessSettings": "texstab.process",
+    "configure_process": "texstab.process",
+    # the rotor-bearing system
+    "CampbellData": "texstab.system.linear",
+    "Equilibrium": "texstab.system.equilibrium",
+    "OperatingPoint": "texstab.system.operating_point",
+    "RotorBearingSystem": "texstab.system.model",
+    "Simulation": "texstab.system.simulate",
+    "campbell": "texstab.system.linear",
+    "film_bearing": "texstab.system.build",
+    "film_campbell": "texstab.system.linear",
+    "journal_orbits": "texstab.system.operating_point",
+    "simulate": "texstab.system.simulate",
+    "solve_operating_point": "texstab.system.operating_point",
+    "static_equilibrium": "texstab.system.equilibrium",
+    "summarize": "texstab.system.build",
+    "whirl_onset": "texstab.system.equilibrium",
+    # stability boundaries
+    "Branch": "texstab.hbm.continuation",
+    "BranchJob": "texstab.studies.branch",
+    "ThresholdJob": "texstab.studies.points",
+    "ThresholdResult": "texstab.hbm.threshold",
+    "continue_orbit": "texstab.studies.branch",
+    "threshold_search": "texstab.studies.points",
+    # bearings
+    "BearingCharacteristics": "texstab.film",
+    "FilmBearing": "texstab.film",
+    "FilmMesh": "texstab.film",
+    "FlowFactors": "texstab.film",
+    "JfoSolution": "texstab.film",
+    "Texture": "texstab.film",
+    "characteristics_at": "texstab.film",
+    "solve_jfo": "texstab.film",
+    # studies and their store
+    "PointRecord": "texstab.store",
+    "ResultStore": "texstab.store",
+    "StoreError": "texstab.store",
+    "StudyResult": "texstab.store",
+    "Task": "texstab.studies.dispatch",
+    "compare_stores": "texstab.store.compare",
+    "describe": "texstab.store",
+    "run_study": "texstab.studies.runner",
+    "run_study_file": "texstab.studies.study_file",
+    "run_tasks": "texstab.studies.dispatch",
+    # figures
+    "campbell_figure": "texstab.plots.campbell",
+    "continuation_figure": "texstab.plots.studies",
+    "design_chart_figure": "texstab.plots.bearing",
+    "flow_factor_figure": "texstab.plots.bearing",
+    "grid_figure": "texstab.plots.studies",
+    "orbit_figure": "texstab.plots.orbit",
+    "plot_store": "texstab.plots.studies",
+    "pressure_figure": "texstab.plots.bearing",
+    "simulation_figure": "texstab.plots.orbit",
+    "threshold_figure": "texstab.plots.studies",
+}
+
+_SUBPACKAGES = ("config", "film", "hbm", "plots", "process", "rotor", "store", "studies", "system")
+
+_getattr, __dir__, __all__ = lazy_exports(globals(), _EXPORTS, _SUBPACKAGES)
 
 
-def _keep_freed_memory() -> None:
-    """Keep freed multi-megabyte blocks in the heap instead of returning them to the OS.
+def __getattr__(name: str):
+    if name == "__version__":  # read on demand: importlib.metadata costs 30 ms to import
+        from importlib.metadata import PackageNotFoundError, version
 
-    glibc serves blocks above its mmap threshold (128 KiB, adapting up to 32 MiB) with
-    fresh zero pages and unmaps them when freed. The film batch of a harmonic-balance
-    residual allocates and frees a few such arrays per call (the band factors of all
-    samples, about 3 MB), and the page faults of touching them again cost a fifth of
-    its time. Raise both thresholds unless the user has set glibc's own variables
-    ``MALLOC_MMAP_THRESHOLD_`` / ``MALLOC_TRIM_THRESHOLD_`` (the way to opt out). A
-    no-op off glibc.
-    """
-    import ctypes
-    import sys
-
-    if sys.platform != "linux" or any(
-        v in os.environ for v in ("MALLOC_MMAP_THRESHOLD_", "MALLOC_TRIM_THRESHOLD_")
-    ):
-        return
-    try:
-        mallopt = ctypes.CDLL(None).mallopt
-    except (OSError, AttributeError):
-        return
-    m_trim_threshold, m_mmap_threshold = -1, -3  # glibc <malloc.h>
-    mallopt(m_mmap_threshold, 64 << 20)
-    mallopt(m_trim_threshold, 256 << 20)
-
-
-_keep_freed_memory()
-
-from importlib.metadata import PackageNotFoundError, version  # noqa: E402
-
-try:
-    __version__ = version("texstab")
-except PackageNotFoundError:  # running from a source tree that is not installed
-    __version__ = "0.0.0+unknown"
+        try:
+            value = version("texstab")
+        except PackageNotFoundError:  # running from a source tree that is not installed
+            value = "0.0.0+unknown"
+        globals()["__version__"] = value
+        return value
+    return _getattr(name)

@@ -17,6 +17,10 @@ from typing import Any
 import numpy as np
 import scipy
 
+from texstab.process import configure_process
+
+configure_process()  # the heap thresholds the command runs with (docs/performance.md)
+
 
 def interleaved(
     funcs: Mapping[str, Callable[[], Any]], number: int, repeats: int

@@ -8,7 +8,9 @@ Prints a markdown table (docs/reproduction.md):
 from __future__ import annotations
 
 # isort: skip_file
-import texstab  # noqa: F401  (first: single-threaded BLAS before numpy loads)
+from texstab.process import configure_process
+
+configure_process()  # first, as the command does: one BLAS thread, heap thresholds
 
 import dataclasses
 

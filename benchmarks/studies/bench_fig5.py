@@ -8,7 +8,9 @@ Targets: <= 60 s on 2 workers, speed-up over 1 worker >= 1.8x.
 from __future__ import annotations
 
 # isort: skip_file
-import texstab  # noqa: F401  (first: single-threaded BLAS before numpy loads)
+from texstab.process import configure_process
+
+configure_process()  # first, as the command does: one BLAS thread, heap thresholds
 
 import tempfile
 import time

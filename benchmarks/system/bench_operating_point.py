@@ -10,7 +10,9 @@ film solve with its exact Jacobian, measured in the same process.
 from __future__ import annotations
 
 # isort: skip_file
-import texstab  # noqa: F401  (first: single-threaded BLAS before numpy loads)
+from texstab.process import configure_process
+
+configure_process()  # first, as the command does: one BLAS thread, heap thresholds
 
 import sys
 from pathlib import Path

@@ -1,7 +1,10 @@
 """Generic harmonic balance (AFT, exact condensation, Newton) and Floquet stability.
 
 Knows nothing of bearings or rotors: any ``M x'' + C x' + K x = f_ext + f_nl``
-with an autonomous nonlinear force on a subset of DOFs. See ``docs/theory/hbm.md``.
+with an autonomous nonlinear force on a subset of DOFs: :func:`solve_hbm`, Floquet
+multipliers (:func:`floquet_hbm`, :func:`floquet_hill`), pseudo-arclength
+continuation with bifurcation location (:func:`continue_branch`) and the stability
+threshold search (:func:`find_threshold`). See ``docs/theory/hbm.md``.
 """
 
 from texstab.hbm.aft import AFTResult, aft
@@ -10,6 +13,7 @@ from texstab.hbm.condensation import (
     SingularDynamicStiffnessError,
     condense,
 )
+from texstab.hbm.continuation import BifurcationPoint, Branch, continue_branch
 from texstab.hbm.floquet import (
     FloquetResult,
     classify_multipliers,
@@ -37,13 +41,17 @@ from texstab.hbm.solver import (
     solve_hbm,
 )
 from texstab.hbm.system import Excitation, LinearSystem
+from texstab.hbm.threshold import Evaluation, Outcome, ThresholdResult, find_threshold
 
 __all__ = [
     "AFTResult",
+    "BifurcationPoint",
+    "Branch",
     "CallableForce",
     "CondensedSystem",
     "CraigBampton",
     "CubicSprings",
+    "Evaluation",
     "Excitation",
     "FloquetResult",
     "ForceEvaluationError",
@@ -52,14 +60,18 @@ __all__ = [
     "HBMResult",
     "LinearSystem",
     "NonlinearForce",
+    "Outcome",
     "PolynomialForce",
     "Residual",
     "SingularDynamicStiffnessError",
+    "ThresholdResult",
     "aft",
     "build_problem",
     "classify_multipliers",
     "condense",
+    "continue_branch",
     "craig_bampton",
+    "find_threshold",
     "floquet_from_jacobians",
     "floquet_hbm",
     "floquet_hill",

@@ -22,6 +22,7 @@ from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
 
+from texstab.process import prepare_worker_process
 from texstab.store.hdf5 import ResultStore
 from texstab.store.records import ParamValue, PointRecord, canonical_param, point_key
 
@@ -87,6 +88,7 @@ def execute_task(function: Callable[[Task], PointRecord], task: Task) -> PointRe
     time of the call. A function returning something other than a record of
     this task's key and index gives a failed record saying so.
     """
+    prepare_worker_process()  # a worker process applies texstab's process settings once
     start = time.perf_counter()
     try:
         record = function(task)
