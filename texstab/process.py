@@ -39,8 +39,9 @@ from dataclasses import dataclass
 BLAS_THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 #: glibc's own heap variables; if either is set, texstab leaves the heap alone.
 HEAP_VARIABLES = ("MALLOC_MMAP_THRESHOLD_", "MALLOC_TRIM_THRESHOLD_")
-#: glibc ``mallopt`` thresholds texstab sets [bytes].
+#: glibc ``M_MMAP_THRESHOLD`` texstab sets [bytes]: larger blocks come from ``mmap``.
 MMAP_THRESHOLD_BYTES = 64 << 20
+#: glibc ``M_TRIM_THRESHOLD`` texstab sets [bytes]: free heap kept before returning it.
 TRIM_THRESHOLD_BYTES = 256 << 20
 _M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3  # glibc <malloc.h>
 
@@ -114,3 +115,16 @@ def prepare_worker_process() -> None:
         return
     configure_process()
     _worker_configured = True
+
+
+__all__ = [
+    "BLAS_THREAD_VARIABLES",
+    "HEAP_VARIABLES",
+    "MMAP_THRESHOLD_BYTES",
+    "TRIM_THRESHOLD_BYTES",
+    "ProcessSettings",
+    "configure_process",
+    "keep_freed_memory",
+    "prepare_worker_process",
+    "single_threaded_blas",
+]

@@ -35,6 +35,7 @@ def _segments(x: np.ndarray, y: np.ndarray, stable: np.ndarray, ax: plt.Axes, co
 
 
 def continuation_figure(records: list[PointRecord], title: str) -> plt.Figure:
+    """Fig. 4: amplitude along each stored branch (stable solid) and the bifurcation multipliers."""
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 4.8), gridspec_kw={"width_ratios": [3, 2]})
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     parameter = "parameter"
@@ -132,6 +133,7 @@ def threshold_figure(store: ResultStore, title: str) -> plt.Figure:
 
 
 def grid_figure(records: list[PointRecord], title: str) -> plt.Figure:
+    """A grid study: amplitude and spectral radius against its first parameter, per group."""
     fig, (ax, bx) = plt.subplots(2, 1, figsize=(7, 7), sharex=True)
     ok = [r for r in records if r.ok]
     if ok:
