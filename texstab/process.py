@@ -30,7 +30,6 @@ What it sets, and why (measured in ``docs/performance.md``):
 from __future__ import annotations
 
 import ctypes
-import multiprocessing
 import os
 import sys
 from dataclasses import dataclass
@@ -110,6 +109,8 @@ def prepare_worker_process() -> None:
     (``backend="serial"``, or loky with one worker, run tasks in the caller's own
     process, which texstab does not change) and after the first call.
     """
+    import multiprocessing  # loaded anyway in a worker process
+
     global _worker_configured
     if _worker_configured or multiprocessing.parent_process() is None:
         return
