@@ -89,3 +89,21 @@ def test_study_block_reproduces_the_reference_store(tmp_path, monkeypatch) -> No
     assert compare_stores(tmp_path / "quick-fig5.h5", ROOT / "results/reference/quick-fig5.h5",
                           rtol=1e-9) == []
     assert list((tmp_path / "figures").glob("*.png"))
+
+
+def test_run_study_file_refuses_a_configuration_without_study(tmp_path) -> None:
+    import texstab
+
+    with pytest.raises(texstab.ConfigError, match=r"^study .*no `study:` section"):
+        texstab.run_study_file(None, tmp_path / "out.h5")
+    assert not (tmp_path / "out.h5").exists()
+
+
+def test_run_study_file_refuses_to_replace_a_file_unless_asked(tmp_path) -> None:
+    import texstab
+
+    existing = tmp_path / "out.h5"
+    existing.write_bytes(b"not mine")
+    with pytest.raises(FileExistsError, match="use --resume to continue it or --overwrite"):
+        texstab.run_study_file(ROOT / "studies" / "quick-fig5.yaml", existing)
+    assert existing.read_bytes() == b"not mine"

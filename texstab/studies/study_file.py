@@ -10,12 +10,12 @@ What ``texstab sweep`` and ``texstab bisect-unbalance`` do, callable from Python
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 from texstab.config.build import build_config, load_source, reference_rotor_text
 from texstab.config.source import ConfigError
-from texstab.store import PointRecord
 from texstab.studies.runner import run_study
 
 
@@ -40,13 +40,9 @@ def run_study_file(
     output: str | Path | None = None,
     *,
     overrides: Sequence[str] = (),
-    workers: int = 2,
-    backend: str = "loky",
-    scheduler: str | None = None,
     resume: bool = False,
     overwrite: bool = False,
-    quiet: bool = False,
-    on_record: Callable[[PointRecord], None] | None = None,
+    **options: Any,
 ) -> Path:
     """Run (or resume) the ``study:`` section of ``config`` into an HDF5 file; return its path.
 
@@ -56,13 +52,12 @@ def run_study_file(
         output: the results file; default ``results/<name>.h5`` (the configuration's
             ``name``, else the file's stem, else ``study``). Its directory is created.
         overrides: ``PATH=VALUE`` assignments as the command's ``--set``.
-        workers, backend, scheduler: parallel execution (``"loky"``, ``"dask"``,
-            ``"serial"``; a Dask scheduler address), see
-            :func:`texstab.studies.dispatch.run_tasks`.
         resume: continue the study in an existing ``output`` (a missing file starts it).
         overwrite: replace an existing ``output``.
-        quiet: no progress display.
-        on_record: called with every point record once it is stored.
+        options: how to run, as in :func:`~texstab.studies.runner.run_study`:
+            ``workers=2``, ``backend="loky"`` (or ``"dask"``, ``"serial"``),
+            ``scheduler`` (a Dask scheduler address), ``quiet=False`` (no progress
+            display), ``on_record`` (called with every point once it is stored).
 
     Raises :class:`~texstab.config.ConfigError` when the configuration is invalid or
     has no study, :class:`FileExistsError` when ``output`` exists and neither
@@ -88,14 +83,10 @@ def run_study_file(
             cfg,
             study_text(config, overrides),
             target,
-            workers=workers,
-            backend=backend,
-            scheduler=scheduler,
             resume=resume and target.exists(),
             overwrite=overwrite,
-            quiet=quiet,
-            on_record=on_record,
             src=src,
+            **options,
         )
     except KeyboardInterrupt:
         raise StudyInterrupted(target) from None
