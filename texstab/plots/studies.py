@@ -15,9 +15,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
@@ -40,6 +37,7 @@ def _segments(x: np.ndarray, y: np.ndarray, stable: np.ndarray, ax: plt.Axes, co
 
 
 def continuation_figure(records: list[PointRecord], title: str) -> plt.Figure:
+    """Fig. 4: amplitude along each stored branch (stable solid) and the bifurcation multipliers."""
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 4.8), gridspec_kw={"width_ratios": [3, 2]})
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     parameter = "parameter"
@@ -166,6 +164,7 @@ def threshold_figure(store: ResultStore, title: str) -> plt.Figure:
 
 
 def grid_figure(records: list[PointRecord], title: str) -> plt.Figure:
+    """A grid study: amplitude and spectral radius against its first parameter, per group."""
     fig, (ax, bx) = plt.subplots(2, 1, figsize=(7, 7), sharex=True)
     ok = [r for r in records if r.ok]
     if ok:
