@@ -16,7 +16,10 @@ Scaling: each residual row is divided by the infinity norm of the same row of
 the Jacobian at the initial guess, so the scaled residual ``s * R`` has the units
 of the unknowns (a displacement error). Convergence:
 ``||s R||_2 <= tol * max(||X_r||_2, ||s G||_2) + atol``; ``residual_norms``
-records ``||s R||_2 / max(||X_r||_2, ||s G||_2)``.
+records ``||s R||_2 / max(||X_r||_2, ||s G||_2)``.  A non-finite norm (overflow of
+absurd magnitudes, NaN forces) is never a convergence: at the initial guess the
+result is ``converged=False`` with the reason (and no norm recorded), at a trial
+point the step is rejected.
 
 Globalisation: Newton direction, then backtracking line search on ``||s R||_2``
 (Armijo sufficient decrease with ``c = 1e-4``, safeguarded quadratic
@@ -414,14 +417,18 @@ def solve_hbm(
 
     row_norm = np.max(np.abs(res.jacobian), axis=1)
     scale = 1.0 / np.where(row_norm > 0.0, row_norm, 1.0)
-    ref_exc = np.linalg.norm(scale * problem.excitation.ravel())
+    with np.errstate(over="ignore"):
+        ref_exc = np.linalg.norm(scale * problem.excitation.ravel())
 
     def measure(xk: np.ndarray, rk: Residual) -> tuple[float, float]:
-        ref = max(np.linalg.norm(xk), ref_exc)
-        phi = float(np.linalg.norm(scale * rk.value.ravel()))
+        with np.errstate(over="ignore", invalid="ignore"):  # non-finite: handled by the caller
+            ref = max(np.linalg.norm(xk), ref_exc)
+            phi = float(np.linalg.norm(scale * rk.value.ravel()))
         return phi, ref
 
     phi, ref = measure(x, res)
+    if not (np.isfinite(phi) and np.isfinite(ref)):
+        return finish(x, False, _non_finite(phi, ref, "at the initial guess"), 0, [], res)
     norms = [phi / ref if ref > 0 else phi]
     for it in range(max_iter + 1):
         if phi <= tol * ref + atol:
@@ -442,8 +449,12 @@ def solve_hbm(
             try:
                 res_t = evaluate(trial)
                 phi_t, ref_t = measure(trial, res_t)
-                accept = phi_t <= (1.0 - 1e-4 * alpha) * phi
-                reason = f"residual {phi_t / ref_t:.3e} did not decrease"
+                if np.isfinite(phi_t) and np.isfinite(ref_t):
+                    accept = phi_t <= (1.0 - 1e-4 * alpha) * phi
+                    reason = f"residual {phi_t / ref_t:.3e} did not decrease"
+                else:  # overflow or NaN at the trial point: a rejected step, never a solution
+                    reason = _non_finite(phi_t, ref_t, "at the trial point")
+                    accept, phi_t = False, np.inf
             except ForceEvaluationError as err:
                 accept, phi_t = False, np.inf
                 reason = f"nonlinear force failed: {err}"
@@ -475,4 +486,12 @@ def solve_hbm(
         max_iter,
         norms,
         res,
+    )
+
+
+def _non_finite(phi: float, ref: float, where: str) -> str:
+    """Why a residual measure cannot decide convergence (overflow or NaN)."""
+    return (
+        f"non-finite residual norm {phi:g} (reference norm {ref:g}) {where}: the "
+        "excitation or the unknowns overflow (absurd magnitudes?) or the force is NaN"
     )
