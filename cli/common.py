@@ -5,6 +5,7 @@ from __future__ import annotations
 import functools
 import json
 import math
+import re
 from collections.abc import Callable
 from typing import Any
 
@@ -13,6 +14,11 @@ import numpy as np
 from rich.console import Console
 
 from texstab.config import Config, ConfigError, UnitError, load_config, parse_quantity
+from texstab.film.errors import FilmContactError, FilmConvergenceError
+from texstab.hbm.condensation import SingularDynamicStiffnessError
+from texstab.hbm.nonlinear import ForceEvaluationError
+from texstab.store import StoreError
+from texstab.system.equilibrium import EquilibriumError
 
 console = Console(highlight=False)
 
@@ -54,6 +60,8 @@ def _jsonable(obj: Any) -> Any:
         return _jsonable(obj.tolist())
     if isinstance(obj, np.generic):
         return _jsonable(obj.item())
+    if isinstance(obj, complex):
+        return [_jsonable(obj.real), _jsonable(obj.imag)]
     if isinstance(obj, float) and not math.isfinite(obj):
         raise ValueError(f"refusing to write a non-finite number to JSON: {obj}")
     return obj
@@ -64,8 +72,51 @@ def emit_json(data: dict[str, Any]) -> None:
     click.echo(json.dumps(_jsonable(data), indent=2))
 
 
+#: texstab's own exception types that mean "this input cannot be computed", each with
+#: the prefix of its one-line message.  Anything else (a plain ValueError, TypeError,
+#: ...) is a bug and keeps its traceback.
+LIBRARY_ERRORS: tuple[tuple[type[BaseException], str], ...] = (
+    (StoreError, "results file error"),
+    (EquilibriumError, "error"),
+    (FilmContactError, "error"),
+    (FilmConvergenceError, "error"),
+    (ForceEvaluationError, "error"),
+    (SingularDynamicStiffnessError, "error"),
+)
+
+_HDF5_IO = re.compile(
+    r"filename = '(?P<file>[^']*)'.*?errno = (?P<errno>\d+), error message = '(?P<why>[^']*)'",
+    re.S,
+)
+
+
+def file_system_error(err: BaseException) -> str | None:
+    """One line for a failed file operation, or None if ``err`` is not one.
+
+    An :class:`OSError` (permission denied, read-only file system, disk full, ...)
+    or the ``RuntimeError`` by which h5py reports a failed write of the HDF5 library
+    (it carries the file, ``errno`` and the system's message in its text).
+    """
+    if isinstance(err, OSError):
+        name = err.filename if err.filename is not None else ""
+        if err.filename2 is not None:
+            name = f"{name} -> {err.filename2}"
+        why = err.strerror or str(err)
+        code = f" (errno {err.errno})" if err.errno else ""
+        return f"{name}: {why}{code}" if name else f"{why}{code}"
+    if isinstance(err, RuntimeError):
+        m = _HDF5_IO.search(str(err))
+        if m:
+            return f"{m['file']}: {m['why']} (errno {m['errno']})"
+    return None
+
+
 class TexstabGroup(click.Group):
-    """A click group that turns configuration and input errors into clean messages."""
+    """A click group that turns configuration, library and file errors into one line.
+
+    Configuration errors exit with 2 (as click's usage errors), the others with 1;
+    exceptions that are not texstab's input errors (bugs) are not caught.
+    """
 
     def invoke(self, ctx: click.Context) -> Any:
         try:
@@ -73,6 +124,16 @@ class TexstabGroup(click.Group):
         except ConfigError as err:
             click.echo(f"configuration error: {err}", err=True)
             ctx.exit(2)
+        except tuple(cls for cls, _ in LIBRARY_ERRORS) as err:
+            prefix = next(p for cls, p in LIBRARY_ERRORS if isinstance(err, cls))
+            click.echo(f"{prefix}: {err}", err=True)
+            ctx.exit(1)
+        except (OSError, RuntimeError) as err:
+            why = file_system_error(err)
+            if why is None:
+                raise
+            click.echo(f"file system error: {why}", err=True)
+            ctx.exit(1)
 
 
 class Quantity(click.ParamType):
@@ -80,13 +141,20 @@ class Quantity(click.ParamType):
 
     A bare number is taken in ``default_unit`` when one is given (e.g. ``--speed
     2500`` is rad/s, as the option's help says); otherwise the unit is required.
+    ``sign`` restricts the value: ``"positive"`` (> 0, so ``-0`` too is refused),
+    ``"non-negative"`` (>= 0) or ``None``.
     """
 
     name = "quantity"
 
-    def __init__(self, dimension: str, default_unit: str | None = None) -> None:
+    def __init__(
+        self, dimension: str, default_unit: str | None = None, sign: str | None = None
+    ) -> None:
+        if sign not in (None, "positive", "non-negative"):
+            raise ValueError(f"sign must be None, 'positive' or 'non-negative', got {sign!r}")
         self.dimension = dimension
         self.default_unit = default_unit
+        self.sign = sign
 
     def convert(
         self, value: Any, param: click.Parameter | None, ctx: click.Context | None
@@ -102,23 +170,28 @@ class Quantity(click.ParamType):
             if self.default_unit is not None:
                 text = f"{text} {self.default_unit}"
         try:
-            return parse_quantity(text, self.dimension)
+            out = parse_quantity(text, self.dimension)
         except UnitError as err:
             self.fail(str(err), param, ctx)
+        if self.sign == "positive" and not out > 0.0:
+            self.fail(f"{value!r} is not positive", param, ctx)
+        if self.sign == "non-negative" and out < 0.0:
+            self.fail(f"{value!r} is negative", param, ctx)
+        return out + 0.0  # -0 is 0
 
 
 def operating_point_options(func: Callable[..., Any]) -> Callable[..., Any]:
     """``--speed`` (rad/s or with a unit) and ``--unbalance`` (with its unit), both optional."""
     func = click.option(
         "--unbalance",
-        type=Quantity("unbalance"),
+        type=Quantity("unbalance", sign="non-negative"),
         default=None,
         help="Magnitude of the first unbalance, with its unit (e.g. 0.8g*mm); "
         "default: as configured.",
     )(func)
     return click.option(
         "--speed",
-        type=Quantity("angular_speed", "rad/s"),
+        type=Quantity("angular_speed", "rad/s", sign="positive"),
         default=None,
         help="Shaft speed in rad/s (or with a unit, e.g. 24000rpm); default: config speed.",
     )(func)

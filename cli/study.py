@@ -5,13 +5,15 @@ from __future__ import annotations
 from pathlib import Path
 
 import click
+from rich.console import Console
 from rich.table import Table
 
 from texstab.config.build import build_config, load_source, reference_rotor_text
 from texstab.store import ResultStore, StoreError, describe
-from texstab.studies.runner import run_study
+from texstab.studies.outcome import StudyOutcome, study_outcome
+from texstab.studies.runner import planned_count, run_study
 
-from .common import console, set_option
+from .common import console, emit_json, file_system_error, set_option
 from .modes import parse_speeds
 
 
@@ -56,6 +58,16 @@ def execution_options(func):
     return func
 
 
+#: ``--json`` of the commands that run a study (the document: docs/commands.md).
+json_option = click.option(
+    "--json",
+    "as_json",
+    is_flag=True,
+    help="Print the study's counts, failures, curves and points as JSON on stdout "
+    "(implies --quiet).",
+)
+
+
 def _run(
     config: str | None,
     overrides: tuple[str, ...],
@@ -66,6 +78,7 @@ def _run(
     resume: bool,
     overwrite: bool,
     quiet: bool,
+    as_json: bool = False,
 ) -> None:
     src = load_source(config, overrides)
     cfg = build_config(src)
@@ -91,21 +104,78 @@ def _run(
             scheduler=scheduler,
             resume=resume and target.exists(),
             overwrite=overwrite,
-            quiet=quiet,
+            quiet=quiet or as_json,
             src=src,
         )
     except StoreError as err:
         raise click.ClickException(str(err)) from None
     except KeyboardInterrupt:
-        console.print(f"interrupted: the finished points are in {target}; continue with --resume")
+        click.echo(
+            f"interrupted: the finished points are in {target}; continue with --resume", err=True
+        )
         raise SystemExit(130) from None
-    if not quiet:
-        console.print(f"results written to {target}")
+    except (OSError, RuntimeError) as err:
+        why = file_system_error(err)
+        if why is None:
+            raise
+        kept = f"the points stored in {target} are intact: " if target.exists() else ""
+        raise click.ClickException(
+            f"cannot write the results: {why}; {kept}fix the cause and run again"
+            + (" with --resume" if target.exists() else "")
+        ) from None
+    outcome = study_outcome(target)
+    if as_json:
+        emit_json(outcome_document(outcome, planned_count(cfg)))
+    else:
+        _print_failures(outcome, quiet)
+        if not quiet:
+            console.print(f"results written to {target}")
+    if outcome.all_failed:
+        if not as_json:
+            click.echo(f"error: every point of the study failed ({target})", err=True)
+        raise SystemExit(1)
+
+
+def outcome_document(outcome: StudyOutcome, planned: int) -> dict:
+    """The ``--json`` document of a study run (see docs/commands.md)."""
+    return {
+        "file": outcome.path,
+        "kind": outcome.kind,
+        "finished": bool(outcome.finished),
+        "counts": {
+            "planned": planned,
+            "stored": outcome.n_points,
+            "ok": outcome.n_ok,
+            "failed": outcome.n_failed,
+        },
+        "failure_reasons": [
+            {"reason": reason, "points": n} for reason, n in outcome.failure_reasons()
+        ],
+        "results": {
+            r.name: {"arrays": r.arrays, "scalars": r.scalars, "strings": r.strings}
+            for r in outcome.results
+        },
+        "points": list(outcome.points),
+    }
+
+
+def _print_failures(outcome: StudyOutcome, quiet: bool, shown: int = 5) -> None:
+    """The failed points' reasons, grouped (always printed when every point failed)."""
+    if not outcome.n_failed or (quiet and not outcome.all_failed):
+        return
+    reasons = outcome.failure_reasons()
+    out = Console(stderr=True, highlight=False) if outcome.all_failed else console
+    out.print(f"{outcome.n_failed} of {outcome.n_points} points failed:")
+    for reason, n in reasons[:shown]:
+        out.print(f"  {n} x {reason}")
+    if len(reasons) > shown:
+        out.print(f"  ... and {len(reasons) - shown} other reasons (texstab info {outcome.path})")
 
 
 @click.command()
 @click.argument("study", type=click.Path(dir_okay=False, exists=True))
 @execution_options
+@json_option
 def sweep(study: str, **options) -> None:
     """Run the parametric study defined in STUDY (a configuration with a `study:` section)."""
     _run(study, **options)
@@ -135,6 +205,7 @@ def sweep(study: str, **options) -> None:
     help="Relative tolerance on the threshold unbalance.",
 )
 @execution_options
+@json_option
 def bisect_unbalance(
     config: str | None,
     speeds: str,

@@ -373,7 +373,16 @@ def find_threshold(
             status = "all stable" if direction == "down" else "all unstable"
             failed_top = direction == "up" and not max(recs, key=lambda r: r.u).ok
             status = "failed" if failed_top else status
-            return result(status, None, f"no bracket after {max_expansions} expansions")
+            why = f"no bracket after {max_expansions} expansions"
+            failures = [r for r in recs if not r.ok]
+            if failures:
+                last = failures[-1]
+                share = "every" if len(failures) == len(recs) else f"{len(failures)} of the"
+                why += (
+                    f"; {share} {len(recs)} evaluations failed, the last at "
+                    f"u={last.u:.6g}: {last.reason}"
+                )
+            return result(status, None, why)
         search.run(trial)
         expansions += 1
 

@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from texstab.config import Config, TextureConfig
+from texstab.config import Config, ConfigError, TextureConfig
 from texstab.config.build import build_config, flow_yaml
 from texstab.config.dump import dump_config
 from texstab.config.source import Source, apply_override
@@ -183,6 +183,27 @@ def planned_count(cfg: Config) -> int:
     return len(variants) * len(values)
 
 
+def check_study(cfg: Config) -> None:
+    """Refuse, before any work, a study none of whose points could be computed.
+
+    Raises:
+        ConfigError: no bearing; or a threshold study (``bisect-unbalance``,
+            ``texture-sweep``) without an unbalance, whose magnitude it searches.
+    """
+    study = cfg.study
+    assert study is not None
+    if not cfg.bearings:
+        raise ConfigError(
+            "bearings", f"a {study.kind} study needs at least one bearing: none is configured"
+        )
+    if study.kind in ("bisect-unbalance", "texture-sweep") and not cfg.unbalance:
+        raise ConfigError(
+            "unbalance",
+            f"a {study.kind} study searches the magnitude of the first unbalance, and none "
+            "is configured: add an `unbalance` entry (position, magnitude, phase)",
+        )
+
+
 @contextlib.contextmanager
 def _backend(backend: str, workers: int, scheduler: str | None) -> Iterator[str | None]:
     """One Dask cluster for the whole study (waves reuse it); loky reuses its pool anyway."""
@@ -215,6 +236,7 @@ def run_study(
     study: StudyConfig | None = cfg.study
     if study is None:
         raise ValueError("the configuration has no `study:` section")
+    check_study(cfg)
     output = Path(output)
     fp = fingerprint(dump_config(cfg))
     if resume:

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from texstab.config import Config
+from texstab.config import Config, ConfigError
 from texstab.film.bearing import FilmBearing
 from texstab.hbm.system import Excitation, LinearSystem
 from texstab.rotor.assembly import RotorModel
@@ -46,7 +46,9 @@ class RotorBearingSystem:
     @classmethod
     def from_config(cls, cfg: Config) -> RotorBearingSystem:
         if not cfg.bearings:
-            raise ValueError("the configuration has no bearings")
+            raise ConfigError(
+                "bearings", "the rotor-bearing system needs a bearing: none is configured"
+            )
         rotor = rotor_model(cfg)
         nodes = tuple(rotor.node_at(b.position) for b in cfg.bearings)
         nl = np.array([4 * n + k for n in nodes for k in range(4)], dtype=int)
