@@ -477,6 +477,8 @@ def bearing(
         )
     if attitude is not None and (load is not None or sweep is not None):
         raise click.BadParameter("goes with --eccentricity or --tilt only", param_hint="--attitude")
+    if attitude is not None and not np.isfinite(attitude):
+        raise click.BadParameter(f"{attitude} is not finite", param_hint="--attitude")
     cfg, index = _load(config, overrides, name, texture)
     omega = speed if speed is not None else cfg.speed
     if omega is None:

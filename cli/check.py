@@ -57,6 +57,9 @@ def check(cfg: Config, as_json: bool) -> None:
     t.add_row("polar inertia", f"{s.polar_inertia:.4e} kg m^2")
     t.add_row("diametral inertia (about CG)", f"{s.diametral_inertia:.4e} kg m^2")
     console.print(t)
+    def share(force: float) -> str:
+        return f"{force / s.weight:.1%}" if s.weight > 0.0 else "-"
+
     r = Table(title="static reactions (bearings rigid, couplings as springs)")
     for col in ("support", "position [mm]", "node", "vertical reaction [N]", "share of weight"):
         r.add_column(col, justify="right" if col != "support" else "left")
@@ -67,17 +70,20 @@ def check(cfg: Config, as_json: bool) -> None:
             f"{b.position * 1e3:.2f}",
             str(s.bearing_nodes[b.name]),
             f"{f:.5f}",
-            f"{f / s.weight:.1%}",
+            share(f),
         )
     for c in cfg.couplings:
         f = s.coupling_reactions[c.name]
         r.add_row(
-            f"coupling {c.name}", f"{c.position * 1e3:.2f}", "", f"{f:.3e}", f"{f / s.weight:.1%}"
+            f"coupling {c.name}", f"{c.position * 1e3:.2f}", "", f"{f:.3e}", share(f)
         )
     console.print(r)
-    console.print(
-        f"equilibrium check: |sum of reactions - weight| / weight = {check_balance(s):.1e}"
-    )
+    if s.weight > 0.0:
+        console.print(
+            f"equilibrium check: |sum of reactions - weight| / weight = {check_balance(s):.1e}"
+        )
+    else:
+        console.print("no weight (gravity 0): no static load on the supports")
     if cfg.bearings:
         t = Table(title="bearings")
         for col in (

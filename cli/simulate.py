@@ -76,6 +76,8 @@ def simulate(
         raise click.UsageError("no speed: give --speed or set `speed` in the configuration")
     if revolutions < 1 or steps < 8:
         raise click.BadParameter("need --revolutions >= 1 and --steps >= 8")
+    if not np.isfinite(perturbation):
+        raise click.BadParameter(f"{perturbation} is not finite", param_hint="--perturbation")
     system = RotorBearingSystem.from_config(cfg)
     try:
         sim = run_simulation(
@@ -91,7 +93,8 @@ def simulate(
         raise click.ClickException(str(err)) from None
     op = solve_operating_point(system, speed, unbalance)
     names = [b.name for b in cfg.bearings]
-    amps = {n: sim.last_revolution_amplitude(i) for i, n in enumerate(names)}
+    # a run that stopped has no "last revolution" of the asked history: no orbit radius
+    amps = {n: sim.last_revolution_amplitude(i) for i, n in enumerate(names)} if sim.ok else {}
     hbm_amps = {n: op.amplitudes.get(f"orbit_{n}") for n in names} if op.ok else {}
     if plot:
         save(
@@ -109,6 +112,8 @@ def simulate(
         )
     summary = {
         "speed_rad_s": speed,
+        "ok": sim.ok,
+        "revolutions": revolutions,
         "revolutions_done": float((sim.t[-1] - sim.t[0]) * speed / (2 * np.pi)),
         "steps_per_revolution": steps,
         "start": start,
@@ -123,18 +128,26 @@ def simulate(
         "n_film_solves": sim.n_film_solves,
         "wall_s": sim.wall_s,
     }
+    if not (sim.ok and np.isfinite(summary["periodicity_defect"])):
+        summary["periodicity_defect"] = None
     if as_json:
-        if not np.isfinite(summary["periodicity_defect"]):
-            summary["periodicity_defect"] = None
         emit_json(summary)
+        if not sim.ok:
+            raise SystemExit(1)
         return
     console.print(
         f"[bold]{config_label(cfg)}[/bold]: {summary['revolutions_done']:.1f} "
         f"revolutions at {speed:g} rad/s from {start}, {steps} steps/rev, "
         f"{sim.wall_s:.1f} s, {sim.n_film_solves} film solves"
     )
-    if sim.failure:
-        console.print(f"[red]{sim.failure}[/red]")
+    if not sim.ok:
+        console.print(
+            f"[red]failed[/red] after {summary['revolutions_done']:.2f} of {revolutions} "
+            f"revolutions: {sim.failure}"
+        )
+        if plot:
+            console.print(f"plot of the history up to the failure written to {plot}")
+        raise SystemExit(1)
     for n in names:
         ref = (
             f" (HBM: {hbm_amps[n]:.5f}, {'stable' if op.stable else 'unstable'})"

@@ -68,6 +68,11 @@ class Simulation:
     steps_per_revolution: int
     clearances: np.ndarray
 
+    @property
+    def ok(self) -> bool:
+        """The run completed all its revolutions (``failure`` is empty)."""
+        return not self.failure
+
     def last_revolution_amplitude(self, bearing: int = 0) -> float:
         """max |u - mean u| / C over the last revolution at a bearing (the HBM ``orbit_*``)."""
         k = self.steps_per_revolution

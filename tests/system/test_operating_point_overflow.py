@@ -1,0 +1,32 @@
+"""An overflowing operating point is a failed point with its reason (issue 12, review item 4).
+
+A grid used to store ``unbalance 1e160 g mm`` as ok with ``residual_norms = [nan]``.
+The job's unbalance is given directly (as a study task does), so the configuration's
+own magnitude limits are not what is tested here.
+"""
+
+import numpy as np
+
+from texstab.config import load_config
+from texstab.store import point_key
+from texstab.studies.dispatch import Task
+from texstab.studies.points import OperatingPointJob, operating_point_record
+from texstab.system.operating_point import solve_operating_point
+
+ABSURD = 1e154  # kg m = 1e160 g mm: every entry finite, the excitation's 2-norm overflows
+
+
+def test_overflowing_unbalance_is_a_failure_with_finite_data(reference_system):
+    op = solve_operating_point(reference_system, 2500.0, ABSURD)
+    assert not op.ok and not op.converged
+    assert "non-finite residual norm" in op.failure
+    assert np.all(np.isfinite(op.residual_norms))
+
+
+def test_grid_point_with_overflow_is_stored_as_failed():
+    params = {"speed": 2500.0, "unbalance": ABSURD}
+    job = OperatingPointJob(config=load_config(), speed=2500.0, unbalance=ABSURD)
+    record = operating_point_record(Task(key=point_key(params), index=0, params=params,
+                                         payload=job))
+    assert record.status == "failed" and "non-finite residual norm" in record.reason
+    assert all(np.all(np.isfinite(a)) for a in record.arrays.values())
