@@ -13,6 +13,7 @@ from texstab.config import Config, ConfigError, build_config, load_source
 from texstab.config.source import apply_override
 from texstab.film.bearing import FilmBearing
 from texstab.film.characteristics import BearingCharacteristics, characteristics_at, equilibrium
+from texstab.film.coefficients import coefficients_over_speed
 from texstab.film.errors import FilmContactError, FilmConvergenceError
 from texstab.film.jfo import solve_jfo
 from texstab.film.reynolds import min_plain_film
@@ -425,6 +426,14 @@ def _fail(option: str, err: Exception) -> click.UsageError:
     help="Shaft speed in rad/s (or with a unit, e.g. 24000rpm); default: config speed.",
 )
 @click.option(
+    "--speeds",
+    default=None,
+    metavar="A:B:N",
+    help="With --load or --eccentricity: the eight stiffness and damping coefficients at "
+    "N speeds from A to B rad/s, as a table (--json, --csv); see docs/commands.md.",
+)
+@click.option("--csv", "as_csv", is_flag=True, help="With --speeds: print the table as CSV.")
+@click.option(
     "--cavitation",
     type=click.Choice(("reynolds", "jfo")),
     default=None,
@@ -455,6 +464,8 @@ def bearing(
     tilt: str | None,
     sweep: str | None,
     speed: float | None,
+    speeds: str | None,
+    as_csv: bool,
     cavitation: str | None,
     texture: str | None,
     as_json: bool,
@@ -479,6 +490,10 @@ def bearing(
         raise click.BadParameter("goes with --eccentricity or --tilt only", param_hint="--attitude")
     if attitude is not None and not np.isfinite(attitude):
         raise click.BadParameter(f"{attitude} is not finite", param_hint="--attitude")
+    if speeds is not None or as_csv:
+        _speed_table(config, overrides, name, texture, speeds, load, eccentricity, chosen[0],
+                     speed, cavitation, attitude, as_json, as_csv, plot)
+        return
     cfg, index = _load(config, overrides, name, texture)
     omega = speed if speed is not None else cfg.speed
     if omega is None:
@@ -547,6 +562,81 @@ def bearing(
     _print_point(head, point, label)
     if plot:
         console.print(f"pressure field written to {plot}")
+
+
+def _speed_table(config, overrides, name, texture, speeds, load, eccentricity, option,
+                 speed, cavitation, attitude, as_json, as_csv, plot) -> None:
+    """``--speeds``: the coefficients versus speed (texstab.film.coefficients)."""
+    if speeds is None:
+        raise click.UsageError("--csv goes with --speeds")
+    if option not in ("--load", "--eccentricity"):
+        raise click.BadParameter(f"goes with --load or --eccentricity, not {option}",
+                                 param_hint="--speeds")
+    for given, what in ((speed, "--speed"), (attitude, "--attitude"), (plot, "--plot")):
+        if given is not None:
+            raise click.BadParameter(f"not with {what}", param_hint="--speeds")
+    if as_json and as_csv:
+        raise click.UsageError("give one of --json and --csv")
+    values = parse_range(speeds, "--speeds", 0.0, np.inf)
+    if load is not None and not load > 0:
+        raise click.BadParameter("must be positive", param_hint="--load")
+    if eccentricity is not None and not 0.0 < eccentricity < 1.0:
+        raise click.BadParameter("must lie in (0, 1)", param_hint="--eccentricity")
+    cfg, index = _load(config, overrides, name, texture)
+    bc = cfg.bearings[index]
+    if (cavitation or bc.cavitation) != "reynolds":
+        raise click.BadParameter(
+            "the coefficients need the Reynolds film (jfo has no damping)", param_hint="--speeds"
+        )
+    film = film_bearing(cfg, index)
+    try:
+        table = coefficients_over_speed(film, values, load=load, eccentricity=eccentricity)
+    except (FilmContactError, FilmConvergenceError) as err:
+        raise _fail(option, err) from None
+    columns = {
+        "speed_rad_s": table.speeds,
+        "eccentricity": table.eccentricity,
+        "attitude_deg": table.attitude_deg,
+        "load_N": table.load,
+        **{
+            f"{k}_{'N_m' if k[0] == 'k' else 'N_s_m'}": v for k, v in table.columns().items()
+        },
+    }
+    for key, column in columns.items():
+        if not np.all(np.isfinite(column)):
+            raise click.ClickException(f"{option}: non-finite {key} (film solve failed)")
+    if as_json:
+        emit_json(
+            {
+                "bearing": bc.name,
+                "cavitation": "reynolds",
+                "texture": {"kind": bc.texture.kind, "amplitude": bc.texture.amplitude},
+                "mesh": {"n_theta": bc.mesh.n_theta, "n_zeta": bc.mesh.n_zeta},
+                "at": {"load_N": load} if load is not None else {"eccentricity": eccentricity},
+                **columns,
+            }
+        )
+        return
+    if as_csv:
+        click.echo(",".join(columns))
+        for row in zip(*columns.values(), strict=True):
+            click.echo(",".join(f"{v:.10g}" for v in row))
+        return
+    at = f"load {load:g} N" if load is not None else f"eccentricity {eccentricity:g}"
+    coeffs = table.columns()
+    parts = ((COEFFICIENTS[:4], "stiffness [N/m]"), (COEFFICIENTS[4:], "damping [N s/m]"))
+    for names, unit in parts:
+        t = Table(title=f"{config_label(cfg)}, bearing {bc.name}, {at}: {unit}")
+        for col in ("speed [rad/s]", "e/C", "attitude [deg]", *names):
+            t.add_column(col, justify="right")
+        for i, w in enumerate(table.speeds):
+            t.add_row(
+                f"{w:g}",
+                f"{table.eccentricity[i]:.4f}",
+                f"{table.attitude_deg[i]:.2f}",
+                *(f"{coeffs[k.lower()][i]:.4g}" for k in names),
+            )
+        console.print(t)
 
 
 def _pressure_plot(film, pressure, cav, omega, label, plot) -> None:
