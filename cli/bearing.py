@@ -60,6 +60,12 @@ Lund coefficients by name) and sources (which model produced each output).
 --tilt adds edge_eccentricities, moment_N_m and the 4 x 4 stiffness_full_N_m /
 damping_full (q = u_x, u_y, s_x, s_y). A sweep prints {"points": [...]} with
 the same keys. Outputs a model cannot give are null, with the reason in sources.
+
+With --load or --eccentricity, --speeds A:B:N gives the eight stiffness and
+damping coefficients at N speeds from A to B rad/s instead (Reynolds film): a
+table, or --csv / --json with the columns speed_rad_s, eccentricity,
+attitude_deg, load_N, kxx_N_m ... kyy_N_m, cxx_N_s_m ... cyy_N_s_m
+(docs/commands.md, with a recipe for a ROSS BearingElement).
 """
 
 
