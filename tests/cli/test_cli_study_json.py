@@ -64,3 +64,20 @@ def test_grid_json_points_omit_what_a_point_lacks(tmp_path):
     assert ok["scalars"]["spectral_radius"] == pytest.approx(0.7638, abs=1e-3)  # README: 0.763789
     assert failed["status"] == "failed" and "film contact" in failed["reason"]
     assert "spectral_radius" not in failed["scalars"]  # NaN in the table: absent, not null
+
+
+def test_failure_reasons_group_reasons_that_differ_in_their_numbers():
+    from texstab.studies.outcome import StudyOutcome
+
+    failures = (
+        ("a", "film contact: h0_min = -123.5 (units of C)"),
+        ("b", "film contact: h0_min = -1.61e+02 (units of C)"),
+        ("c", "harmonic balance did not converge in 40 iterations"),
+    )
+    outcome = StudyOutcome(path="x.h5", kind="grid", finished="", n_ok=1, n_failed=3,
+                           failures=failures, results=(), points=())
+    assert outcome.failure_reasons() == [
+        ("film contact: h0_min = -123.5 (units of C)", 2),
+        ("harmonic balance did not converge in 40 iterations", 1),
+    ]
+    assert not outcome.all_failed and outcome.n_points == 4
