@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+import re
 from pathlib import Path
 
 import click
@@ -218,9 +220,18 @@ def bisect_unbalance(
     """Minimum unbalance for a stable orbit at each speed (paper Fig. 5), per texture."""
     values = parse_speeds(speeds)
     items = []
-    for item in textures.split(",") if textures else []:
+    for item in textures.split(",") if textures is not None else []:
         kind, _, amp = item.strip().partition(":")
-        items.append(f"{{kind: {kind}, amplitude: {amp or 0}}}")
+        try:
+            value = float(amp or 0)
+        except ValueError:
+            value = math.nan
+        if not (re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", kind) and math.isfinite(value)):
+            raise click.BadParameter(
+                f"{item.strip()!r}: write KIND[:AMPLITUDE], e.g. transverse:0.5 or smooth",
+                param_hint="--textures",
+            )
+        items.append(f"{{kind: {kind}, amplitude: {value!r}}}")
     study = (
         f"study={{kind: bisect-unbalance, speeds: {{start: {values[0]} rad/s, "
         f"stop: {values[-1]} rad/s, count: {len(values)}}}, method: {method}, "

@@ -160,6 +160,8 @@ def test_study_without_bearings_refused_before_any_work(tmp_path):
         (("modes", "--speeds", "nan:5:3"), "--speeds"),
         (("modes", "--speeds", "-1:5:3"), "--speeds"),
         (("bearing", "--eccentricity", "0.5", "--attitude", "nan"), "--attitude"),
+        (("bisect-unbalance", "--speeds", "2500:2500:1", "--textures", "smooth}"), "--textures"),
+        (("bisect-unbalance", "--speeds", "2500:2500:1", "--textures", "a:nan"), "--textures"),
     ],
 )
 def test_non_finite_or_negative_options_are_named(args, option):
