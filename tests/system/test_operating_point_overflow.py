@@ -30,3 +30,28 @@ def test_grid_point_with_overflow_is_stored_as_failed():
                                          payload=job))
     assert record.status == "failed" and "non-finite residual norm" in record.reason
     assert all(np.all(np.isfinite(a)) for a in record.arrays.values())
+
+
+def test_non_finite_floquet_multipliers_are_a_failed_point(reference_system, monkeypatch):
+    """The monodromy of an orbit can overflow (expm of a hugely unstable state matrix):
+    eigvals then raises LinAlgError, or inf multipliers come back; either is a failed
+    point with the reason, never an exception or a NaN spectral radius."""
+    import dataclasses
+
+    import texstab.system.operating_point as module
+    from texstab.hbm.floquet import floquet_hbm
+
+    def overflowing(*args, **kwargs):
+        res = floquet_hbm(*args, **kwargs)
+        mu = res.multipliers.copy()
+        mu[0] = np.inf
+        return dataclasses.replace(res, multipliers=mu, spectral_radius=np.inf)
+
+    def raising(*args, **kwargs):
+        raise np.linalg.LinAlgError("Array must not contain infs or NaNs")
+
+    for fake, why in ((overflowing, "non-finite multipliers"), (raising, "infs or NaNs")):
+        monkeypatch.setattr(module, "floquet_hbm", fake)
+        op = solve_operating_point(reference_system, 2500.0, 1e-6)
+        assert not op.ok and why in op.failure and "Floquet" in op.failure
+        assert op.stable is None and op.spectral_radius == 0.0

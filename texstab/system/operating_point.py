@@ -215,10 +215,15 @@ def solve_operating_point(
             settings.floquet_samples or settings.samples,
             tol=settings.stability_tolerance,
         )
-    except ForceEvaluationError as err:
+    except (ForceEvaluationError, np.linalg.LinAlgError) as err:  # LinAlgError: overflow
+        fl, why = None, f"Floquet analysis failed: {err}"
+    else:
+        finite = np.all(np.isfinite(fl.multipliers)) and np.isfinite(fl.spectral_radius)
+        why = "" if finite else "Floquet analysis gave non-finite multipliers (overflow)"
+    if fl is None or why:
         return _failed(
             common,
-            f"Floquet analysis failed: {err}",
+            why,
             t0,
             forces.n_film_solves,
             **{k: v for k, v in base.items() if k not in common},
