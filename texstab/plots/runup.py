@@ -11,20 +11,21 @@ per window, frequency versus speed, colour the amplitude (log scale), with the
 
 from __future__ import annotations
 
-import matplotlib
+from typing import Any
 
-matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.colors import LogNorm
 
-from texstab.system.runup import RunUp
-
 
 def runup_figure(
-    run: RunUp, names: tuple[str, ...], title: str, threshold_speed: float | None = None
+    run: Any, names: tuple[str, ...], title: str, threshold_speed: float | None = None
 ) -> plt.Figure:
-    """The two panels of a ramp (see module docstring)."""
+    """The two panels of a ramp (see module docstring).
+
+    ``run`` is a :class:`texstab.system.runup.RunUp` (plots import no solver module:
+    only its arrays are read).
+    """
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(13, 5), gridspec_kw={"width_ratios": [1, 1.2]})
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for b, name in enumerate(names):

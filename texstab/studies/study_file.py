@@ -35,6 +35,20 @@ def study_text(config: str | Path | None, overrides: Sequence[str] = ()) -> str:
     return text
 
 
+def _target(name: str | None, config: str | Path | None, output: str | Path | None) -> Path:
+    stem = name or (Path(config).stem if config else "study")
+    return Path(output) if output else Path("results") / f"{stem}.h5"
+
+
+def study_target(
+    config: str | Path | None, output: str | Path | None = None, overrides: Sequence[str] = ()
+) -> Path:
+    """The results file :func:`run_study_file` writes for these arguments."""
+    if output:
+        return Path(output)
+    return _target(build_config(load_source(config, overrides)).name, config, output)
+
+
 def run_study_file(
     config: str | Path | None,
     output: str | Path | None = None,
@@ -71,8 +85,7 @@ def run_study_file(
     cfg = build_config(src)
     if cfg.study is None:
         raise ConfigError("study", "the configuration has no `study:` section", origin=src.origin)
-    name = cfg.name or (Path(config).stem if config else "study")
-    target = Path(output) if output else Path("results") / f"{name}.h5"
+    target = _target(cfg.name, config, output)
     target.parent.mkdir(parents=True, exist_ok=True)
     if target.exists() and not (resume or overwrite):
         raise FileExistsError(

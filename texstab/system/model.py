@@ -82,7 +82,9 @@ class RotorBearingSystem:
         """The coupled system of ``cfg`` (each computation checks the cavitation models
         it implements, :func:`check_cavitation`)."""
         if not cfg.bearings:
-            raise ValueError("the configuration has no bearings")
+            raise ConfigError(
+                "bearings", "the rotor-bearing system needs a bearing: none is configured"
+            )
         rotor = rotor_model(cfg)
         nodes = tuple(rotor.node_at(b.position) for b in cfg.bearings)
         nl = np.array([4 * n + k for n in nodes for k in range(4)], dtype=int)

@@ -78,6 +78,11 @@ class Simulation:
     angles: np.ndarray | None = None
     final_state: tuple[np.ndarray, np.ndarray] | None = None
 
+    @property
+    def ok(self) -> bool:
+        """The run completed all its revolutions (``failure`` is empty)."""
+        return not self.failure
+
     def last_revolution_amplitude(self, bearing: int = 0) -> float:
         """max |u - mean u| / C over the last revolution at a bearing (the HBM ``orbit_*``)."""
         k = self.steps_per_revolution
