@@ -151,6 +151,9 @@ class PeriodDoubling:
         That point (index in ``branch``); ``-1`` if none.
     singular_ratio : float
         ``sigma_min / sigma_max`` of the odd block at the flip (see :class:`FlipDirection`).
+    primary_stable_side : bool or None
+        The primary orbit is stable on the other side of the flip (the flip is a loss
+        of stability, not a further multiplier leaving an unstable orbit).
     """
 
     flip: BifurcationPoint
@@ -161,11 +164,18 @@ class PeriodDoubling:
     doubled_stable: bool | None
     departure_index: int
     singular_ratio: float
+    primary_stable_side: bool | None = None
 
     @property
     def consistent(self) -> bool | None:
-        """Stability of the doubled branch agrees with the criticality (None if unknown)."""
-        if self.doubled_stable is None or self.criticality == "undetermined":
+        """Stability of the doubled branch agrees with the criticality: stable iff
+        supercritical (None if unknown, or if the primary is unstable on both sides,
+        where the doubled branch inherits the other unstable multipliers)."""
+        if (
+            self.doubled_stable is None
+            or self.criticality == "undetermined"
+            or not self.primary_stable_side
+        ):
             return None
         return self.doubled_stable == (self.criticality == "supercritical")
 
@@ -195,17 +205,17 @@ def flip_criticality(
     from the Floquet-located ``flip.p`` by the discretisation error of the
     multipliers; its first step lands at ``p_1`` with ``|p_1 - p_flip|`` of that
     order. The departure point is therefore the first doubled point with
-    ``|p - p_1| > max(p_tol, |p_1 - p_flip|)``, before any fold of the doubled
-    branch (a turning point reverses the side); the direction is the sign of
-    ``p - p_1`` there (``p - p* = c a^2`` with ``a`` the odd amplitude), and the
-    stability there is beyond the reach of the multipliers' error.
+    ``|p - p_1| > max(p_tol, |p_1 - p_flip|)``: excursions of the branch within
+    that band (including turning points there) are below the resolution of the
+    branch point; the direction is the sign of ``p - p_1`` there
+    (``p - p* = c a^2`` with ``a`` the odd amplitude), and the stability there is
+    beyond the reach of the multipliers' error.
     """
     if doubled.n_points < 2:
         return 0.0, "undetermined", None, -1
     p1 = doubled.p[1]
     threshold = max(p_tol, abs(p1 - flip.p))
-    first_fold = min((f.index for f in doubled.folds), default=doubled.n_points)
-    for i in range(2, min(first_fold + 1, doubled.n_points)):
+    for i in range(2, doubled.n_points):
         dp = doubled.p[i] - p1
         if abs(dp) > threshold:
             direction = float(np.sign(dp))
@@ -290,6 +300,10 @@ def period_doubled_branch(
     side = unstable_side(primary, flip, crossing_tol)
     tol_p = p_tol if p_tol is not None else max(10.0 * flip.tolerance, 1e-9 * abs(flip.p))
     dirn, kind, stable, index = flip_criticality(flip, doubled, side, tol_p)
+    stable_side = None
+    if primary.stable is not None and side != 0:
+        k = flip.index if np.sign(primary.p[flip.index] - flip.p) != side else flip.index + 1
+        stable_side = bool(primary.stable[k])
     return PeriodDoubling(
         flip=flip,
         branch=doubled,
@@ -299,4 +313,5 @@ def period_doubled_branch(
         doubled_stable=stable,
         departure_index=index,
         singular_ratio=direction.singular_ratio,
+        primary_stable_side=stable_side,
     )

@@ -260,6 +260,8 @@ def _doubling_data(j: int, pd: PeriodDoubling, nh: int, clear: np.ndarray):
     }
     if pd.doubled_stable is not None:
         strings[pre + "stable_at_departure"] = str(pd.doubled_stable)
+    if pd.primary_stable_side is not None:
+        strings[pre + "primary_stable_side"] = str(pd.primary_stable_side)
     return arrays, strings, scalars
 
 
@@ -270,7 +272,8 @@ def branch_record(task: Task) -> PointRecord:
     ``_harmonics`` (base Omega/2, 2 Nh harmonics), ``_orbit``, ``_orbit_max``,
     ``_stable``, ``_spectral_radius``, ``_bifurcation_parameter``; strings
     ``_criticality`` (supercritical / subcritical / undetermined), ``_reason``,
-    ``_bifurcation_kinds``, ``_stable_at_departure``; scalars ``_flip_parameter``,
+    ``_bifurcation_kinds``, ``_stable_at_departure``, ``_primary_stable_side``
+    (False: the flip happens on an already unstable orbit); scalars ``_flip_parameter``,
     ``_direction`` and ``_unstable_side`` (sides of the flip in the parameter),
     ``_singular_ratio``. ``flip_criticality`` lists the criticalities; a doubled
     branch that could not be started is listed there as ``failed: <reason>``.
