@@ -51,7 +51,7 @@ def test_doubled_branch_of_the_rotor_matches_time_integration():
     one departs."""
     cfg = dataclasses.replace(load_config(QUICK), study=None)
     job = BranchJob(config=cfg, parameter="speed", start=2690.0, stop=2740.0, step=10.0,
-                    max_step=15.0, max_points=12, speed=2690.0, unbalance=0.7e-6)
+                    max_step=15.0, max_points=45, speed=2690.0, unbalance=0.7e-6)
     primary = continue_orbit(job)
     flips = [b for b in primary.bifurcations if b.kind == "flip"]
     assert primary.success and len(flips) == 1 and 2700 < flips[0].p < 2730

@@ -107,7 +107,10 @@ def _doubled(r: PointRecord, j: int, ax: plt.Axes, color, parameter: str, seen: 
             ax.plot(x[start:stop], y[start:stop], "-" if stable[start] else "--", color=color,
                     lw=0.9, alpha=0.8)
             start = i
-    ax.annotate(f"period 2 ({crit})", (x[-1], y[-1]), fontsize=7, color=color)
+    mid = x.size // 2
+    ax.annotate(f"period 2 from {r.scalars.get(pre + 'flip_parameter', np.nan):.0f} ({crit})",
+                (x[mid], y[mid]), fontsize=7, color=color, xytext=(4, -4 - 10 * j),
+                textcoords="offset points")
     kinds = [k for k in r.strings.get(pre + "bifurcation_kinds", "").split(",") if k]
     for p, kind in zip(np.asarray(r.arrays[pre + "bifurcation_parameter"]), kinds, strict=True):
         marker, name = MARKERS.get(kind, ("o", kind))
