@@ -65,7 +65,10 @@ def test_doubled_branch_of_the_rotor_matches_time_integration():
     speed = float(d.p[i])
     system = RotorBearingSystem.from_config(cfg)
     nh = cfg.solver.harmonics
-    op = solve_operating_point(system, speed, 0.7e-6, subharmonic=2,
+    doubled = dataclasses.replace(  # the doubled problem's discretisation
+        cfg.solver, harmonics=2 * nh, samples=2 * cfg.solver.samples,
+        floquet_samples=2 * (cfg.solver.floquet_samples or cfg.solver.samples))
+    op = solve_operating_point(system, speed, 0.7e-6, doubled, subharmonic=2,
                                initial=d.X[i].reshape(4 * nh + 1, -1))
     assert op.ok and op.stable == bool(d.stable[i])  # the same orbit, all DOFs recovered
     # time integration from the doubled orbit (state at t = 0)
