@@ -117,6 +117,9 @@ def simulate(
     if ramp is not None:
         if speed is not None:
             raise click.UsageError("--speed and --ramp exclude each other")
+        ctx = click.get_current_context()
+        if ctx.get_parameter_source("revolutions") == click.core.ParameterSource.COMMANDLINE:
+            raise click.UsageError("--revolutions and --ramp exclude each other (use --duration)")
         _ramp(cfg, ramp, duration, unbalance, steps, start, perturbation, window,
               whirl_threshold, threshold, as_json, plot)
         return

@@ -43,6 +43,7 @@ def test_ramp_json_and_waterfall(tmp_path):
         (("--ramp", "0:2500"), "start speed must be positive"),
         (("--ramp", "2500:2600", "--duration", "-1"), "duration must be positive"),
         (("--ramp", "2500:2600", "--speed", "2500"), "--speed and --ramp exclude each other"),
+        (("--ramp", "2500:2600", "--revolutions", "5"), "--revolutions and --ramp exclude"),
     ],
 )
 def test_bad_ramps_are_refused(args, message):
