@@ -108,3 +108,50 @@ def test_jfo_run_is_second_order_in_the_time_step():
     print(f"observed orders {orders}")
     assert 1.6 < orders[1] < 2.5
     record_validation(abs(orders[1] - 2.0))
+
+
+def _dmd_eigenvalues(points: np.ndarray, start: int, delays: int = 4, rank: int = 8) -> np.ndarray:
+    """Eigenvalues of the linear map that advances the Poincare increments (exact DMD).
+
+    ``points`` (revolutions + 1, m): the journal positions once per revolution.  Their
+    increments ``d_k = P_{k+1} - P_k`` follow the linearised one-revolution map about
+    the orbit (the unknown fixed point cancels), so the DMD of the delay-embedded
+    increments estimates its dominant multipliers without the harmonic balance.
+    """
+    inc = np.diff(points, axis=0)[start:]
+    rows = inc.shape[0] - delays + 1
+    hankel = np.hstack([inc[i : i + rows] for i in range(delays)])
+    a, b = hankel[:-1].T, hankel[1:].T
+    u, s, vt = np.linalg.svd(a, full_matrices=False)
+    r = min(rank, int(np.sum(s > s[0] * 1e-8)))
+    reduced = u[:, :r].T @ b @ vt[:r].T / s[:r]
+    return np.linalg.eigvals(reduced)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("unbalance_g_mm", [0.8, 0.9])
+def test_jfo_floquet_multiplier_is_the_simulated_growth_either_side_of_the_threshold(
+    unbalance_g_mm,
+):
+    """2500 rad/s: JFO threshold between 0.8 g mm (unstable, a pair near -1: the
+    half-speed whirl) and 0.9 g mm (stable).  The critical Floquet multiplier of the
+    hybrid rotor + film monodromy is found, within 1 %, among the multipliers that the
+    time integration shows (DMD of its Poincare increments, revolutions 10-40, from the
+    HBM orbit kicked by 2e-3 C), and the run grows or decays as Floquet says."""
+    system = _system("jfo")
+    u = unbalance_g_mm * 1e-6
+    op = solve_operating_point(system, SPEED, u)
+    assert op.ok
+    critical = op.multipliers[0]
+    sim = simulate(system, SPEED, u, revolutions=40, steps_per_revolution=64, start="hbm",
+                   perturbation=2e-3)
+    assert not sim.failure, sim.failure
+    points = sim.poincare.reshape(sim.poincare.shape[0], -1)
+    ev = _dmd_eigenvalues(points, start=10)
+    err = float(np.min(np.abs(ev - critical)) / abs(critical))
+    print(f"{unbalance_g_mm} g mm: Floquet {critical:.4f}, DMD {np.round(ev[:4], 4)}: {err:.2e}")
+    assert err < 0.01
+    inc = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    grows = inc[-5:].mean() > inc[5:10].mean()
+    assert grows == (not op.stable)
+    record_validation(err)
