@@ -1,9 +1,14 @@
 """An overflowing operating point is a failed point with its reason (issue 12, review item 4).
 
 A grid used to store ``unbalance 1e160 g mm`` as ok with ``residual_norms = [nan]``.
-The job's unbalance is given directly (as a study task does), so the configuration's
-own magnitude limits are not what is tested here.
+The job's unbalance is given directly (as a study task does).  Since the configuration
+objects validate on construction, the unbalance is refused by its magnitude limit when
+the excitation is built; the solver's own non-finite-norm check (which catches what no
+limit names) is tested in tests/hbm/test_solver_nonfinite.py.  Either way: a failure
+with its reason and finite data.
 """
+
+REFUSED = ("non-finite residual norm", "exceeds the limit")
 
 import numpy as np
 
@@ -19,7 +24,7 @@ ABSURD = 1e154  # kg m = 1e160 g mm: every entry finite, the excitation's 2-norm
 def test_overflowing_unbalance_is_a_failure_with_finite_data(reference_system):
     op = solve_operating_point(reference_system, 2500.0, ABSURD)
     assert not op.ok and not op.converged
-    assert "non-finite residual norm" in op.failure
+    assert any(why in op.failure for why in REFUSED)
     assert np.all(np.isfinite(op.residual_norms))
 
 
@@ -28,7 +33,7 @@ def test_grid_point_with_overflow_is_stored_as_failed():
     job = OperatingPointJob(config=load_config(), speed=2500.0, unbalance=ABSURD)
     record = operating_point_record(Task(key=point_key(params), index=0, params=params,
                                          payload=job))
-    assert record.status == "failed" and "non-finite residual norm" in record.reason
+    assert record.status == "failed" and any(why in record.reason for why in REFUSED)
     assert all(np.all(np.isfinite(a)) for a in record.arrays.values())
 
 
