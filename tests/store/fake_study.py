@@ -1,12 +1,13 @@
 """A small deterministic fake study, run as a subprocess by the crash tests.
 
 Usage: ``python fake_study.py OUT.h5 [--resume] [--points N] [--log LOG]
-[--die-at copy:N|replace:N] [--no-fsync]``. Prints ``started`` once the store is open and
+[--die-at WHERE:N] [--no-fsync] [--merge-min M]``. Prints ``started`` once the store is open and
 ``done`` at the end. Each point sleeps a few ms and produces arrays, scalars
 and strings that depend only on its parameters; every ninth point fails.
-``--die-at`` makes the process SIGKILL itself during its N-th store update,
-just before the temporary copy replaces the file (``copy``) or just after
-(``replace``), to hit those windows deterministically.
+``--die-at`` makes the process SIGKILL itself at a chosen step of the store
+(see :func:`_die_at`), to hit those windows deterministically. The journal
+is merged into the HDF5 file every ``--merge-min`` (default 8) points at
+first, so that merges happen during the run.
 """
 
 from __future__ import annotations
@@ -77,24 +78,50 @@ def compute(task: Task) -> PointRecord:
 
 
 def _die_at(spec: str) -> None:
+    """SIGKILL this process at the N-th journal append or the N-th atomic file replacement.
+
+    ``append:N`` just before the N-th point reaches the journal, ``appended:N`` just
+    after it is on disk (not yet reported), ``torn:N`` with half of its frame
+    written; ``merge:N`` just before the N-th replacement of the HDF5 file (the
+    first one of a new study creates it), ``merged:N`` just after it, before the
+    merged journal segments are deleted.
+    """
     where, count = spec.split(":")
-    calls = {"n": 0}
+    calls = {"append": 0, "replace": 0}
+    import texstab.store.atomic as atomic
     import texstab.store.hdf5 as store_module
 
-    original = store_module.os.replace
+    def die() -> None:
+        os.kill(os.getpid(), signal.SIGKILL)
 
-    def replace(src: os.PathLike[str] | str, dst: os.PathLike[str] | str) -> None:
-        if ".tmp-" in Path(src).name:  # the store's atomic replacement of the study file
-            calls["n"] += 1
-            if calls["n"] == int(count) and where == "copy":
-                os.kill(os.getpid(), signal.SIGKILL)
-            original(src, dst)
-            if calls["n"] == int(count) and where == "replace":
-                os.kill(os.getpid(), signal.SIGKILL)
-            return
-        original(src, dst)
+    original_append = atomic.AppendFile.append
 
-    store_module.os.replace = replace
+    def append(self: atomic.AppendFile, data: bytes) -> int:
+        calls["append"] += 1
+        hit = calls["append"] == int(count)
+        if hit and where == "append":
+            die()
+        if hit and where == "torn":
+            os.write(self._fd, data[: len(data) // 2])
+            die()
+        offset = original_append(self, data)
+        if hit and where == "appended":
+            die()
+        return offset
+
+    original_replace = store_module.replace_atomically
+
+    def replace(tmp: Path, target: Path, *, fsync: bool) -> None:
+        calls["replace"] += 1
+        hit = calls["replace"] == int(count)
+        if hit and where == "merge":
+            die()
+        original_replace(tmp, target, fsync=fsync)
+        if hit and where == "merged":
+            die()
+
+    atomic.AppendFile.append = append  # type: ignore[method-assign]
+    store_module.replace_atomically = replace  # type: ignore[assignment]
 
 
 def main(argv: list[str]) -> int:
@@ -105,12 +132,15 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--backend", default="serial")
     parser.add_argument("--die-at", default="")
     parser.add_argument("--no-fsync", action="store_true")
+    parser.add_argument("--merge-min", type=int, default=8)
     args = parser.parse_args(argv)
     if args.die_at:
         _die_at(args.die_at)
     fp = fingerprint(STUDY_TEXT, SETTINGS)
     if args.resume:
-        store = ResultStore.open_resume(args.path, fp, fsync=not args.no_fsync)
+        store = ResultStore.open_resume(
+            args.path, fp, fsync=not args.no_fsync, merge_min=args.merge_min
+        )
     else:
         store = ResultStore.create(
             args.path,
@@ -119,6 +149,7 @@ def main(argv: list[str]) -> int:
             fingerprint=fp,
             settings=SETTINGS,
             fsync=not args.no_fsync,
+            merge_min=args.merge_min,
         )
     print("started", flush=True)
     with store:

@@ -125,7 +125,7 @@ def kill_resume_compare(
     assert partial_kills >= n_kills // 2
     run_to_end(path, log)
     assert_same(comparable(path), reference)
-    assert not list(tmp_path.glob(".study.h5.tmp-*")) + list(tmp_path.glob(".study.h5.old-*"))
+    assert not leftovers(tmp_path)
 
 
 def test_random_sigkills_then_resume_give_the_uninterrupted_result(tmp_path, reference):
@@ -138,25 +138,40 @@ def test_many_random_sigkills(tmp_path, reference, seed):
     kill_resume_compare(tmp_path, reference, n_kills=40, seed=seed)
 
 
-def test_kills_inside_store_updates_then_resume(tmp_path, reference):
-    """Killed just before / just after the atomic replacement of the N-th store update.
+def leftovers(directory: Path) -> list[Path]:
+    """Temporary copies and journal segments next to the study file."""
+    return [p for p in directory.iterdir() if p.name.startswith(".study.h5.") and
+            not p.name.endswith(".lock")]
 
-    Update 1 of a new study creates the file; in a resumed run every update is a
-    point. (Without fsync, which guards against power loss, not a killed process.)
+
+def test_kills_inside_store_updates_then_resume(tmp_path, reference):
+    """Killed at each step of a journal append and of a merge, then resumed.
+
+    The first file replacement of a new study creates the file; in resumed runs they are
+    merges of the journal (every 8 points at first). (Without fsync, which guards
+    against power loss, not a killed process.)
     """
     path, log = tmp_path / "study.h5", tmp_path / "log"
-    steps = [("copy:1", 0), ("copy:9", 7), ("replace:5", 12), ("copy:1", 12)]
+    steps = [("merge:1", 0), ("append:10", 9), ("appended:3", 12), ("torn:2", 13),
+             ("merge:1", None), ("merged:1", None)]
     for window, expected in steps:
+        before = len(stored_keys(path))
         proc = launch(path, log, "--die-at", window, "--no-fsync")
         proc.communicate(timeout=60)
         assert proc.returncode == -signal.SIGKILL, window
         if expected == 0:
             assert not path.exists()  # killed before the file ever appeared
-        assert len(stored_keys(path)) == expected, window
-        assert len(list(tmp_path.glob(".study.h5.tmp-*"))) == (window.startswith("copy"))
+            continue
+        stored = len(stored_keys(path))  # opening checks the file and journal
+        if expected is not None:
+            assert stored == expected, window
+        else:
+            assert stored > before, window
+        if window.startswith("merged"):  # merged segments not yet deleted: ignored, then removed
+            assert any(".journal-" in p.name for p in leftovers(tmp_path))
     run_to_end(path, log, "--no-fsync")
     assert_same(comparable(path), reference)
-    assert not list(tmp_path.glob(".study.h5.tmp-*")) + list(tmp_path.glob(".study.h5.old-*"))
+    assert not leftovers(tmp_path)
 
 
 def test_readers_always_see_a_complete_file_while_the_study_runs(tmp_path, reference):

@@ -28,7 +28,7 @@ def study_file(new_store):
 def assert_refused(path, original: bytes | None = None):
     for opener in (
         lambda: ResultStore.open_read(path),
-        lambda: ResultStore.open_resume(path, FINGERPRINT),
+        lambda: ResultStore.open_resume(path, FINGERPRINT, verify=True),
         lambda: describe(path),
     ):
         with pytest.raises(StoreError, match=rf"{path.name}: the study file is damaged"):

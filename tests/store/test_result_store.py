@@ -49,6 +49,7 @@ def test_summary_table_is_readable_with_plain_h5py(new_store):
     store = new_store()
     for i in (2, 0, 1):
         store.write(make_record(i, failed=i == 1))
+    store.merge()  # the journal into the HDF5 file (done in batches while a study runs)
     with h5py.File(store.path, "r") as f:
         keys = f["summary/key"].asstr()[()]
         index = f["summary/index"][()]
@@ -180,6 +181,7 @@ def test_a_failed_point_can_be_replaced_in_place(new_store):
     assert ResultStore.open_read(store.path).records() == [
         make_record(i, failed=i == 2) for i in range(4)
     ]
+    store.merge()
     with h5py.File(store.path, "r") as f:
         assert list(f["summary/index"][()]) == [0, 1, 2, 3]  # row rewritten in place
         assert list(f["summary/status"].asstr()[()]) == ["ok", "ok", "failed", "ok"]

@@ -5,6 +5,7 @@ Also the progress display (texstab.studies.progress) in its three modes.
 
 from __future__ import annotations
 
+import dataclasses
 import io
 import sys
 import time
@@ -20,6 +21,7 @@ from texstab.studies.dispatch import (
     Task,
     execute_task,
     failure_reason,
+    run_chains,
     run_study_points,
     run_tasks,
 )
@@ -355,8 +357,9 @@ def test_a_dying_loky_worker_fails_only_its_point(tmp_path):
     records = ResultStore.open_read(tmp_path / "s.h5").records()
     assert [r.index for r in records] == list(range(5))
     assert [r.index for r in records if not r.ok] == [2, 3]  # 3 fails in compute itself
-    assert records[2].reason.startswith("worker process died: TerminatedWorkerError")
+    assert records[2].reason.startswith("worker process died (3 attempts): TerminatedWorkerError")
     assert (stats.ok, stats.failed) == (3, 2)
+    assert stats.retried >= 1
     expected = [execute_task(compute, t) for t in sweep(5)]
     for i in (0, 1, 3, 4):
         assert records[i].digest(timing=False) == expected[i].digest(timing=False)
@@ -370,3 +373,37 @@ def test_a_dying_dask_worker_fails_only_its_point():
     failed = [r for r in reported if not r.ok]
     assert sorted(r.index for r in failed) == [2, 3]
     assert next(r for r in failed if r.index == 2).reason.startswith("worker error: KilledWorker")
+
+
+def dies_once(task: Task) -> PointRecord:
+    """Kills its worker the first time it runs index 2 (a marker file remembers)."""
+    import os
+    from pathlib import Path
+
+    marker = Path(task.payload["marker"])
+    time.sleep(0.02)
+    if task.index == 2 and not marker.exists():
+        marker.write_text("died")
+        os._exit(9)
+    return compute(dataclasses.replace(task, payload={"seed": 17 * task.index}))
+
+
+def test_a_worker_killed_mid_chain_is_retried_and_the_chains_finish(tmp_path):
+    """Review item 1: one dead loky worker used to fail every queued threshold search."""
+    marker = tmp_path / "marker"
+    tasks = [
+        Task.from_params(i, {"speed": 2000.0 + 100.0 * i}, payload={"marker": str(marker)})
+        for i in range(8)
+    ]
+    chains = [lambda k, c=c: tasks[2 * k + c] for c in range(2)]  # two chains of four steps
+    reported: list[PointRecord] = []
+    stats = run_chains(
+        chains, [4, 4], dies_once, workers=2, backend="loky", on_record=reported.append
+    )
+    assert marker.exists()  # the worker did die
+    assert sorted(r.index for r in reported) == list(range(8))
+    assert [r.index for r in reported if not r.ok] == [3]  # compute's own failure only
+    assert stats.retried >= 1 and (stats.ok, stats.failed) == (7, 1)
+    for chain in (0, 1):  # each chain still ran in order
+        order = [r.index for r in reported if r.index % 2 == chain]
+        assert order == sorted(order)

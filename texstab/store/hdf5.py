@@ -1,38 +1,45 @@
-"""The study result file: one HDF5 file per study, written crash-safely.
+"""The study result file: one HDF5 file per study, written crash-safely at a constant cost.
 
 Durability design (details in ``docs/results-format.md``): HDF5 itself is not
 crash-safe — a process killed while the library flushes metadata can leave
-the whole file unreadable. The store therefore never modifies the study file
-in place. Every change (a point, a study result, the finish mark) is made on
-a copy: the file is copied to a hidden sibling ``.<name>.tmp-<pid>``, the
-change is written there with h5py, the copy is closed and ``fsync``-ed, and
-``os.replace`` swaps it over the original (then the directory is
-``fsync``-ed). At any instant the study file is either the old or the new
-complete version, and a point reported by :meth:`ResultStore.write` is on
-disk. (The replaced version is kept under a second name,
-``.<name>.old-<pid>-<n>``, and deleted by a background thread, so that the
-writer does not wait for the file system to free it.) Only one process writes
-(an advisory ``flock`` on ``.<name>.lock``).
+the whole file unreadable — so the study file is never modified in place.
 
-Damage that does happen (a truncated copy, a disk error, a file edited by
-hand) is detected when the file is opened: HDF5 structure errors, a missing
-or foreign format attribute, a summary table inconsistent with the point
-groups and, with ``verify=True`` (the default), a per-point SHA-256 digest
-of the stored content.
+* A finished point is appended to the study's write-ahead journal
+  (:mod:`texstab.store.journal`: one checksummed frame, ``fdatasync``-ed) and
+  only then reported. This costs the same at the first point and the 50 000th.
+* The journal is merged into the HDF5 file in batches whose size grows with
+  the file (when the journal holds as many points as the file, and at least
+  ``merge_min``), in a background thread: the file is copied, the batch added
+  to the copy, and the copy atomically renamed over the file
+  (:func:`texstab.store.atomic.replace_atomically`); then the merged journal
+  segments are deleted. Copying costs O(file) per merge but the batches grow
+  as fast as the file, so the cost per point stays constant.
+* Study results, the finish mark and :meth:`ResultStore.close` merge
+  everything, so a finished (or cleanly interrupted) study is one
+  self-contained HDF5 file.
+
+At every instant the HDF5 file is a complete version, and every reported
+point is either in it or in the journal; texstab's readers combine both
+(plain h5py sees the last merged version; ``texstab info`` says how many
+points are pending). Only one process writes (:class:`~texstab.store.atomic.WriterLock`).
+
+Damage (a truncated copy, a disk error, an edited file) is detected when the
+file is opened: HDF5 structure errors, a foreign format, the ``file_digest``
+over the root attributes and the whole summary table, the journal's frame
+checksums and, with ``verify=True``, every point's own SHA-256 digest.
 """
 
 from __future__ import annotations
 
 import contextlib
 import hashlib
-import itertools
 import json
 import os
-import re
 import shutil
+import threading
 import weakref
 from collections.abc import Callable, Iterator, Mapping
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
@@ -43,6 +50,8 @@ import numpy as np
 
 from texstab import __version__
 
+from . import journal
+from .atomic import AppendFile, LockedError, WriterLock, fsync_path, real_path, replace_atomically
 from .records import (
     PointRecord,
     StudyResult,
@@ -53,15 +62,13 @@ from .records import (
     write_result_group,
 )
 
-try:  # POSIX advisory locks; elsewhere the single-writer rule is not enforced
-    import fcntl
-except ImportError:  # pragma: no cover - Windows
-    fcntl = None  # type: ignore[assignment]
-
 #: Value of the root ``format`` attribute of every texstab result file.
 FORMAT = "texstab-results"
 #: Layout version written by this code; files with a higher one are refused.
-FORMAT_VERSION = 1
+#: Version 2 added the journal and the ``file_digest``; version 1 files are read as before.
+FORMAT_VERSION = 2
+#: Points the journal collects before the first merge into the HDF5 file.
+MERGE_MIN = 256
 
 _ROOT_ATTRS = (
     "format",
@@ -75,6 +82,7 @@ _ROOT_ATTRS = (
     "settings",
     "study_text",
 )
+_V2_ATTRS = ("journal_merged", "file_digest")
 _FIXED_COLUMNS = ("key", "index", "status", "reason", "wall_s")
 _COLUMN_GROUPS = ("params", "scalars", "strings")
 _CHUNK_ROWS = 256
@@ -125,72 +133,19 @@ def _text(value: Any) -> str:
     return value.decode("utf-8") if isinstance(value, bytes) else str(value)
 
 
-def _fsync_path(path: Path, *, directory: bool = False) -> None:
-    flags = os.O_RDONLY | (getattr(os, "O_DIRECTORY", 0) if directory else 0)
-    try:
-        fd = os.open(path, flags)
-    except OSError:  # pragma: no cover - directories cannot be opened on some systems
-        if directory:
-            return
-        raise
-    try:
-        os.fsync(fd)
-    finally:
-        os.close(fd)
+def _tmp_path(path: Path) -> Path:
+    return path.with_name(f".{path.name}.tmp-{os.getpid()}")
 
 
-def _tmp_prefix(path: Path) -> str:
-    return f".{path.name}.tmp-"
-
-
-def _old_prefix(path: Path) -> str:
-    return f".{path.name}.old-"
-
-
-def _helper_files(path: Path) -> list[Path]:
-    """Temporary copies and replaced versions of ``path`` left by a writer."""
-    pattern = re.compile(
-        rf"{re.escape(_tmp_prefix(path))}\d+|{re.escape(_old_prefix(path))}\d+-\d+"
-    )
-    return [p for p in path.parent.glob(f".{path.name}.*") if pattern.fullmatch(p.name)]
-
-
-def _lock_path(path: Path) -> Path:
-    return path.with_name(f".{path.name}.lock")
-
-
-def _acquire_lock(path: Path) -> int | None:
-    """Take the writer lock of ``path`` (a sibling lock file); refuse if another process has it."""
-    if fcntl is None:  # pragma: no cover
-        return None
-    fd = os.open(_lock_path(path), os.O_RDWR | os.O_CREAT, 0o644)
-    try:
-        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-    except OSError:
-        os.close(fd)
-        raise StoreError(
-            f"{path}: the study file is being written by another process (lock "
-            f"{_lock_path(path).name} is held); wait for it or stop it first"
-        ) from None
-    return fd
-
-
-def _release_lock(fd: int | None) -> None:
-    if fd is not None:
-        with contextlib.suppress(OSError):
-            os.close(fd)  # closing the descriptor drops the flock
-
-
-def _release(fd: int | None, discarder: ThreadPoolExecutor | None) -> None:
-    """Finish deleting replaced versions, then drop the writer lock."""
-    if discarder is not None:
-        discarder.shutdown(wait=True)
-    _release_lock(fd)
-
-
-def _discard(old: Path) -> None:
-    with contextlib.suppress(OSError):
-        old.unlink()
+def _stale_copies(path: Path) -> list[Path]:
+    """Temporary copies (and version-1 replaced versions) left by a killed writer."""
+    out = []
+    for p in path.parent.glob(f".{path.name}.*"):
+        rest = p.name[len(path.name) + 2 :]
+        kind, _, tail = rest.partition("-")
+        if kind in ("tmp", "old") and tail.replace("-", "").isdigit():
+            out.append(p)
+    return out
 
 
 def _empty_column(f: h5py.File, path: str, dtype: Any, rows: int, fill: Any) -> h5py.Dataset:
@@ -210,7 +165,9 @@ def _columns(f: h5py.File) -> dict[str, h5py.Dataset]:
     return out
 
 
-def _is_text(ds: h5py.Dataset) -> bool:
+def _is_text(ds: h5py.Dataset | np.ndarray) -> bool:
+    if isinstance(ds, np.ndarray):
+        return ds.dtype == object
     return h5py.check_string_dtype(ds.dtype) is not None
 
 
@@ -220,13 +177,8 @@ def _read_column(ds: h5py.Dataset) -> np.ndarray:
     return ds[()]
 
 
-def _write_row(f: h5py.File, record: PointRecord, row: int | None = None) -> None:
-    """Write ``record`` as a row of the summary table, adding new columns as needed.
-
-    ``row=None`` appends a row; otherwise row ``row`` is overwritten.
-    """
-    columns = _columns(f)
-    rows = columns["key"].shape[0]
+def _row(record: PointRecord) -> dict[str, Any]:
+    """The summary-table row of ``record``: column path -> value."""
     values: dict[str, Any] = {
         "key": record.key,
         "index": record.index,
@@ -240,27 +192,89 @@ def _write_row(f: h5py.File, record: PointRecord, row: int | None = None) -> Non
         values[f"scalars/{name}"] = number
     for name, text in record.strings.items():
         values[f"strings/{name}"] = text
-    for path, value in values.items():
-        text = isinstance(value, str)
-        if path in columns:
-            if _is_text(columns[path]) != text:
-                kind = "text" if _is_text(columns[path]) else "numbers"
-                raise StoreError(
-                    f"point {record.key!r}: {path} is {value!r} but earlier points have "
-                    f"{kind} in that column; a quantity must keep one type across a study"
+    return values
+
+
+def _check_type(path: str, text_column: bool, value: Any, key: str) -> None:
+    if text_column != isinstance(value, str):
+        kind = "text" if text_column else "numbers"
+        raise StoreError(
+            f"point {key!r}: {path} is {value!r} but earlier points have "
+            f"{kind} in that column; a quantity must keep one type across a study"
+        )
+
+
+def _write_rows(
+    f: h5py.File, new: list[dict[str, Any]], changed: dict[int, dict[str, Any]]
+) -> None:
+    """Append the rows ``new`` and overwrite the rows ``changed`` (by row number), in one go."""
+    columns = _columns(f)
+    rows = columns["key"].shape[0]
+    for values in [*new, *changed.values()]:
+        for path, value in values.items():
+            if path in columns:
+                _check_type(path, _is_text(columns[path]), value, values["key"])
+            else:
+                text = isinstance(value, str)
+                dtype = _STR if text else np.float64
+                columns[path] = _empty_column(
+                    f, f"summary/{path}", dtype, rows, "" if text else np.nan
                 )
-        else:
-            dtype = _STR if text else np.float64
-            columns[path] = _empty_column(f, f"summary/{path}", dtype, rows, "" if text else np.nan)
-    if row is None:
-        row = rows
-        for ds in columns.values():
-            ds.resize((rows + 1,))
     for path, ds in columns.items():
-        if path in values:
-            ds[row] = values[path]
+        fill = "" if _is_text(ds) else np.nan
+        if new:
+            data = [values.get(path, fill) for values in new]
+            ds.resize((rows + len(new),))
+            ds[rows:] = np.array(data, dtype=object if fill == "" else ds.dtype)
+        for row, values in changed.items():
+            ds[row] = values.get(path, fill)
+
+
+def _file_digest(attrs: Mapping[str, Any], columns: Mapping[str, np.ndarray]) -> str:
+    """SHA-256 over the root attributes (except the digest itself) and every summary column."""
+    h = hashlib.sha256()
+
+    def put(data: bytes) -> None:
+        h.update(len(data).to_bytes(8, "little"))
+        h.update(data)
+
+    put(b"texstab-file-v2")
+    for name in sorted(attrs):
+        if name != "file_digest":
+            put(name.encode())
+            put(str(attrs[name]).encode("utf-8"))
+    for path in sorted(columns):
+        column = columns[path]
+        put(path.encode())
+        if _is_text(column):
+            put(b"text")
+            for text in column:
+                put(str(text).encode("utf-8"))
         else:
-            ds[row] = "" if _is_text(ds) else np.nan
+            little = np.ascontiguousarray(column.astype(column.dtype.newbyteorder("<")))
+            put(little.dtype.str.encode())
+            put(little.tobytes())
+    return h.hexdigest()
+
+
+def _root_attrs(f: h5py.File) -> dict[str, Any]:
+    names = _ROOT_ATTRS + (_V2_ATTRS if int(f.attrs["format_version"]) >= 2 else ())
+    attrs: dict[str, Any] = {name: _text(f.attrs[name]) for name in names}
+    attrs["format_version"] = int(f.attrs["format_version"])
+    if "journal_merged" in attrs:
+        attrs["journal_merged"] = int(attrs["journal_merged"])
+    return attrs
+
+
+def _seal(f: h5py.File, attrs: dict[str, Any]) -> None:
+    """Write the root attributes, the layout version and the file digest (the last step)."""
+    attrs["format_version"] = FORMAT_VERSION
+    for name, value in attrs.items():
+        if name != "file_digest":
+            f.attrs[name] = value
+    columns = {path: _read_column(ds) for path, ds in _columns(f).items()}
+    attrs["file_digest"] = _file_digest(attrs, columns)
+    f.attrs["file_digest"] = attrs["file_digest"]
 
 
 @dataclass(frozen=True)
@@ -269,43 +283,63 @@ class _Entry:
     status: str
 
 
+@dataclass
+class _Loaded:
+    """What opening a file finds: attributes, every point's index entry, pending journal."""
+
+    attrs: dict[str, Any]
+    entries: dict[str, _Entry]
+    pending: dict[str, journal.Frame]
+    pending_segments: list[tuple[int, Path]]
+    stale_segments: list[tuple[int, Path]]
+    n_merged: int
+    types: dict[str, bool]
+
+
 class ResultStore:
-    """The HDF5 result file of one study.
+    """The HDF5 result file of one study, with its write-ahead journal.
 
     Obtain one with :meth:`create` (new study), :meth:`open_resume`
     (continue an interrupted study) or :meth:`open_read` (read only). The
-    object does not keep the HDF5 file open: each read opens it, each write
-    goes through an atomic file replacement (see the module docstring), so a
+    object does not keep the HDF5 file open: each read opens it, points are
+    journaled and merged in batches (see the module docstring), so a
     writable store can be read at any time by other processes. Writable stores
-    hold the study's writer lock until :meth:`close` (also a context manager).
+    hold the study's writer lock until :meth:`close` (also a context manager),
+    which merges the journal.
     """
 
     def __init__(
         self,
         path: Path,
-        attrs: Mapping[str, Any],
-        entries: dict[str, _Entry],
+        loaded: _Loaded,
         *,
-        writable: bool,
-        lock: int | None,
+        lock: WriterLock | None,
         fsync: bool,
+        merge_min: int = MERGE_MIN,
     ) -> None:
         self._path = path
-        self._attrs = dict(attrs)
-        self._entries = entries
-        self._indices = {e.index for e in entries.values()}
-        self._writable = writable
+        self._attrs = loaded.attrs
+        self._entries = loaded.entries
+        self._indices = {e.index for e in loaded.entries.values()}
+        self._pending = loaded.pending
+        self._segments = list(loaded.pending_segments)  # unmerged, in order
+        self._n_merged = loaded.n_merged
+        self._writable = lock is not None
         self._fsync = fsync
         self._lock = lock
-        # Replaced versions are deleted in the background: freeing a file of some MB
-        # takes the file system several ms, which the writer need not wait for.
-        self._discarder = (
-            ThreadPoolExecutor(max_workers=1, thread_name_prefix="texstab-store")
-            if writable
-            else None
+        self._merge_min = max(1, int(merge_min))
+        self._state = threading.Lock()  # the journal index and the file swap
+        self._merging = threading.Lock()  # one merge at a time
+        self._segment: AppendFile | None = None
+        self._next_seq = 1 + max(
+            [loaded.attrs.get("journal_merged", 0)]
+            + [seq for seq, _ in loaded.pending_segments + loaded.stale_segments]
         )
-        self._versions = itertools.count()
-        self._finalizer = weakref.finalize(self, _release, lock, self._discarder)
+        self._types = dict(loaded.types)  # summary column -> holds text
+        self._merger = ThreadPoolExecutor(1, "texstab-merge") if self._writable else None
+        self._merge_future: Future[None] | None = None
+        self._segment_box: list[AppendFile | None] = [None]  # for the finalizer
+        self._finalizer = weakref.finalize(self, _release, lock, self._merger, self._segment_box)
 
     # ----------------------------------------------------------------- opening
     @classmethod
@@ -319,6 +353,7 @@ class ResultStore:
         settings: Mapping[str, Any],
         overwrite: bool = False,
         fsync: bool = True,
+        merge_min: int = MERGE_MIN,
     ) -> ResultStore:
         """Create the result file of a new study and return it open for writing.
 
@@ -328,9 +363,10 @@ class ResultStore:
         and ``settings`` are the solver settings (stored as JSON). An existing
         file is refused unless ``overwrite=True``. ``fsync=False`` skips the
         ``fsync`` calls: still safe against the process being killed, not
-        against a power cut or kernel crash.
+        against a power cut or kernel crash. ``merge_min`` is the number of
+        journaled points before the first merge into the HDF5 file.
         """
-        path = Path(path)
+        path = real_path(path)
         if not isinstance(kind, str) or not kind:
             raise ValueError("the study kind must be a non-empty string")
         if not isinstance(fingerprint, str) or not fingerprint:
@@ -338,17 +374,17 @@ class ResultStore:
         text_settings = settings_json(settings)
         if not path.parent.is_dir():
             raise StoreError(f"{path}: directory {path.parent} does not exist")
-        lock = _acquire_lock(path)
+        lock = _lock(path)
         try:
             if path.exists() and not overwrite:
                 raise StoreError(
                     f"{path}: a study file already exists; resume it (--resume) or "
                     "replace it explicitly (overwrite)"
                 )
-            cls._remove_stale_copies(path)
-            tmp = path.with_name(f"{_tmp_prefix(path)}{os.getpid()}")
+            for stale in _stale_copies(path):
+                stale.unlink(missing_ok=True)
             now = _now()
-            attrs = {
+            attrs: dict[str, Any] = {
                 "format": FORMAT,
                 "format_version": FORMAT_VERSION,
                 "kind": kind,
@@ -359,11 +395,11 @@ class ResultStore:
                 "fingerprint": fingerprint,
                 "settings": text_settings,
                 "study_text": study_text,
+                "journal_merged": 0,
             }
+            tmp = _tmp_path(path)
             try:
                 with h5py.File(tmp, "w", libver=_LIBVER) as f:
-                    for name, value in attrs.items():
-                        f.attrs[name] = value
                     f.create_group("points")
                     f.create_group("results")
                     summary = f.create_group("summary")
@@ -377,18 +413,24 @@ class ResultStore:
                         ("wall_s", np.float64),
                     ):
                         _empty_column(f, f"summary/{name}", dtype, 0, None)
-                if fsync:
-                    _fsync_path(tmp)
-                os.replace(tmp, path)
+                    _seal(f, attrs)
             except BaseException:
                 tmp.unlink(missing_ok=True)
                 raise
-            if fsync:
-                _fsync_path(path.parent, directory=True)
+            # An old journal of a replaced file must not leak into the new study.
+            for _, segment in journal.segments(path):
+                segment.unlink(missing_ok=True)
+            replace_atomically(tmp, path, fsync=fsync)
+        except OSError as exc:
+            lock.release()
+            raise StoreError(
+                f"{path}: cannot create the study file ({exc.strerror or exc})"
+            ) from exc
         except BaseException:
-            _release_lock(lock)
+            lock.release()
             raise
-        return cls(path, attrs, {}, writable=True, lock=lock, fsync=fsync)
+        loaded = _Loaded(attrs, {}, {}, [], [], 0, {})
+        return cls(path, loaded, lock=lock, fsync=fsync, merge_min=merge_min)
 
     @classmethod
     def open_resume(
@@ -396,60 +438,69 @@ class ResultStore:
         path: str | os.PathLike[str],
         fingerprint: str,
         *,
-        verify: bool = True,
+        verify: bool = False,
         fsync: bool = True,
+        merge_min: int = MERGE_MIN,
     ) -> ResultStore:
         """Open an existing study file to continue writing it.
 
         Refused (:class:`StoreError`) when the file does not exist, is damaged
         or not a texstab result file, or was made from another configuration
-        (its ``fingerprint`` attribute differs). Left-over temporary copies of
-        an interrupted write are removed.
+        (its ``fingerprint`` attribute differs). The root attributes and the
+        summary table are checked against the file digest and the journal
+        against its checksums; ``verify=True`` also reads every point to check
+        its digest (slow for large files). Left-over temporary copies and
+        journal segments already merged are removed; pending journal points
+        count as stored and are merged with the next batch.
         """
-        path = Path(path)
+        path = real_path(path)
         if not path.exists():
             raise StoreError(f"{path}: no study file to resume; start the study without --resume")
-        lock = _acquire_lock(path)
+        lock = _lock(path)
         try:
-            cls._remove_stale_copies(path)
-            attrs, entries = _load(path, verify=verify)
-            if attrs["fingerprint"] != fingerprint:
+            for stale in _stale_copies(path):
+                stale.unlink(missing_ok=True)
+            loaded = _load(path, verify=verify)
+            if loaded.attrs["fingerprint"] != fingerprint:
                 raise StoreError(
                     f"{path}: the file was written for another configuration (fingerprint "
-                    f"{attrs['fingerprint'][:12]}..., this study has {fingerprint[:12]}...); "
+                    f"{loaded.attrs['fingerprint'][:12]}..., this study has "
+                    f"{fingerprint[:12]}...); "
                     "refusing to mix results — use another output file or overwrite it"
                 )
+            for _, segment in loaded.stale_segments:
+                segment.unlink(missing_ok=True)
         except BaseException:
-            _release_lock(lock)
+            lock.release()
             raise
-        return cls(path, attrs, entries, writable=True, lock=lock, fsync=fsync)
+        return cls(path, loaded, lock=lock, fsync=fsync, merge_min=merge_min)
 
     @classmethod
     def open_read(cls, path: str | os.PathLike[str], *, verify: bool = True) -> ResultStore:
         """Open a study file read-only; a damaged or foreign file raises :class:`StoreError`.
 
+        Points still in the journal (a running or killed study) are included.
         ``verify=False`` skips reading every point to check its digest (the
-        structure and the summary table are still checked).
+        file digest, the structure and the journal checksums are still checked).
         """
-        path = Path(path)
+        path = real_path(path)
         if not path.exists():
             raise StoreError(f"{path}: no such study file")
-        attrs, entries = _load(path, verify=verify)
-        return cls(path, attrs, entries, writable=False, lock=None, fsync=False)
-
-    @staticmethod
-    def _remove_stale_copies(path: Path) -> None:
-        """Delete copies and old versions left by a killed writer (the caller holds the lock)."""
-        for stale in _helper_files(path):
-            stale.unlink(missing_ok=True)
+        return cls(path, _load(path, verify=verify), lock=None, fsync=False)
 
     def close(self) -> None:
-        """Finish pending deletions and release the writer lock; the store becomes read-only.
+        """Merge the journal into the HDF5 file, release the writer lock; become read-only.
 
-        Idempotent; also done when the store is garbage-collected.
+        Idempotent; also done (without the merge) when the store is garbage-collected.
         """
-        self._writable = False
-        self._finalizer()
+        if self._writable:
+            try:
+                self.merge()
+            finally:
+                self._writable = False
+                self._finalizer()
+        else:
+            self._finalizer()
 
     def __enter__(self) -> ResultStore:
         return self
@@ -460,7 +511,7 @@ class ResultStore:
     # ------------------------------------------------------------- attributes
     @property
     def path(self) -> Path:
-        """Location of the study file."""
+        """Location of the study file (symbolic links resolved)."""
         return self._path
 
     @property
@@ -495,7 +546,7 @@ class ResultStore:
 
     @property
     def updated(self) -> str:
-        """Time of the last write, ISO 8601 UTC."""
+        """Time of the last merge into the HDF5 file, ISO 8601 UTC."""
         return self._attrs["updated"]
 
     @property
@@ -523,6 +574,15 @@ class ResultStore:
         """Number of stored points with status ``"failed"``."""
         return sum(e.status == "failed" for e in self._entries.values())
 
+    @property
+    def n_pending(self) -> int:
+        """Stored points still in the journal, not yet merged into the HDF5 file."""
+        return len(self._pending)
+
+    def writer_running(self) -> bool:
+        """True when another process holds the writer lock (the study is running)."""
+        return not self._writable and WriterLock(self._path).held_elsewhere()
+
     def __len__(self) -> int:
         return len(self._entries)
 
@@ -535,51 +595,31 @@ class ResultStore:
         return frozenset(k for k, e in self._entries.items() if e.status == "failed")
 
     # ----------------------------------------------------------------- writing
-    def _update(self, edit: Callable[[h5py.File], None]) -> str:
-        """Apply ``edit`` to a copy of the file and atomically replace the file by it."""
+    def _check_writable(self) -> None:
         if not self._writable:
             raise StoreError(f"{self._path}: the store is open read-only")
-        path = self._path
-        tmp = path.with_name(f"{_tmp_prefix(path)}{os.getpid()}")
-        old: Path | None = path.with_name(
-            f"{_old_prefix(path)}{os.getpid()}-{next(self._versions)}"
-        )
-        now = _now()
-        try:
-            shutil.copyfile(path, tmp)
-            with h5py.File(tmp, "r+", libver=_LIBVER) as f:
-                edit(f)
-                f.attrs["updated"] = now
-            if self._fsync:
-                _fsync_path(tmp)
-            try:  # a second link keeps the replaced version's blocks from being freed now
-                os.link(path, old)
-            except OSError:  # no hard links on this file system: replace directly
-                old = None
-            os.replace(tmp, path)
-        except BaseException:
-            tmp.unlink(missing_ok=True)
-            if old is not None:
-                old.unlink(missing_ok=True)
-            raise
-        if self._fsync:
-            _fsync_path(path.parent, directory=True)
-        if old is not None and self._discarder is not None:
-            self._discarder.submit(_discard, old)
-        self._attrs["updated"] = now
-        return now
+        future = self._merge_future
+        if future is not None and future.done() and future.exception() is not None:
+            exc = future.exception()
+            self._merge_future = None
+            raise StoreError(
+                f"{self._path}: merging the journal into the file failed ({exc}); the points "
+                "are safe in the journal and --resume merges them"
+            ) from exc
 
     def write(self, record: PointRecord, *, replace_failed: bool = False) -> None:
-        """Store one point durably: when this returns, the point is in the file on disk.
+        """Store one point durably: when this returns, the point is on disk.
 
-        Refuses a key or an index already stored — except, with
-        ``replace_failed=True``, a point stored as failed, which is replaced
-        (same key and index; its summary row is rewritten in place) — and a
-        summary column whose type (number/text) differs from earlier points.
-        On any error the file is unchanged.
+        The point goes to the journal (constant cost) and reaches the HDF5
+        file with the next merge. Refuses a key or an index already stored —
+        except, with ``replace_failed=True``, a point stored as failed, which
+        is replaced (same key and index; its summary row is rewritten in
+        place) — and a summary column whose type (number/text) differs from
+        earlier points (checked when merged; the journal keeps the point).
         """
         if not isinstance(record, PointRecord):
             raise TypeError(f"expected a PointRecord, got {type(record).__name__}")
+        self._check_writable()
         stored = self._entries.get(record.key)
         if stored is not None:
             if not replace_failed or stored.status != "failed":
@@ -593,21 +633,110 @@ class ResultStore:
             raise StoreError(
                 f"{self._path}: point {record.key!r} has index {record.index}, already used"
             )
-        name = f"{record.index:06d}"
+        row = _row(record)
+        for path, value in row.items():
+            if path in self._types:
+                _check_type(path, self._types[path], value, record.key)
+        frame = journal.encode(record, replace=stored is not None)
+        with self._state:
+            if self._segment is None:
+                seq = self._next_seq
+                self._next_seq += 1
+                try:
+                    self._segment = AppendFile(
+                        journal.segment_path(self._path, seq), fsync=self._fsync
+                    )
+                except OSError as exc:
+                    raise StoreError(f"{self._path}: cannot write the journal ({exc})") from exc
+                self._segment_box[0] = self._segment
+                self._segments.append((seq, self._segment.path))
+            seq = self._segments[-1][0]
+            try:
+                offset = self._segment.append(frame)
+            except OSError as exc:
+                raise StoreError(
+                    f"{self._path}: cannot write point {record.key!r} to the journal "
+                    f"({exc.strerror or exc}); the points written before are safe"
+                ) from exc
+            self._pending[record.key] = journal.Frame(
+                seq, offset, record.key, record.index, record.status, stored is not None
+            )
+            self._entries[record.key] = _Entry(record.index, record.status)
+            self._indices.add(record.index)
+            for path, value in row.items():
+                self._types.setdefault(path, isinstance(value, str))
+        if len(self._pending) >= max(self._merge_min, self._n_merged) and (
+            self._merge_future is None or self._merge_future.done()
+        ):
+            assert self._merger is not None
+            self._merge_future = self._merger.submit(self._merge)
 
-        def edit(f: h5py.File) -> None:
-            points = f["points"]
-            row = None
-            if stored is not None:
-                del points[name]
-                keys = f["summary/key"].asstr()[()]
-                row = int(np.flatnonzero(keys == record.key)[0])
-            write_record(points.create_group(name), record)
-            _write_row(f, record, row)
+    def wait_merged(self) -> None:
+        """Wait for a background merge in progress (errors are raised)."""
+        future = self._merge_future
+        if future is not None:
+            future.result()
 
-        self._update(edit)
-        self._entries[record.key] = _Entry(record.index, record.status)
-        self._indices.add(record.index)
+    def merge(self, extra: Callable[[h5py.File], None] | None = None) -> None:
+        """Merge everything journaled into the HDF5 file now (and apply ``extra`` to it).
+
+        Plain-h5py readers then see every point written so far. Done by
+        :meth:`write_result`, :meth:`mark_finished` and :meth:`close`.
+        """
+        self._check_writable()
+        if self._merge_future is not None:
+            try:
+                self._merge_future.result()
+            except Exception:
+                pass
+            self._merge_future = None
+        self._merge(extra)
+
+    def _merge(self, extra: Callable[[h5py.File], None] | None = None) -> None:
+        """Copy the file, add the pending journal segments (and ``extra``), swap atomically."""
+        with self._merging:
+            with self._state:
+                if self._segment is not None:
+                    self._segment.close()
+                    self._segment = None
+                    self._segment_box[0] = None
+                segments = list(self._segments)
+            if not segments and extra is None:
+                return
+            attrs = dict(self._attrs)
+            attrs["journal_merged"] = max(
+                [int(attrs.get("journal_merged", 0))] + [seq for seq, _ in segments]
+            )
+            attrs["updated"] = _now()
+            tmp = _tmp_path(self._path)
+            try:
+                shutil.copyfile(self._path, tmp)
+                with h5py.File(tmp, "r+", libver=_LIBVER) as f:
+                    merged = _merge_segments(f, segments)
+                    if extra is not None:
+                        extra(f)
+                        attrs["finished"] = _text(f.attrs["finished"])
+                    _seal(f, attrs)
+                if self._fsync:
+                    fsync_path(tmp)
+            except OSError as exc:
+                tmp.unlink(missing_ok=True)
+                raise StoreError(
+                    f"{self._path}: cannot write the study file ({exc.strerror or exc}); "
+                    "it is unchanged and the journal keeps every point"
+                ) from exc
+            except BaseException:
+                tmp.unlink(missing_ok=True)
+                raise
+            with self._state:
+                replace_atomically(tmp, self._path, fsync=self._fsync)
+                self._attrs = attrs
+                done = {seq for seq, _ in segments}
+                for _, segment in segments:
+                    segment.unlink(missing_ok=True)
+                self._segments = [s for s in self._segments if s[0] not in done]
+                self._pending = {k: fr for k, fr in self._pending.items() if fr.seq not in done}
+                self._n_merged += merged
 
     def write_result(
         self,
@@ -617,7 +746,10 @@ class ResultStore:
         scalars: Mapping[str, float] | None = None,
         strings: Mapping[str, str] | None = None,
     ) -> StudyResult:
-        """Store (or replace) the study-level result ``name`` durably; return it as stored."""
+        """Store (or replace) the study-level result ``name`` durably; return it as stored.
+
+        Merges the journal in the same file replacement.
+        """
         result = StudyResult(
             name=check_name(name, "result"),
             arrays=dict(arrays or {}),
@@ -631,11 +763,12 @@ class ResultStore:
                 del results[name]
             write_result_group(results.create_group(name), result)
 
-        self._update(edit)
+        self.merge(edit)
         return result
 
     def mark_finished(self) -> None:
-        """Record the finish time and sort the summary table by index (durably)."""
+        """Merge the journal, record the finish time and sort the summary table by index."""
+        now = _now()
 
         def edit(f: h5py.File) -> None:
             columns = _columns(f)
@@ -646,11 +779,36 @@ class ResultStore:
                     ds[:] = data[order]
             f.attrs["finished"] = now
 
-        now = _now()
-        self._update(edit)
-        self._attrs["finished"] = now
+        self.merge(edit)
 
     # ----------------------------------------------------------------- reading
+    @contextlib.contextmanager
+    def _view(self) -> Iterator[tuple[h5py.File, dict[str, PointRecord]]]:
+        """The HDF5 file and the journal points not in it, one consistent version."""
+        if self._writable:
+            with self._state:
+                pending = {
+                    key: journal.read_frame(journal.segment_path(self._path, fr.seq), fr.offset)
+                    for key, fr in self._pending.items()
+                }
+                with self._file() as f:
+                    yield f, pending
+            return
+        for _attempt in range(20):
+            try:
+                found = _journal_records(self._path)
+                with self._file() as f:
+                    merged = int(f.attrs.get("journal_merged", 0))
+                    pending = {}
+                    for seq, record in found:
+                        if seq > merged:
+                            pending[record.key] = record
+                    yield f, pending
+                    return
+            except FileNotFoundError:  # a segment merged while it was read: look again
+                continue
+        raise StoreError(f"{self._path}: the journal kept changing while it was read")
+
     @contextlib.contextmanager
     def _file(self) -> Iterator[h5py.File]:
         try:
@@ -661,33 +819,41 @@ class ResultStore:
             yield f
 
     def records(self, *, verify: bool = True) -> list[PointRecord]:
-        """All stored points, sorted by index (digests checked with ``verify``)."""
-        with self._file() as f:
-            try:
-                out = [read_record(g, verify=verify) for g in f["points"].values()]
-            except (KeyError, ValueError, OSError) as exc:
-                raise StoreError(f"{self._path}: damaged point data ({exc})") from exc
-        return sorted(out, key=lambda r: r.index)
+        """All stored points (journal included) sorted by index; digests checked with ``verify``."""
+        try:
+            with self._view() as (f, pending):
+                out = {
+                    r.key: r
+                    for r in (read_record(g, verify=verify) for g in f["points"].values())
+                }
+        except (KeyError, ValueError, OSError) as exc:
+            raise StoreError(f"{self._path}: damaged point data ({exc})") from exc
+        out.update(pending)
+        return sorted(out.values(), key=lambda r: r.index)
 
     def record(self, key: str, *, verify: bool = True) -> PointRecord:
         """The stored point ``key`` (``KeyError`` if absent)."""
         entry = self._entries[key]
-        with self._file() as f:
-            try:
+        try:
+            with self._view() as (f, pending):
+                if key in pending:
+                    return pending[key]
                 return read_record(f["points"][f"{entry.index:06d}"], verify=verify)
-            except (KeyError, ValueError, OSError) as exc:
-                raise StoreError(f"{self._path}: damaged point data ({exc})") from exc
+        except (KeyError, ValueError, OSError) as exc:
+            raise StoreError(f"{self._path}: damaged point data ({exc})") from exc
 
     def summary(self) -> dict[str, np.ndarray]:
-        """The summary table as columns sorted by index.
+        """The summary table (journal points included) as columns sorted by index.
 
         Keys are the column paths below ``/summary``: ``key``, ``index``,
         ``status``, ``reason``, ``wall_s``, then ``params/<name>``,
         ``scalars/<name>`` and ``strings/<name>``. Text columns are object
         arrays of ``str``; a quantity a point lacks is NaN (numbers) or ``""``.
         """
-        with self._file() as f:
+        with self._view() as (f, pending):
             data = {path: _read_column(ds) for path, ds in _columns(f).items()}
+        if pending:
+            data = _with_rows(data, [_row(r) for r in pending.values()])
         order = np.argsort(data["index"], kind="stable")
         return {path: column[order] for path, column in data.items()}
 
@@ -706,12 +872,105 @@ class ResultStore:
 
     def column_names(self) -> list[str]:
         """Paths of the summary columns (see :meth:`summary`)."""
-        with self._file() as f:
-            return list(_columns(f))
+        return list(self.summary())
 
 
-def _load(path: Path, *, verify: bool) -> tuple[dict[str, Any], dict[str, _Entry]]:
-    """Read and check a study file's attributes and point index; raise :class:`StoreError`."""
+def _lock(path: Path) -> WriterLock:
+    try:
+        return WriterLock(path).acquire()
+    except LockedError as exc:
+        raise StoreError(
+            f"{path}: the study file is being written by another process (lock "
+            f"{exc} is held); wait for it or stop it first"
+        ) from None
+    except OSError as exc:
+        raise StoreError(
+            f"{path}: cannot take the writer lock in {path.parent} ({exc.strerror or exc})"
+        ) from None
+
+
+def _release(lock: WriterLock | None, merger: ThreadPoolExecutor | None, box: list) -> None:
+    """Stop the merge thread, close the journal segment, drop the writer lock."""
+    if merger is not None:
+        merger.shutdown(wait=True)
+    if box and box[0] is not None:
+        box[0].close()
+    if lock is not None:
+        lock.release()
+
+
+def _with_rows(data: dict[str, np.ndarray], rows: list[dict[str, Any]]) -> dict[str, np.ndarray]:
+    """Columns ``data`` with ``rows`` replacing same-key rows or appended (for reading only)."""
+    keys = {str(k): i for i, k in enumerate(data["key"])}
+    replaced = {keys[row["key"]]: row for row in rows if row["key"] in keys}
+    new = [row for row in rows if row["key"] not in keys]
+    paths = list(data) + sorted({p for row in rows for p in row} - set(data))
+    out = {}
+    for path in paths:
+        text = path in data and _is_text(data[path])
+        if path not in data:
+            text = any(isinstance(row.get(path), str) for row in rows)
+        fill = "" if text else np.nan
+        base = data.get(path)
+        if base is None:
+            base = np.full(len(data["key"]), fill, dtype=object if text else float)
+        column = base.astype(object if text else base.dtype, copy=True)
+        for i, row in replaced.items():
+            column[i] = row.get(path, fill)
+        extra = np.array([row.get(path, fill) for row in new], dtype=object if text else float)
+        if extra.size and column.dtype.kind == "i":
+            extra = extra.astype(column.dtype)
+        out[path] = np.concatenate([column, extra]) if extra.size else column
+    return out
+
+
+def _merge_segments(f: h5py.File, segments: list[tuple[int, Path]]) -> int:
+    """Add the points of the journal segments to the open copy ``f``; return how many are new."""
+    points = f["points"]
+    new: dict[str, dict[str, Any]] = {}
+    changed: dict[int, dict[str, Any]] = {}
+    rows_of: dict[str, int] | None = None
+    for seq, segment in segments:
+        for _frame, record, _replace in journal.read_segment(segment, seq):
+            name = f"{record.index:06d}"
+            if name in points:  # replaces a failed point
+                del points[name]
+            write_record(points.create_group(name), record)
+            row = _row(record)
+            if record.key in new:
+                new[record.key] = row
+                continue
+            if rows_of is None:
+                rows_of = {str(k): i for i, k in enumerate(_read_column(f["summary/key"]))}
+            if record.key in rows_of:
+                changed[rows_of[record.key]] = row
+            else:
+                new[record.key] = row
+    _write_rows(f, list(new.values()), changed)
+    return len(new)
+
+
+def _journal_records(path: Path) -> list[tuple[int, PointRecord]]:
+    """Every complete journal point of ``path``, in journal order, with its segment number."""
+    out = []
+    for seq, segment in journal.segments(path):
+        try:
+            for _frame, record, _replace in journal.read_segment(segment, seq):
+                out.append((seq, record))
+        except journal.JournalDamage as exc:
+            raise StoreError(f"{path}: the journal is damaged ({exc})") from exc
+    return out
+
+
+def _frames_of(segment: Path, seq: int, *, decode: bool) -> list[journal.Frame]:
+    """The complete frames of a segment; with ``decode`` every record's digest is checked too."""
+    if decode:
+        return [frame for frame, _, _ in journal.read_segment(segment, seq)]
+    return journal.scan(segment, seq)
+
+
+def _load(path: Path, *, verify: bool) -> _Loaded:
+    """Read and check a study file, its journal and its point index; raise :class:`StoreError`."""
 
     def damaged(why: str) -> StoreError:
         return StoreError(
@@ -719,6 +978,19 @@ def _load(path: Path, *, verify: bool) -> tuple[dict[str, Any], dict[str, _Entry
             "move it away and rerun the study, or restore a copy"
         )
 
+    for _attempt in range(20):
+        try:
+            found = [
+                (seq, seg, _frames_of(seg, seq, decode=verify))
+                for seq, seg in journal.segments(path)
+            ]
+            break
+        except FileNotFoundError:  # merged and deleted while it was read: look again
+            continue
+        except journal.JournalDamage as exc:
+            raise damaged(f"journal: {exc}") from exc
+    else:  # pragma: no cover - a writer merging continuously
+        raise StoreError(f"{path}: the journal kept changing while it was read")
     try:
         f = h5py.File(path, "r")
     except OSError as exc:
@@ -736,43 +1008,82 @@ def _load(path: Path, *, verify: bool) -> tuple[dict[str, Any], dict[str, _Entry
                     f"{path}: layout version {version} is newer than this texstab "
                     f"({__version__}) reads ({FORMAT_VERSION}); upgrade texstab"
                 )
-            missing = [name for name in _ROOT_ATTRS if name not in f.attrs]
+            wanted = _ROOT_ATTRS + (_V2_ATTRS if version >= 2 else ())
+            missing = [name for name in wanted if name not in f.attrs]
             if missing:
                 raise damaged(f"missing root attributes {missing}")
-            attrs = {name: _text(f.attrs[name]) for name in _ROOT_ATTRS}
-            attrs["format_version"] = version
-            json.loads(attrs["settings"])
-
+            attrs = _root_attrs(f)
             columns = {path_: _read_column(ds) for path_, ds in _columns(f).items()}
             lengths = {len(c) for c in columns.values()}
             if len(lengths) > 1:
                 raise damaged(f"summary columns of different lengths {sorted(lengths)}")
-            groups = f["points"]
-            entries: dict[str, _Entry] = {}
-            for name, group in groups.items():
-                if verify:
-                    record = read_record(group, verify=True)
-                    key, index, status = record.key, record.index, record.status
-                else:
-                    key = _text(group.attrs["key"])
-                    index = int(group.attrs["index"])
-                    status = _text(group.attrs["status"])
-                if name != f"{index:06d}" or key in entries:
-                    raise damaged(f"point group {name!r} does not match its index or key")
-                entries[key] = _Entry(index, status)
+            if version >= 2 and _file_digest(attrs, columns) != attrs["file_digest"]:
+                raise damaged("the root attributes or summary table do not match the file digest")
+            json.loads(attrs["settings"])
             table = {
-                k: (int(i), s)
+                str(k): _Entry(int(i), str(s))
                 for k, i, s in zip(columns["key"], columns["index"], columns["status"], strict=True)
             }
-            if len(table) != len(columns["key"]) or table != {
-                k: (e.index, e.status) for k, e in entries.items()
-            }:
+            groups = f["points"]
+            names = set(groups)
+            expected = {f"{e.index:06d}" for e in table.values()}
+            if len(table) != len(columns["key"]) or names != expected:
                 raise damaged("the summary table does not match the stored points")
-            if verify:
+            if verify or version < 2:
+                rows = []
+                for name in sorted(names):
+                    group = groups[name]
+                    if verify:
+                        record = read_record(group, verify=True)
+                        key, entry = record.key, _Entry(record.index, record.status)
+                        rows.append(_row(record))
+                    else:
+                        key = _text(group.attrs["key"])
+                        entry = _Entry(int(group.attrs["index"]), _text(group.attrs["status"]))
+                    if table.get(key) != entry or name != f"{entry.index:06d}":
+                        raise damaged("the summary table does not match the stored points")
+                if verify and version < 2 and rows:
+                    _check_table(columns, rows, damaged)
                 for name, group in f["results"].items():
-                    read_result_group(group, name, verify=True)
+                    if verify:
+                        read_result_group(group, name, verify=True)
     except StoreError:
         raise
     except Exception as exc:  # any failure to read a stored object means damage
         raise damaged(f"{type(exc).__name__}: {exc}") from exc
-    return attrs, entries
+    merged = int(attrs.get("journal_merged", 0))
+    types = {path: _is_text(column) for path, column in columns.items()}
+    entries = dict(table)
+    pending: dict[str, journal.Frame] = {}
+    pending_segments, stale_segments = [], []
+    for seq, segment, frames in found:
+        if seq <= merged:
+            stale_segments.append((seq, segment))
+            continue
+        pending_segments.append((seq, segment))
+        for frame in frames:
+            pending[frame.key] = frame
+            entries[frame.key] = _Entry(frame.index, frame.status)
+            for column, text in frame.columns:
+                types.setdefault(column, text)
+    return _Loaded(attrs, entries, pending, pending_segments, stale_segments, len(table), types)
+
+
+def _check_table(
+    columns: dict[str, np.ndarray], rows: list[dict[str, Any]], damaged: Callable[[str], Exception]
+) -> None:
+    """A version-1 file (no file digest): its summary table must equal the one rebuilt from
+    the verified points (same columns, same values row by row)."""
+    rebuilt = _with_rows({p: c[:0] for p, c in columns.items()}, rows)
+    if set(rebuilt) != set(columns):
+        raise damaged("the summary columns do not match the stored points")
+    order = np.argsort(columns["index"], kind="stable")
+    again = np.argsort(rebuilt["index"], kind="stable")
+    for path, column in columns.items():
+        a, b = column[order], rebuilt[path][again]
+        if _is_text(column):
+            same = len(a) == len(b) and all(str(x) == str(y) for x, y in zip(a, b, strict=True))
+        else:
+            same = np.array_equal(np.asarray(a, float), np.asarray(b, float), equal_nan=True)
+        if not same:
+            raise damaged(f"summary column {path} does not match the stored points")

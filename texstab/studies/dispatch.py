@@ -17,7 +17,9 @@ their index when read back.
 from __future__ import annotations
 
 import dataclasses
+import os
 import time
+from collections import deque
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
@@ -65,13 +67,15 @@ class Task:
 
 @dataclass(frozen=True)
 class RunStats:
-    """Counts of a run: points ``computed`` (= ``ok + failed``), ``skipped`` and wall time [s]."""
+    """Counts of a run: points ``computed`` (= ``ok + failed``), ``skipped``, wall time [s],
+    and ``retried``: tasks run again because their worker process died."""
 
     computed: int
     ok: int
     failed: int
     skipped: int
     wall_s: float
+    retried: int = 0
 
 
 def failure_reason(exc: BaseException) -> str:
@@ -121,68 +125,143 @@ def _check_tasks(tasks: Sequence[Task]) -> None:
         indices.add(task.index)
 
 
-def _serial(
-    tasks: Sequence[Task], function: Callable[[Task], PointRecord]
-) -> Iterable[PointRecord]:
-    for task in tasks:
-        yield execute_task(function, task)
+#: Times a task may be running when its worker process dies before it is recorded as failed.
+MAX_ATTEMPTS = 3
+#: Independent tasks are sent to a worker in chunks of about this many seconds of work
+#: (measured as the run goes), so that cheap tasks do not make the main process the
+#: bottleneck; a chunk never holds more than ``MAX_CHUNK`` tasks.
+CHUNK_TARGET_S = 0.05
+MAX_CHUNK = 64
 
 
-def _loky_round(
-    tasks: Sequence[Task], function: Callable[[Task], PointRecord], workers: int
-) -> Iterator[PointRecord]:
-    from joblib import Parallel, delayed
+def execute_chunk(function: Callable[[Task], PointRecord], tasks: list[Task]) -> list[PointRecord]:
+    """:func:`execute_task` on each task of ``tasks`` (one round trip to a worker)."""
+    return [execute_task(function, task) for task in tasks]
 
-    parallel = Parallel(
-        n_jobs=workers,
-        backend="loky",
-        return_as="generator_unordered",
-        batch_size=1,
-        idle_worker_timeout=LOKY_IDLE_WORKER_TIMEOUT_S,
-    )
-    outputs = parallel(delayed(execute_task)(function, task) for task in tasks)
-    try:
-        yield from outputs
-    finally:
-        outputs.close()  # stops the workers when the caller stops early (error, Ctrl-C)
+
+Follow = Callable[[Task, PointRecord], "Task | None"]
+
+
+class _Queue:
+    """Ready tasks, the tasks they unlock, and the bookkeeping of dead workers.
+
+    ``follow(task, record)`` returns the task that becomes ready once ``record``
+    (of ``task``) has been reported, or ``None``. Tasks that were running when a
+    worker died are *suspects*: they are run again one at a time, so that the one
+    that kills its worker is found; it is recorded as failed after
+    :data:`MAX_ATTEMPTS` deaths, the others are simply computed again.
+    """
+
+    def __init__(self, ready: Iterable[Task], follow: Follow | None, workers: int) -> None:
+        self.ready = deque(ready)
+        self.follow = follow
+        self.workers = workers
+        self.suspects: deque[Task] = deque()
+        self.attempts: dict[str, int] = {}
+        self.retried: set[str] = set()
+        self.wall = [0.0, 0]  # total task seconds, tasks
+
+    def chunk(self) -> list[Task]:
+        """The next tasks to send to one worker."""
+        if self.suspects:
+            return [self.suspects.popleft()]
+        size = 1
+        if self.follow is None and self.wall[1]:
+            mean = self.wall[0] / self.wall[1]
+            size = int(CHUNK_TARGET_S / max(mean, 1e-6))
+            size = max(1, min(size, MAX_CHUNK, len(self.ready) // (2 * self.workers) or 1))
+        return [self.ready.popleft() for _ in range(min(size, len(self.ready)))]
+
+    def done(self, task: Task, record: PointRecord) -> None:
+        self.wall[0] += record.wall_s
+        self.wall[1] += 1
+        if self.follow is not None:
+            nxt = self.follow(task, record)
+            if nxt is not None:
+                self.ready.append(nxt)
+
+    def died(self, tasks: list[Task], alone: bool, exc: BaseException) -> list[PointRecord]:
+        """Tasks whose worker died: retried, or failed records for those out of attempts."""
+        failed = []
+        if not alone:
+            self.suspects.extend(tasks)
+            self.retried.update(t.key for t in tasks)
+            return failed
+        (task,) = tasks
+        self.attempts[task.key] = self.attempts.get(task.key, 0) + 1
+        if self.attempts[task.key] >= MAX_ATTEMPTS:
+            reason = (
+                f"worker process died ({self.attempts[task.key]} attempts): {failure_reason(exc)}"
+            )
+            failed.append(PointRecord.failed(task.key, task.index, task.params, reason))
+        else:
+            self.suspects.appendleft(task)
+            self.retried.add(task.key)
+        return failed
+
+
+def _serial(queue: _Queue, function: Callable[[Task], PointRecord]) -> Iterator[PointRecord]:
+    while queue.ready:
+        task = queue.ready.popleft()
+        record = execute_task(function, task)
+        yield record
+        queue.done(task, record)
 
 
 def _loky(
-    tasks: Sequence[Task], function: Callable[[Task], PointRecord], workers: int
+    queue: _Queue, function: Callable[[Task], PointRecord], workers: int
 ) -> Iterator[PointRecord]:
-    """Run on loky workers, surviving workers that die (segfault, OOM kill, ``os._exit``).
+    """Run on loky worker processes, surviving workers that die (segfault, OOM kill).
 
-    A dead worker breaks the whole pool, without saying which task killed it.
-    The unreported tasks are then run again; after a round that reported
-    nothing, they are run one at a time until the culprit is found and
-    recorded as failed, and parallel rounds resume. Every round makes
-    progress, so this ends.
+    At most two chunks per worker are in flight, so that results stream back and a
+    stop (error, Ctrl-C) abandons little. A dead worker breaks the whole pool
+    without saying which task killed it: every task in flight becomes a suspect
+    (see :class:`_Queue`); the pool is restarted and the run goes on.
     """
+    from concurrent.futures import FIRST_COMPLETED, wait
+
+    from joblib.externals.loky import get_reusable_executor
     from joblib.externals.loky.process_executor import BrokenProcessPool
 
-    remaining = {task.key: task for task in tasks}
-    isolate = False
-    while remaining:
-        batch = [next(iter(remaining.values()))] if isolate else list(remaining.values())
-        reported = 0
-        outputs = _loky_round(batch, function, workers)
-        try:
-            for record in outputs:
-                del remaining[record.key]
-                reported += 1
-                yield record
-        except BrokenProcessPool as exc:
-            if len(batch) == 1:
-                task = batch[0]
-                del remaining[task.key]
-                isolate = False
-                yield PointRecord.failed(
-                    task.key, task.index, task.params, f"worker process died: {failure_reason(exc)}"
-                )
-            elif reported == 0:
-                isolate = True
-        finally:
-            outputs.close()
+    def executor() -> Any:
+        return get_reusable_executor(max_workers=workers, timeout=LOKY_IDLE_WORKER_TIMEOUT_S)
+
+    pool = executor()
+    inflight: dict[Any, tuple[list[Task], bool]] = {}
+    try:
+        while queue.ready or queue.suspects or inflight:
+            while (queue.ready or queue.suspects) and len(inflight) < 2 * workers:
+                if queue.suspects and inflight:
+                    break  # a suspect runs alone
+                alone = bool(queue.suspects)
+                tasks = queue.chunk()
+                inflight[pool.submit(execute_chunk, function, tasks)] = (tasks, alone)
+                if alone:
+                    break
+            finished, _ = wait(list(inflight), return_when=FIRST_COMPLETED)
+            broken = False
+            for future in finished:
+                tasks, alone = inflight.pop(future)
+                try:
+                    records = future.result()
+                except BrokenProcessPool as exc:  # includes TerminatedWorkerError
+                    broken = True
+                    yield from queue.died(tasks, alone, exc)
+                    continue
+                for task, record in zip(tasks, records, strict=True):
+                    yield record
+                    queue.done(task, record)
+            if broken:
+                for future, (tasks, _alone) in list(inflight.items()):
+                    # the other futures of a broken pool fail too: they are suspects as well
+                    inflight.pop(future)
+                    queue.died(tasks, False, RuntimeError("pool broken"))
+                pool = executor()
+    except BaseException:
+        for future in inflight:
+            future.cancel()
+        pool.shutdown(wait=False, kill_workers=True)
+        raise
 
 
 def local_cluster(workers: int) -> Any:
@@ -202,11 +281,16 @@ def local_cluster(workers: int) -> Any:
 
 
 def _dask(
-    tasks: Sequence[Task],
+    queue: _Queue,
     function: Callable[[Task], PointRecord],
     workers: int,
     scheduler: str | None,
-) -> Iterable[PointRecord]:
+) -> Iterator[PointRecord]:
+    """Run on a Dask cluster (a local one unless ``scheduler`` is given).
+
+    Dask itself resubmits the task of a worker that died, and marks it
+    ``KilledWorker`` after its ``allowed-failures``; that gives a failed record.
+    """
     try:
         from distributed import Client, as_completed
     except ImportError as exc:  # an optional dependency
@@ -216,25 +300,102 @@ def _dask(
 
     cluster = local_cluster(workers) if scheduler is None else None
     client = Client(cluster if cluster is not None else scheduler)
-    futures: dict[Any, Task] = {}
+    meta: dict[Any, list[Task]] = {}
+    pending = as_completed()
+
+    def submit() -> None:
+        while queue.ready and len(meta) < max(4 * workers, 64):
+            tasks = queue.chunk()
+            future = client.submit(execute_chunk, function, tasks, pure=False)
+            meta[future] = tasks
+            pending.add(future)
+
     try:
-        futures = {client.submit(execute_task, function, task, pure=False): task for task in tasks}
-        for future in as_completed(futures):
-            task = futures.pop(future)
+        submit()
+        for future in pending:
+            tasks = meta.pop(future)
             try:
-                record = future.result()
-            except Exception as exc:  # the worker died or the task could not be run
-                record = PointRecord.failed(
-                    task.key, task.index, task.params, f"worker error: {failure_reason(exc)}"
-                )
+                records = future.result()
+            except Exception as exc:  # the worker died (KilledWorker) or the task cannot run
+                records = [
+                    PointRecord.failed(
+                        t.key, t.index, t.params, f"worker error: {failure_reason(exc)}"
+                    )
+                    for t in tasks
+                ]
             future.release()
-            yield record
+            for task, record in zip(tasks, records, strict=True):
+                yield record
+                queue.done(task, record)
+            submit()
     finally:
-        if futures:
-            client.cancel(list(futures))
+        if meta:
+            client.cancel(list(meta))
         client.close()
         if cluster is not None:
             cluster.close()
+
+
+def _run(
+    queue: _Queue,
+    function: Callable[[Task], PointRecord],
+    *,
+    workers: int,
+    backend: str,
+    scheduler: str | None,
+    on_record: Callable[[PointRecord], None],
+) -> RunStats:
+    """Drive ``queue`` on ``backend``, reporting every record; the common core of the runs."""
+    if backend not in BACKENDS:
+        raise ValueError(f"unknown backend {backend!r}; choose one of {', '.join(BACKENDS)}")
+    check_workers(workers)
+    if scheduler is not None and backend != "dask":
+        raise ValueError("a scheduler address is only meaningful with backend='dask'")
+    start = time.perf_counter()
+    ok = failed = 0
+    if queue.ready:
+        if backend == "serial":
+            records: Iterator[PointRecord] = _serial(queue, function)
+        elif backend == "loky":
+            records = _loky(queue, function, workers)
+        else:
+            records = _dask(queue, function, workers, scheduler)
+        try:
+            for record in records:
+                on_record(record)
+                ok += record.ok
+                failed += not record.ok
+        finally:
+            records.close()
+    return RunStats(
+        computed=ok + failed,
+        ok=ok,
+        failed=failed,
+        skipped=0,
+        wall_s=time.perf_counter() - start,
+        retried=len(queue.retried),
+    )
+
+
+#: Largest ``workers`` accepted, as a multiple of the machine's cores.
+MAX_WORKERS_PER_CORE = 4
+
+
+def max_workers() -> int:
+    """The most local worker processes a run may start: 4 per core (at least 8)."""
+    return max(8, MAX_WORKERS_PER_CORE * (os.cpu_count() or 1))
+
+
+def check_workers(workers: object) -> int:
+    """``workers`` if it is an int in ``1..max_workers()``, else ``ValueError`` naming it."""
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ValueError(f"workers must be an int >= 1, got {workers!r}")
+    if workers > max_workers():
+        raise ValueError(
+            f"workers = {workers} is more than {max_workers()} ({MAX_WORKERS_PER_CORE} per core "
+            f"of this machine's {os.cpu_count()}); use a Dask cluster (--scheduler) for more"
+        )
+    return workers
 
 
 def run_tasks(
@@ -276,33 +437,14 @@ def run_tasks(
     ``KeyboardInterrupt``, the workers are stopped and the exception
     propagates; records already reported stay reported.
     """
-    if backend not in BACKENDS:
-        raise ValueError(f"unknown backend {backend!r}; choose one of {', '.join(BACKENDS)}")
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise ValueError(f"workers must be an int >= 1, got {workers!r}")
-    if scheduler is not None and backend != "dask":
-        raise ValueError("a scheduler address is only meaningful with backend='dask'")
     _check_tasks(tasks)
-    start = time.perf_counter()
-    ok = failed = 0
-    if tasks:
-        if backend == "serial":
-            records = _serial(tasks, function)
-        elif backend == "loky":
-            records = _loky(tasks, function, workers)
-        else:
-            records = _dask(tasks, function, workers, scheduler)
-        try:
-            for record in records:
-                on_record(record)
-                ok += record.ok
-                failed += not record.ok
-        finally:
-            close = getattr(records, "close", None)
-            if close is not None:
-                close()
-    return RunStats(
-        computed=ok + failed, ok=ok, failed=failed, skipped=0, wall_s=time.perf_counter() - start
+    return _run(
+        _Queue(tasks, None, workers),
+        function,
+        workers=workers,
+        backend=backend,
+        scheduler=scheduler,
+        on_record=on_record,
     )
 
 
@@ -374,94 +516,32 @@ def run_chains(
     task of each wave).  ``done(task)`` skips finished steps (resume).  Errors in
     a task become failed records, as in :func:`run_tasks`.
     """
-    t0 = time.perf_counter()
-    counts = {"computed": 0, "ok": 0, "failed": 0, "skipped": 0}
+    skipped = 0
+    position: dict[str, tuple[int, int]] = {}
 
-    def next_task(c: int, k: int) -> tuple[int, Task] | None:
+    def first(c: int, k: int) -> Task | None:
+        nonlocal skipped
         while k < lengths[c]:
             task = chains[c](k)
             if task is None or done(task):
-                counts["skipped"] += task is not None
+                skipped += task is not None
                 k += 1
                 continue
-            return k, task
+            position[task.key] = (c, k)
+            return task
         return None
 
-    def report(record: PointRecord) -> None:
-        counts["computed"] += 1
-        counts["ok" if record.ok else "failed"] += 1
-        on_record(record)
+    def follow(task: Task, record: PointRecord) -> Task | None:
+        c, k = position.pop(task.key)
+        return first(c, k + 1)
 
-    if backend == "serial" or workers <= 1:
-        for c in range(len(chains)):
-            k = 0
-            while (item := next_task(c, k)) is not None:
-                k, task = item
-                report(execute_task(function, task))
-                k += 1
-    elif backend == "loky":
-        from concurrent.futures import FIRST_COMPLETED, wait
-
-        from joblib.externals.loky import get_reusable_executor
-
-        executor = get_reusable_executor(max_workers=workers)
-        pending: dict[Any, tuple[int, int, Task]] = {}
-
-        def submit(c: int, k: int) -> None:
-            item = next_task(c, k)
-            if item is not None:
-                k, task = item
-                pending[executor.submit(execute_task, function, task)] = (c, k, task)
-
-        for c in range(len(chains)):
-            submit(c, 0)
-        while pending:
-            finished, _ = wait(list(pending), return_when=FIRST_COMPLETED)
-            for future in finished:
-                c, k, task = pending.pop(future)
-                try:
-                    record = future.result()
-                except Exception as exc:  # a dead worker: this point fails, the study goes on
-                    record = PointRecord.failed(
-                        task.key, task.index, task.params, f"worker error: {failure_reason(exc)}"
-                    )
-                    executor = get_reusable_executor(max_workers=workers)
-                report(record)
-                submit(c, k + 1)
-    elif backend == "dask":
-        from distributed import Client, as_completed
-
-        cluster = local_cluster(workers) if scheduler is None else None
-        client = Client(cluster if cluster is not None else scheduler)
-        try:
-            meta: dict[Any, tuple[int, int, Task]] = {}
-            queue = as_completed()
-
-            def submit_dask(c: int, k: int) -> None:
-                item = next_task(c, k)
-                if item is not None:
-                    k, task = item
-                    future = client.submit(execute_task, function, task, pure=False)
-                    meta[future] = (c, k, task)
-                    queue.add(future)
-
-            for c in range(len(chains)):
-                submit_dask(c, 0)
-            for future in queue:
-                c, k, task = meta.pop(future)
-                try:
-                    record = future.result()
-                except Exception as exc:
-                    record = PointRecord.failed(
-                        task.key, task.index, task.params, f"worker error: {failure_reason(exc)}"
-                    )
-                future.release()
-                report(record)
-                submit_dask(c, k + 1)
-        finally:
-            client.close()
-            if cluster is not None:
-                cluster.close()
-    else:
-        raise ValueError(f"unknown backend {backend!r}")
-    return RunStats(wall_s=time.perf_counter() - t0, **counts)
+    ready = [t for t in (first(c, 0) for c in range(len(chains))) if t is not None]
+    stats = _run(
+        _Queue(ready, follow, workers),
+        function,
+        workers=workers,
+        backend="serial" if workers <= 1 else backend,
+        scheduler=scheduler,
+        on_record=on_record,
+    )
+    return dataclasses.replace(stats, skipped=skipped)
