@@ -13,7 +13,7 @@ from .flow_factors import flow_factors_command
 from .modes import modes
 from .simulate import simulate
 from .solve import solve
-from .study import bisect_unbalance, compare, info, plot, sweep
+from .study import bisect_unbalance, compare, export, info, plot, sweep
 
 
 @click.group(cls=TexstabGroup, context_settings={"help_option_names": ["-h", "--help"]})
@@ -35,6 +35,7 @@ main.add_command(bisect_unbalance)
 main.add_command(info)
 main.add_command(plot)
 main.add_command(compare)
+main.add_command(export)
 main.add_command(bearing)
 main.add_command(flow_factors_command)
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import click
@@ -9,9 +10,10 @@ from rich.table import Table
 
 from texstab.config.build import build_config, load_source, reference_rotor_text
 from texstab.store import ResultStore, StoreError, describe
+from texstab.studies.dispatch import max_workers
 from texstab.studies.runner import run_study
 
-from .common import console, set_option
+from .common import console, emit_json, set_option
 from .modes import parse_speeds
 
 
@@ -28,10 +30,10 @@ def execution_options(func):
             ),
             click.option(
                 "--workers",
-                type=int,
+                type=click.IntRange(1, max_workers()),
                 default=2,
                 show_default=True,
-                help="Parallel worker processes.",
+                help=f"Parallel local worker processes (1 to {max_workers()}, 4 per core).",
             ),
             click.option(
                 "--backend",
@@ -47,6 +49,11 @@ def execution_options(func):
                 help="Dask scheduler address (default: a local cluster on loopback).",
             ),
             click.option("--resume", is_flag=True, help="Continue an interrupted study in OUTPUT."),
+            click.option(
+                "--retry-failed",
+                is_flag=True,
+                help="With --resume: compute the points stored as failed again.",
+            ),
             click.option("--overwrite", is_flag=True, help="Replace an existing OUTPUT."),
             click.option("--quiet", is_flag=True, help="No progress output."),
             set_option,
@@ -64,9 +71,12 @@ def _run(
     backend: str,
     scheduler: str | None,
     resume: bool,
+    retry_failed: bool,
     overwrite: bool,
     quiet: bool,
 ) -> None:
+    if retry_failed and not resume:
+        raise click.UsageError("--retry-failed continues a study: use it with --resume")
     src = load_source(config, overrides)
     cfg = build_config(src)
     if cfg.study is None:
@@ -75,8 +85,15 @@ def _run(
     if overrides:
         text += "\n# command-line overrides:\n" + "".join(f"#   --set {o}\n" for o in overrides)
     name = cfg.name or (Path(config).stem if config else "study")
+    if not output:
+        check_file_name(name)
     target = Path(output) if output else Path("results") / f"{name}.h5"
-    target.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise click.ClickException(
+            f"cannot create the output directory {target.parent}: {err.strerror or err}"
+        ) from None
     if target.exists() and not (resume or overwrite):
         raise click.UsageError(
             f"{target} exists: use --resume to continue it or --overwrite to replace it"
@@ -93,14 +110,31 @@ def _run(
             overwrite=overwrite,
             quiet=quiet,
             src=src,
+            retry_failed=retry_failed,
         )
     except StoreError as err:
         raise click.ClickException(str(err)) from None
+    except OSError as err:
+        raise click.ClickException(f"{target}: {err.strerror or err}") from None
     except KeyboardInterrupt:
         console.print(f"interrupted: the finished points are in {target}; continue with --resume")
         raise SystemExit(130) from None
     if not quiet:
         console.print(f"results written to {target}")
+
+
+def check_file_name(name: str) -> None:
+    """Refuse a study ``name`` that is not a plain file name (it names results/<name>.h5)."""
+    if (
+        not name
+        or name in (".", "..")
+        or name.startswith(".")
+        or any(c in name for c in "/\\\0")
+    ):
+        raise click.UsageError(
+            f"name {name!r} cannot be used as the file name results/<name>.h5 (no path "
+            "separators, NUL or leading '.'); choose another name or give -o"
+        )
 
 
 @click.command()
@@ -158,47 +192,95 @@ def bisect_unbalance(
     _run(config, (*overrides, study), **options)
 
 
+HEADLINE_SCALARS = (
+    "threshold_kg_m", "boundary_orbit_max", "orbit_max", "spectral_radius", "n_points"
+)
+
+
+def _headline(r) -> str:
+    """The few numbers of a point that ``texstab info`` shows."""
+    if not r.ok:
+        return r.reason
+    head = ", ".join(
+        f"{k} = {r.scalars[k]:.4g}"
+        for k in HEADLINE_SCALARS
+        if k in r.scalars
+    )
+    if "bifurcation" in r.strings:
+        head += f", bifurcation {r.strings['bifurcation'] or '-'}"
+    if r.strings.get("bifurcation_kinds"):
+        head += f", bifurcations {r.strings['bifurcation_kinds']}"
+    return head
+
+
 @click.command()
 @click.argument("results", type=click.Path(dir_okay=False, exists=True))
-def info(results: str) -> None:
-    """What a results file holds."""
+@click.option("--json", "as_json", is_flag=True, help="Print a JSON document instead of tables.")
+def info(results: str, as_json: bool) -> None:
+    """What a results file holds (points still in the journal of a running study included)."""
     try:
         d = describe(results)
+        with ResultStore.open_read(results, verify=False) as store:
+            records = store.records(verify=False)
     except StoreError as err:
         raise click.ClickException(str(err)) from None
+    if as_json:
+        doc = d.as_dict()
+        doc["points_table"] = [
+            {"key": r.key, "index": r.index, "status": r.status, "reason": r.reason,
+             "scalars": r.scalars, "strings": r.strings}
+            for r in records
+        ]
+        emit_json(json_safe(doc))
+        return
     t = Table(title=str(results), show_header=False)
-    t.add_column("field")
+    t.add_column("field", no_wrap=True)
     t.add_column("value")
-    for line in d.lines():
-        key, _, value = line.partition(":")
-        t.add_row(key, value.strip())
+    for label, value in d.rows():
+        t.add_row(label, value)
     console.print(t)
-    with ResultStore.open_read(results, verify=False) as store:
-        rows = Table(title="points")
-        rows.add_column("key")
-        rows.add_column("status")
-        rows.add_column("headline")
-        for r in store.records(verify=False):
-            if r.ok:
-                head = ", ".join(
-                    f"{k} = {r.scalars[k]:.4g}"
-                    for k in (
-                        "threshold_kg_m",
-                        "boundary_orbit_max",
-                        "orbit_max",
-                        "spectral_radius",
-                        "n_points",
-                    )
-                    if k in r.scalars
-                )
-                if "bifurcation" in r.strings:
-                    head += f", bifurcation {r.strings['bifurcation'] or '-'}"
-                if r.strings.get("bifurcation_kinds"):
-                    head += f", bifurcations {r.strings['bifurcation_kinds']}"
-            else:
-                head = r.reason
-            rows.add_row(r.key, r.status, head)
-        console.print(rows)
+    rows = Table(title="points")
+    rows.add_column("key")
+    rows.add_column("status")
+    rows.add_column("headline")
+    for r in records:
+        rows.add_row(r.key, r.status, _headline(r))
+    console.print(rows)
+
+
+def json_safe(value):
+    """``value`` with non-finite floats (an infinite scalar is legal) as the strings
+    ``"inf"``/``"-inf"``: JSON has no infinity, and nothing is dropped."""
+    if isinstance(value, dict):
+        return {k: json_safe(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [json_safe(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return "inf" if value > 0 else "-inf" if value < 0 else "nan"
+    return value
+
+
+@click.command()
+@click.argument("results", type=click.Path(dir_okay=False, exists=True))
+@click.option("--csv", "as_csv", is_flag=True, required=True,
+              help="Write CSV files (the only format so far; required).")
+@click.option(
+    "-o",
+    "--output-dir",
+    type=click.Path(file_okay=False),
+    default=None,
+    help="Directory for the files [default: next to RESULTS].",
+)
+def export(results: str, as_csv: bool, output_dir: str | None) -> None:
+    """Write the summary table and the study curves of RESULTS as CSV files."""
+    from texstab.store.export import export_csv
+
+    try:
+        files = export_csv(results, output_dir or Path(results).parent)
+    except (StoreError, OSError) as err:
+        raise click.ClickException(str(err)) from None
+    for f in files:
+        console.print(f"wrote {f}")
 
 
 @click.command()
@@ -225,7 +307,7 @@ def plot(results: str, output_dir: str | None, fmt: str) -> None:
         console.print(f"wrote {f}")
 
 
-__all__ = ["bisect_unbalance", "compare", "info", "plot", "sweep"]
+__all__ = ["bisect_unbalance", "compare", "export", "info", "plot", "sweep"]
 
 
 @click.command()
@@ -245,14 +327,25 @@ __all__ = ["bisect_unbalance", "compare", "info", "plot", "sweep"]
     show_default=True,
     help="Absolute differences below this are ignored.",
 )
-def compare(a: str, b: str, rtol: float, atol: float) -> None:
+@click.option("--json", "as_json", is_flag=True, help="Print a JSON document instead of a table.")
+def compare(a: str, b: str, rtol: float, atol: float, as_json: bool) -> None:
     """Compare two results files point by point; exit 1 and list what moved if they differ."""
     from texstab.store.compare import compare_stores
 
+    for name, value in (("--rtol", rtol), ("--atol", atol)):
+        if not math.isfinite(value) or value < 0:
+            raise click.BadParameter(f"must be a finite number >= 0, got {value}",
+                                     param_hint=name)
     try:
         diffs = compare_stores(a, b, rtol, atol)
     except StoreError as err:
         raise click.ClickException(str(err)) from None
+    if as_json:
+        emit_json({"a": a, "b": b, "rtol": rtol, "atol": atol, "agree": not diffs,
+                   "differences": [d.as_dict() for d in diffs]})
+        if diffs:
+            raise SystemExit(1)
+        return
     if not diffs:
         console.print(f"{a} and {b} agree (rtol {rtol:g}, atol {atol:g})")
         return

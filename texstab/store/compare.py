@@ -10,6 +10,7 @@ default: it may legitimately change with the machine while the results do not.
 from __future__ import annotations
 
 import fnmatch
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -32,6 +33,14 @@ class Difference:
     b: str
     relative: float | None = None
 
+    def as_dict(self) -> dict[str, object]:
+        """Plain data for JSON (``relative`` is ``None`` when not a numeric difference)."""
+        relative = self.relative
+        if relative is not None and not math.isfinite(relative):
+            relative = None
+        return {"point": self.key, "quantity": self.quantity, "a": self.a, "b": self.b,
+                "relative": relative}
+
 
 def _rel(a: np.ndarray, b: np.ndarray, atol: float) -> float:
     scale = max(float(np.max(np.abs(a), initial=0.0)), float(np.max(np.abs(b), initial=0.0)))
@@ -46,7 +55,14 @@ def compare_stores(
     atol: float = 0.0,
     ignore: Sequence[str] = DEFAULT_IGNORE,
 ) -> list[Difference]:
-    """Differences between two study files (empty when they agree)."""
+    """Differences between two study files (empty when they agree).
+
+    ``rtol`` and ``atol`` must be finite and >= 0 (``ValueError`` otherwise: a NaN
+    tolerance would make every comparison pass).
+    """
+    for name, value in (("rtol", rtol), ("atol", atol)):
+        if not isinstance(value, int | float) or not math.isfinite(value) or value < 0:
+            raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
 
     def ignored(name: str) -> bool:
         return any(fnmatch.fnmatch(name, pattern) for pattern in ignore)

@@ -37,6 +37,7 @@ import json
 import os
 import shutil
 import threading
+import time
 import weakref
 from collections.abc import Callable, Iterator, Mapping
 from concurrent.futures import Future, ThreadPoolExecutor
@@ -336,6 +337,9 @@ class ResultStore:
             + [seq for seq, _ in loaded.pending_segments + loaded.stale_segments]
         )
         self._types = dict(loaded.types)  # summary column -> holds text
+        #: Merges into the HDF5 file done by this store, and their total wall time [s].
+        self.merges = 0
+        self.merge_s = 0.0
         self._merger = ThreadPoolExecutor(1, "texstab-merge") if self._writable else None
         self._merge_future: Future[None] | None = None
         self._segment_box: list[AppendFile | None] = [None]  # for the finalizer
@@ -703,6 +707,7 @@ class ResultStore:
                 segments = list(self._segments)
             if not segments and extra is None:
                 return
+            start = time.perf_counter()
             attrs = dict(self._attrs)
             attrs["journal_merged"] = max(
                 [int(attrs.get("journal_merged", 0))] + [seq for seq, _ in segments]
@@ -737,6 +742,8 @@ class ResultStore:
                 self._segments = [s for s in self._segments if s[0] not in done]
                 self._pending = {k: fr for k, fr in self._pending.items() if fr.seq not in done}
                 self._n_merged += merged
+            self.merges += 1
+            self.merge_s += time.perf_counter() - start
 
     def write_result(
         self,

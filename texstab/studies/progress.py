@@ -145,6 +145,11 @@ class StudyProgress:
     def _print(self, line: str) -> None:
         self._console.print(line, markup=False, highlight=False, soft_wrap=True)
 
+    def note(self, line: str) -> None:
+        """Print one line (above the bar on a terminal); nothing when quiet."""
+        if not self._quiet:
+            self._print(line)
+
     def set_status(self, text: str) -> None:
         """Replace the status text shown next to the counts."""
         self.status_text = text

@@ -34,7 +34,15 @@ from texstab.config.dump import dump_config
 from texstab.config.source import Source, apply_override
 from texstab.config.study import StudyConfig
 from texstab.store import PointRecord, ResultStore, fingerprint, point_key
-from texstab.studies.dispatch import Task, local_cluster, run_chains, run_tasks
+from texstab.studies.dispatch import (
+    BACKENDS,
+    RunStats,
+    Task,
+    check_workers,
+    local_cluster,
+    run_chains,
+    run_tasks,
+)
 from texstab.studies.points import (
     DEFAULT_BRACKET,
     OperatingPointJob,
@@ -206,15 +214,30 @@ def run_study(
     quiet: bool = False,
     on_record: Callable[[PointRecord], None] | None = None,
     src: Source | None = None,
+    retry_failed: bool = False,
 ) -> Path:
     """Run (or resume) the study of ``cfg`` into the HDF5 file ``output``.
 
     ``study_text`` is the study's full YAML text (stored verbatim); ``src`` the
-    parsed source (needed by grids to apply their overrides).
+    parsed source (needed by grids to apply their overrides). With
+    ``retry_failed`` (and ``resume``) the points stored as failed are computed
+    again and replaced.
     """
     study: StudyConfig | None = cfg.study
     if study is None:
         raise ValueError("the configuration has no `study:` section")
+    # Everything that can be refused is checked before the store exists: a run that
+    # does not start leaves no file behind (that would block the next run).
+    if backend not in BACKENDS:
+        raise ValueError(f"unknown backend {backend!r}; choose one of {', '.join(BACKENDS)}")
+    check_workers(workers)
+    if scheduler is not None and backend != "dask":
+        raise ValueError("--scheduler needs the dask backend")
+    grid = None
+    if study.kind == "grid":
+        if src is None:
+            raise ValueError("a grid study needs the configuration source")
+        grid = grid_tasks(cfg, src)
     output = Path(output)
     fp = fingerprint(dump_config(cfg))
     if resume:
@@ -228,11 +251,40 @@ def run_study(
             settings=study_settings(cfg),
             overwrite=overwrite,
         )
+    try:
+        _run_into(store, cfg, study, grid, workers, backend, scheduler, quiet, on_record,
+                  retry_failed)
+    except BaseException:
+        if not resume and len(store) == 0:  # nothing was computed: leave no empty file
+            store.close()
+            store.path.unlink(missing_ok=True)
+        raise
+    return output
+
+
+def _run_into(
+    store: ResultStore,
+    cfg: Config,
+    study: StudyConfig,
+    grid: list[Task] | None,
+    workers: int,
+    backend: str,
+    scheduler: str | None,
+    quiet: bool,
+    on_record: Callable[[PointRecord], None] | None,
+    retry_failed: bool,
+) -> None:
+    """Compute the study's missing points into ``store``, its results, the finish mark."""
+
+    def done(key: str) -> bool:
+        return key in store.finished_keys() and not (retry_failed and key in store.failed_keys())
+
+    already = sum(done(key) for key in store.finished_keys())
     with (
         store,
         StudyProgress(
             planned_count(cfg),
-            already_done=len(store.finished_keys()),
+            already_done=already,
             description=study.kind,
             quiet=quiet,
         ) as progress,
@@ -240,7 +292,7 @@ def run_study(
     ):
 
         def write(record: PointRecord) -> None:
-            store.write(record)
+            store.write(record, replace_failed=retry_failed)
             if record.ok and "threshold_kg_m" in record.scalars:
                 label = ", ".join(f"{k}={v}" for k, v in record.params.items())
                 progress.set_status(
@@ -251,10 +303,9 @@ def run_study(
                 on_record(record)
 
         def run(tasks: Sequence[Task], function: Callable[[Task], PointRecord]) -> None:
-            done = store.finished_keys()
-            todo = [t for t in tasks if t.key not in done]
+            todo = [t for t in tasks if not done(t.key)]
             if todo:
-                run_tasks(
+                stats = run_tasks(
                     todo,
                     function,
                     workers=workers,
@@ -262,11 +313,17 @@ def run_study(
                     scheduler=address,
                     on_record=write,
                 )
+                report_retries(stats)
 
-        if study.kind == "grid":
-            if src is None:
-                raise ValueError("a grid study needs the configuration source")
-            run(grid_tasks(cfg, src), operating_point_record)
+        def report_retries(stats: RunStats) -> None:
+            if stats.retried and not quiet:
+                progress.note(
+                    f"{stats.retried} point(s) were computed again after their worker "
+                    "process died"
+                )
+
+        if grid is not None:
+            run(grid, operating_point_record)
         elif study.kind in ("bisect-unbalance", "texture-sweep"):
             variants, values, _ = _search_points(cfg)
             orders = [
@@ -275,7 +332,7 @@ def run_study(
             chains = [
                 functools.partial(threshold_task, cfg, v, order, store=store) for v, order in orders
             ]
-            run_chains(
+            stats = run_chains(
                 chains,
                 [len(order) for _, order in orders],
                 threshold_record,
@@ -283,15 +340,15 @@ def run_study(
                 backend=backend,  # type: ignore[arg-type]
                 scheduler=address,
                 on_record=write,
-                done=lambda task: task.key in store.finished_keys(),
+                done=lambda task: done(task.key),
             )
+            report_retries(stats)
             _write_threshold_curves(cfg, store)
         else:
             from texstab.studies.branch import branch_record, branch_tasks
 
             run(branch_tasks(cfg), branch_record)
         store.mark_finished()
-    return output
 
 
 def _write_threshold_curves(cfg: Config, store: ResultStore) -> None:
