@@ -29,9 +29,9 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tests" / "store"))
-from test_write_cost import realistic_record  # noqa: E402  (the size of a real point)
+from test_write_cost import realistic_record
 
-from texstab.store import ResultStore  # noqa: E402
+from texstab.store import ResultStore
 
 
 def rss_mb() -> float:

@@ -11,8 +11,7 @@ import numpy as np
 import pytest
 from store_helpers import FINGERPRINT, make_record
 
-from texstab.store import ResultStore, StoreError, describe
-from texstab.store import journal
+from texstab.store import ResultStore, StoreError, describe, journal
 
 REFERENCE = Path(__file__).resolve().parents[2] / "results" / "reference"
 
