@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import random
 import shutil
 
@@ -63,8 +64,8 @@ def _overwrite(path, offset: int, garbage: bytes) -> bytes:
 
 def test_garbage_in_array_data_is_detected_by_the_digest(study_file):
     path, _ = study_file
-    with h5py.File(path, "r") as f:
-        offset = f["points/000007/arrays/harmonics"].id.get_offset()
+    with h5py.File(path, "r") as f:  # layout v2: every point's harmonics in one dataset
+        offset = f["points/arrays/harmonics"].id.get_chunk_info(0).byte_offset
     damaged = _overwrite(path, offset + 24, b"\xff" * 8)
     with pytest.raises(StoreError, match="does not match its digest"):
         ResultStore.open_read(path)
@@ -73,8 +74,10 @@ def test_garbage_in_array_data_is_detected_by_the_digest(study_file):
 
 def test_without_verification_damaged_data_is_still_refused_when_read(study_file):
     path, records = study_file
-    with h5py.File(path, "r") as f:
-        offset = f["points/000002/arrays/multipliers"].id.get_offset()
+    with h5py.File(path, "r") as f:  # the multipliers of point 2, found from its header
+        row = list(f["summary/index"][()]).index(2)
+        start = json.loads(f["points/header"].asstr()[row])["arrays"][1][3]
+        offset = f["points/arrays/multipliers"].id.get_chunk_info(0).byte_offset + 16 * start
     _overwrite(path, offset, b"\x7f" * 16)
     store = ResultStore.open_read(path, verify=False)  # structure intact: opens
     assert describe(path, verify=False).n_points == 12
@@ -85,10 +88,10 @@ def test_without_verification_damaged_data_is_still_refused_when_read(study_file
     assert store.record(records[1].key) == records[1]
 
 
-def test_garbage_in_a_point_header_is_detected(study_file):
+def test_garbage_in_the_point_headers_is_detected(study_file):
     path, _ = study_file
     with h5py.File(path, "r") as f:
-        address = h5py.h5o.get_info(f["points/000003"].id).addr
+        address = h5py.h5o.get_info(f["points/header"].id).addr
     assert_refused(path, _overwrite(path, address, b"\x00garbage" * 8))
 
 
@@ -148,8 +151,8 @@ def test_a_newer_layout_is_refused(study_file):
 def test_a_point_missing_from_the_summary_is_detected(study_file):
     path, _ = study_file
     with h5py.File(path, "r+") as f:
-        del f["points/000004"]
-    with pytest.raises(StoreError, match="summary table does not match"):
+        f["points/header"].resize((11,))
+    with pytest.raises(StoreError, match="columns of different lengths"):
         ResultStore.open_read(path)
 
 

@@ -43,7 +43,7 @@ def test_points_wait_in_the_journal_then_merge_in_growing_batches(new_store):
     for i in range(3):
         store.write(make_record(i))
     with h5py.File(store.path, "r") as f:  # plain h5py: the last merged version
-        assert len(f["points"]) == 0 and f.attrs["journal_merged"] == 0
+        assert len(f["points/header"]) == 0 and f.attrs["journal_merged"] == 0
     reader = ResultStore.open_read(store.path)  # texstab readers include the journal
     assert len(reader) == 3 and reader.n_pending == 3
     assert reader.records() == [make_record(i) for i in range(3)]
@@ -51,7 +51,7 @@ def test_points_wait_in_the_journal_then_merge_in_growing_batches(new_store):
     store.write(make_record(3))  # 4 pending >= max(4, 0 merged): a background merge
     store.wait_merged()
     with h5py.File(store.path, "r") as f:
-        assert len(f["points"]) == 4
+        assert len(f["points/header"]) == 4
     for i in range(4, 7):  # 3 pending < 4 merged: no merge yet
         store.write(make_record(i))
     store.wait_merged()

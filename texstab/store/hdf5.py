@@ -39,7 +39,7 @@ import shutil
 import threading
 import time
 import weakref
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 from datetime import UTC, datetime
@@ -59,7 +59,6 @@ from .records import (
     check_name,
     read_record,
     read_result_group,
-    write_record,
     write_result_group,
 )
 
@@ -205,6 +204,15 @@ def _check_type(path: str, text_column: bool, value: Any, key: str) -> None:
         )
 
 
+def _check_kind(path: str, known: str, kind: str, key: str) -> None:
+    """A column keeps text or numbers, an array keeps its dtype, across a study."""
+    if known != kind:
+        raise StoreError(
+            f"point {key!r}: {path} is {kind} but earlier points have {known} there; a "
+            "quantity must keep one type across a study"
+        )
+
+
 def _write_rows(
     f: h5py.File, new: list[dict[str, Any]], changed: dict[int, dict[str, Any]]
 ) -> None:
@@ -258,6 +266,43 @@ def _file_digest(attrs: Mapping[str, Any], columns: Mapping[str, np.ndarray]) ->
     return h.hexdigest()
 
 
+def _point_layout(f: h5py.File) -> None:
+    """The (empty) point storage of layout v2: one header per row, flat array datasets."""
+    points = f.create_group("points")
+    _empty_column(f, "points/header", _STR, 0, None)
+    points.create_group("arrays")
+
+
+def _digested_columns(f: h5py.File) -> dict[str, np.ndarray]:
+    """What the file digest covers besides the root attributes: the summary table and,
+    in layout v2, the point headers (which hold each point's own digest)."""
+    columns = {path: _read_column(ds) for path, ds in _columns(f).items()}
+    if "header" in f["points"]:
+        columns["points/header"] = _read_column(f["points/header"])
+    return columns
+
+
+def _is_v2(f: h5py.File) -> bool:
+    return isinstance(f["points"].get("header"), h5py.Dataset)
+
+
+def _v2_record(f: h5py.File, text: str, verify: bool, cache: dict | None = None) -> PointRecord:
+    """The record of one v2 header, its arrays sliced from the flat datasets."""
+    h = json.loads(text)
+    arrays = {}
+    for name, dtype, shape, start in h["arrays"]:
+        size = int(np.prod(shape, dtype=np.int64))
+        if cache is not None:
+            flat = cache.setdefault(name, f["points/arrays"][name][()])[start : start + size]
+        else:
+            flat = f["points/arrays"][name][start : start + size]
+        arrays[name] = np.asarray(flat, dtype=np.dtype(dtype)).reshape(shape)
+    try:
+        return journal.from_header(h, arrays, verify=verify)
+    except journal.JournalDamage as exc:
+        raise ValueError(str(exc)) from None
+
+
 def _root_attrs(f: h5py.File) -> dict[str, Any]:
     names = _ROOT_ATTRS + (_V2_ATTRS if int(f.attrs["format_version"]) >= 2 else ())
     attrs: dict[str, Any] = {name: _text(f.attrs[name]) for name in names}
@@ -273,8 +318,7 @@ def _seal(f: h5py.File, attrs: dict[str, Any]) -> None:
     for name, value in attrs.items():
         if name != "file_digest":
             f.attrs[name] = value
-    columns = {path: _read_column(ds) for path, ds in _columns(f).items()}
-    attrs["file_digest"] = _file_digest(attrs, columns)
+    attrs["file_digest"] = _file_digest(attrs, _digested_columns(f))
     f.attrs["file_digest"] = attrs["file_digest"]
 
 
@@ -294,7 +338,7 @@ class _Loaded:
     pending_segments: list[tuple[int, Path]]
     stale_segments: list[tuple[int, Path]]
     n_merged: int
-    types: dict[str, bool]
+    types: dict[str, str]
 
 
 class ResultStore:
@@ -336,7 +380,7 @@ class ResultStore:
             [loaded.attrs.get("journal_merged", 0)]
             + [seq for seq, _ in loaded.pending_segments + loaded.stale_segments]
         )
-        self._types = dict(loaded.types)  # summary column -> holds text
+        self._types = dict(loaded.types)  # column or array -> "text", "number" or dtype
         #: Merges into the HDF5 file done by this store, and their total wall time [s].
         self.merges = 0
         self.merge_s = 0.0
@@ -404,7 +448,7 @@ class ResultStore:
             tmp = _tmp_path(path)
             try:
                 with h5py.File(tmp, "w", libver=_LIBVER) as f:
-                    f.create_group("points")
+                    _point_layout(f)
                     f.create_group("results")
                     summary = f.create_group("summary")
                     for group in _COLUMN_GROUPS:
@@ -618,30 +662,49 @@ class ResultStore:
         file with the next merge. Refuses a key or an index already stored —
         except, with ``replace_failed=True``, a point stored as failed, which
         is replaced (same key and index; its summary row is rewritten in
-        place) — and a summary column whose type (number/text) differs from
-        earlier points (checked when merged; the journal keeps the point).
+        place) — and a summary column or array whose type (number/text,
+        dtype) differs from earlier points. On any error nothing is stored.
         """
-        if not isinstance(record, PointRecord):
-            raise TypeError(f"expected a PointRecord, got {type(record).__name__}")
+        self.write_many([record], replace_failed=replace_failed)
+
+    def write_many(self, records: Sequence[PointRecord], *, replace_failed: bool = False) -> None:
+        """Store several points durably with one disk flush (a *group commit*).
+
+        Same rules as :meth:`write`, for every record; all or none is stored.
+        """
         self._check_writable()
-        stored = self._entries.get(record.key)
-        if stored is not None:
-            if not replace_failed or stored.status != "failed":
-                raise StoreError(f"{self._path}: point {record.key!r} is already stored")
-            if stored.index != record.index:
+        frames = []
+        entries: dict[str, _Entry] = {}
+        types: dict[str, str] = {}
+        for record in records:
+            if not isinstance(record, PointRecord):
+                raise TypeError(f"expected a PointRecord, got {type(record).__name__}")
+            stored = self._entries.get(record.key)
+            if record.key in entries:
+                raise StoreError(f"{self._path}: point {record.key!r} is given twice")
+            if stored is not None:
+                if not replace_failed or stored.status != "failed":
+                    raise StoreError(f"{self._path}: point {record.key!r} is already stored")
+                if stored.index != record.index:
+                    raise StoreError(
+                        f"{self._path}: point {record.key!r} is stored with index "
+                        f"{stored.index}, not {record.index}"
+                    )
+            elif record.index in self._indices or any(
+                e.index == record.index for e in entries.values()
+            ):
                 raise StoreError(
-                    f"{self._path}: point {record.key!r} is stored with index {stored.index}, "
-                    f"not {record.index}"
+                    f"{self._path}: point {record.key!r} has index {record.index}, already used"
                 )
-        elif record.index in self._indices:
-            raise StoreError(
-                f"{self._path}: point {record.key!r} has index {record.index}, already used"
-            )
-        row = _row(record)
-        for path, value in row.items():
-            if path in self._types:
-                _check_type(path, self._types[path], value, record.key)
-        frame = journal.encode(record, replace=stored is not None)
+            for path, kind in journal.columns_of(journal.header(record)):
+                known = self._types.get(path, types.get(path))
+                if known is not None:
+                    _check_kind(path, known, kind, record.key)
+                types.setdefault(path, kind)
+            frames.append((record, journal.encode(record, replace=stored is not None)))
+            entries[record.key] = _Entry(record.index, record.status)
+        if not frames:
+            return
         with self._state:
             if self._segment is None:
                 seq = self._next_seq
@@ -651,24 +714,28 @@ class ResultStore:
                         journal.segment_path(self._path, seq), fsync=self._fsync
                     )
                 except OSError as exc:
-                    raise StoreError(f"{self._path}: cannot write the journal ({exc})") from exc
+                    raise StoreError(
+                        f"{self._path}: cannot write the journal ({exc.strerror or exc})"
+                    ) from exc
                 self._segment_box[0] = self._segment
                 self._segments.append((seq, self._segment.path))
             seq = self._segments[-1][0]
             try:
-                offset = self._segment.append(frame)
+                offset = self._segment.append(b"".join(frame for _, frame in frames))
             except OSError as exc:
                 raise StoreError(
-                    f"{self._path}: cannot write point {record.key!r} to the journal "
+                    f"{self._path}: cannot write point {frames[0][0].key!r} to the journal "
                     f"({exc.strerror or exc}); the points written before are safe"
                 ) from exc
-            self._pending[record.key] = journal.Frame(
-                seq, offset, record.key, record.index, record.status, stored is not None
-            )
-            self._entries[record.key] = _Entry(record.index, record.status)
-            self._indices.add(record.index)
-            for path, value in row.items():
-                self._types.setdefault(path, isinstance(value, str))
+            for record, frame in frames:
+                self._pending[record.key] = journal.Frame(
+                    seq, offset, record.key, record.index, record.status, False
+                )
+                offset += len(frame)
+            self._entries.update(entries)
+            self._indices.update(e.index for e in entries.values())
+            for path, kind in types.items():
+                self._types.setdefault(path, kind)
         if len(self._pending) >= max(self._merge_min, self._n_merged) and (
             self._merge_future is None or self._merge_future.done()
         ):
@@ -779,6 +846,7 @@ class ResultStore:
 
         def edit(f: h5py.File) -> None:
             columns = _columns(f)
+            columns["points/header"] = f["points/header"]
             order = np.argsort(columns["index"][()], kind="stable")
             if np.any(order != np.arange(order.size)):
                 for ds in columns.values():
@@ -829,12 +897,17 @@ class ResultStore:
         """All stored points (journal included) sorted by index; digests checked with ``verify``."""
         try:
             with self._view() as (f, pending):
-                out = {
-                    r.key: r
-                    for r in (read_record(g, verify=verify) for g in f["points"].values())
-                }
+                if _is_v2(f):
+                    cache: dict[str, np.ndarray] = {}
+                    stored = [
+                        _v2_record(f, text, verify, cache)
+                        for text in _read_column(f["points/header"])
+                    ]
+                else:
+                    stored = [read_record(g, verify=verify) for g in f["points"].values()]
         except (KeyError, ValueError, OSError) as exc:
             raise StoreError(f"{self._path}: damaged point data ({exc})") from exc
+        out = {r.key: r for r in stored}
         out.update(pending)
         return sorted(out.values(), key=lambda r: r.index)
 
@@ -845,7 +918,11 @@ class ResultStore:
             with self._view() as (f, pending):
                 if key in pending:
                     return pending[key]
-                return read_record(f["points"][f"{entry.index:06d}"], verify=verify)
+                if not _is_v2(f):
+                    return read_record(f["points"][f"{entry.index:06d}"], verify=verify)
+                keys = _read_column(f["summary/key"])
+                (row,) = np.flatnonzero(keys == key)
+                return _v2_record(f, _text(f["points/header"][row]), verify)
         except (KeyError, ValueError, OSError) as exc:
             raise StoreError(f"{self._path}: damaged point data ({exc})") from exc
 
@@ -931,30 +1008,107 @@ def _with_rows(data: dict[str, np.ndarray], rows: list[dict[str, Any]]) -> dict[
     return out
 
 
+#: Points appended to the HDF5 copy at a time during a merge (bounds its memory).
+MERGE_CHUNK = 512
+
+
 def _merge_segments(f: h5py.File, segments: list[tuple[int, Path]]) -> int:
-    """Add the points of the journal segments to the open copy ``f``; return how many are new."""
+    """Add the points of the journal segments to the open copy ``f``; return how many are new.
+
+    Layout v2: each point's arrays are appended to the flat dataset of their name, its
+    header (with the arrays' offsets) to ``points/header``, its row to the summary; a
+    point replacing a failed one rewrites that row. Appended :data:`MERGE_CHUNK` points
+    at a time, so a merge holds a bounded number of points in memory.
+    """
+    if not _is_v2(f):
+        _upgrade(f)
     points = f["points"]
-    new: dict[str, dict[str, Any]] = {}
-    changed: dict[int, dict[str, Any]] = {}
-    rows_of: dict[str, int] | None = None
+    flat = points["arrays"]
+    headers = points["header"]
+    sizes = {name: ds.shape[0] for name, ds in flat.items()}
+    rows_of = {str(k): i for i, k in enumerate(_read_column(f["summary/key"]))}
+    chunks: dict[str, list[np.ndarray]] = {}
+    new: dict[str, tuple[dict[str, Any], str]] = {}
+    changed: dict[int, tuple[dict[str, Any], str]] = {}
+    added = 0
+
+    def flush() -> None:
+        nonlocal added
+        for name, parts in chunks.items():
+            ds = flat[name]
+            start = ds.shape[0]
+            data = np.concatenate(parts)
+            ds.resize((start + data.size,))
+            ds[start:] = data
+        chunks.clear()
+        _write_rows(f, [row for row, _ in new.values()], {i: r for i, (r, _) in changed.items()})
+        rows = headers.shape[0]
+        if new:
+            headers.resize((rows + len(new),))
+            headers[rows:] = np.array([text for _, text in new.values()], dtype=object)
+        for i, (_, text) in changed.items():
+            headers[i] = text
+        for n, key in enumerate(new):
+            rows_of[key] = rows + n
+        added += len(new)
+        new.clear()
+        changed.clear()
+
     for seq, segment in segments:
         for _frame, record, _replace in journal.read_segment(segment, seq):
-            name = f"{record.index:06d}"
-            if name in points:  # replaces a failed point
-                del points[name]
-            write_record(points.create_group(name), record)
-            row = _row(record)
-            if record.key in new:
-                new[record.key] = row
-                continue
-            if rows_of is None:
-                rows_of = {str(k): i for i, k in enumerate(_read_column(f["summary/key"]))}
+            h = journal.header(record)
+            for entry, array in zip(h["arrays"], record.arrays.values(), strict=True):
+                name = entry[0]
+                if name not in sizes:
+                    flat.create_dataset(
+                        name, shape=(0,), maxshape=(None,), dtype=array.dtype,
+                        chunks=_array_chunks(array),
+                    )
+                    sizes[name] = 0
+                entry[3] = sizes[name]  # element offset instead of byte count
+                sizes[name] += array.size
+                chunks.setdefault(name, []).append(array.ravel())
+            item = (_row(record), journal.dumps(h))
             if record.key in rows_of:
-                changed[rows_of[record.key]] = row
+                changed[rows_of[record.key]] = item
             else:
-                new[record.key] = row
-    _write_rows(f, list(new.values()), changed)
-    return len(new)
+                new[record.key] = item
+            if len(new) + len(changed) >= MERGE_CHUNK:
+                flush()
+    flush()
+    return added
+
+
+def _array_chunks(array: np.ndarray) -> tuple[int]:
+    """Chunk shape of a flat array dataset: one point's array, and at least 8 kB."""
+    return (max(array.size, 8192 // array.itemsize, 1),)
+
+
+def _upgrade(f: h5py.File) -> None:
+    """Turn the point groups of a layout-1 file (open ``f``) into the layout-2 storage."""
+    old = f["points"]
+    records = {r.key: r for r in (read_record(g) for g in old.values())}
+    del f["points"]
+    _point_layout(f)
+    flat = f["points/arrays"]
+    headers = []
+    for key in _read_column(f["summary/key"]):
+        record = records[str(key)]
+        h = journal.header(record)
+        for entry, array in zip(h["arrays"], record.arrays.values(), strict=True):
+            name = entry[0]
+            if name not in flat:
+                flat.create_dataset(name, shape=(0,), maxshape=(None,), dtype=array.dtype,
+                                    chunks=_array_chunks(array))
+            ds = flat[name]
+            entry[3] = ds.shape[0]
+            ds.resize((ds.shape[0] + array.size,))
+            ds[entry[3] :] = array.ravel()
+        headers.append(journal.dumps(h))
+    column = f["points/header"]
+    column.resize((len(headers),))
+    if headers:
+        column[:] = np.array(headers, dtype=object)
 
 
 def _journal_records(path: Path) -> list[tuple[int, PointRecord]]:
@@ -1020,46 +1174,42 @@ def _load(path: Path, *, verify: bool) -> _Loaded:
             if missing:
                 raise damaged(f"missing root attributes {missing}")
             attrs = _root_attrs(f)
-            columns = {path_: _read_column(ds) for path_, ds in _columns(f).items()}
-            lengths = {len(c) for c in columns.values()}
+            digested = _digested_columns(f)
+            columns = {k: v for k, v in digested.items() if not k.startswith("points/")}
+            lengths = {len(c) for c in digested.values()}
             if len(lengths) > 1:
                 raise damaged(f"summary columns of different lengths {sorted(lengths)}")
-            if version >= 2 and _file_digest(attrs, columns) != attrs["file_digest"]:
+            if version >= 2 and _file_digest(attrs, digested) != attrs["file_digest"]:
                 raise damaged("the root attributes or summary table do not match the file digest")
             json.loads(attrs["settings"])
             table = {
                 str(k): _Entry(int(i), str(s))
                 for k, i, s in zip(columns["key"], columns["index"], columns["status"], strict=True)
             }
-            groups = f["points"]
-            names = set(groups)
-            expected = {f"{e.index:06d}" for e in table.values()}
-            if len(table) != len(columns["key"]) or names != expected:
-                raise damaged("the summary table does not match the stored points")
-            if verify or version < 2:
-                rows = []
-                for name in sorted(names):
-                    group = groups[name]
-                    if verify:
-                        record = read_record(group, verify=True)
-                        key, entry = record.key, _Entry(record.index, record.status)
-                        rows.append(_row(record))
-                    else:
-                        key = _text(group.attrs["key"])
-                        entry = _Entry(int(group.attrs["index"]), _text(group.attrs["status"]))
-                    if table.get(key) != entry or name != f"{entry.index:06d}":
-                        raise damaged("the summary table does not match the stored points")
-                if verify and version < 2 and rows:
-                    _check_table(columns, rows, damaged)
+            if len(table) != len(columns["key"]):
+                raise damaged("the summary table has a key twice")
+            if _is_v2(f):
+                arrays = {f"arrays/{n}": ds.dtype.newbyteorder("<").str
+                          for n, ds in f["points/arrays"].items()}
+                if verify:
+                    cache: dict[str, np.ndarray] = {}
+                    for row, text in enumerate(digested["points/header"]):
+                        record = _v2_record(f, text, True, cache)
+                        if columns["key"][row] != record.key:
+                            raise damaged("the summary table does not match the stored points")
+            else:
+                arrays = {}
+                _check_v1_points(f, table, columns, verify, damaged)
+            if verify:
                 for name, group in f["results"].items():
-                    if verify:
-                        read_result_group(group, name, verify=True)
+                    read_result_group(group, name, verify=True)
     except StoreError:
         raise
     except Exception as exc:  # any failure to read a stored object means damage
         raise damaged(f"{type(exc).__name__}: {exc}") from exc
     merged = int(attrs.get("journal_merged", 0))
-    types = {path: _is_text(column) for path, column in columns.items()}
+    types = {path: "text" if _is_text(column) else "number" for path, column in columns.items()}
+    types.update(arrays)
     entries = dict(table)
     pending: dict[str, journal.Frame] = {}
     pending_segments, stale_segments = [], []
@@ -1074,6 +1224,35 @@ def _load(path: Path, *, verify: bool) -> _Loaded:
             for column, text in frame.columns:
                 types.setdefault(column, text)
     return _Loaded(attrs, entries, pending, pending_segments, stale_segments, len(table), types)
+
+
+def _check_v1_points(
+    f: h5py.File,
+    table: dict[str, _Entry],
+    columns: dict[str, np.ndarray],
+    verify: bool,
+    damaged: Callable[[str], Exception],
+) -> None:
+    """Layout v1 (one group per point, no file digest): the groups must match the summary
+    table, and with ``verify`` the table must equal the one rebuilt from the points."""
+    groups = f["points"]
+    names = set(groups)
+    if names != {f"{e.index:06d}" for e in table.values()}:
+        raise damaged("the summary table does not match the stored points")
+    rows = []
+    for name in sorted(names):
+        group = groups[name]
+        if verify:
+            record = read_record(group, verify=True)
+            key, entry = record.key, _Entry(record.index, record.status)
+            rows.append(_row(record))
+        else:
+            key = _text(group.attrs["key"])
+            entry = _Entry(int(group.attrs["index"]), _text(group.attrs["status"]))
+        if table.get(key) != entry or name != f"{entry.index:06d}":
+            raise damaged("the summary table does not match the stored points")
+    if rows:
+        _check_table(columns, rows, damaged)
 
 
 def _check_table(

@@ -32,6 +32,7 @@ import struct
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
+from typing import BinaryIO
 
 import numpy as np
 
@@ -61,16 +62,14 @@ def segments(path: Path) -> list[tuple[int, Path]]:
     return sorted(found)
 
 
-def encode(record: PointRecord, *, replace: bool = False) -> bytes:
-    """The journal frame of ``record`` (``replace``: it replaces a stored failed point)."""
-    arrays = []
-    payload = []
-    for name, array in record.arrays.items():
-        little = np.ascontiguousarray(array.astype(array.dtype.newbyteorder("<"), copy=False))
-        data = little.tobytes()
-        arrays.append([name, little.dtype.str, list(array.shape), len(data)])
-        payload.append(data)
-    header = {
+def header(record: PointRecord) -> dict:
+    """The JSON-able description of ``record`` (everything but the array bytes).
+
+    ``arrays`` lists ``[name, dtype, shape, nbytes]``; the HDF5 file stores the same
+    header with each array's element offset in its flat dataset instead of ``nbytes``.
+    Floats are ``float.hex`` text, so the record comes back bit for bit.
+    """
+    return {
         "key": record.key,
         "index": record.index,
         "status": record.status,
@@ -82,11 +81,28 @@ def encode(record: PointRecord, *, replace: bool = False) -> bytes:
         ],
         "scalars": [[name, value.hex()] for name, value in record.scalars.items()],
         "strings": [[name, text] for name, text in record.strings.items()],
-        "arrays": arrays,
+        "arrays": [
+            [name, array.dtype.newbyteorder("<").str, list(array.shape), array.nbytes]
+            for name, array in record.arrays.items()
+        ],
         "digest": record.digest(),
-        "replace": bool(replace),
     }
-    head = json.dumps(header, separators=(",", ":"), ensure_ascii=False).encode("utf-8")
+
+
+def dumps(h: dict) -> str:
+    """Compact JSON text of a header."""
+    return json.dumps(h, separators=(",", ":"), ensure_ascii=False)
+
+
+def encode(record: PointRecord, *, replace: bool = False) -> bytes:
+    """The journal frame of ``record`` (``replace``: it replaces a stored failed point)."""
+    h = header(record)
+    h["replace"] = bool(replace)
+    payload = [
+        np.ascontiguousarray(array.astype(array.dtype.newbyteorder("<"), copy=False)).tobytes()
+        for array in record.arrays.values()
+    ]
+    head = dumps(h).encode("utf-8")
     body = b"".join(payload)
     check = hashlib.sha256(head + body).digest()
     return _HEAD.pack(MAGIC, len(head), len(body), check) + head + body
@@ -95,15 +111,8 @@ def encode(record: PointRecord, *, replace: bool = False) -> bytes:
 _PARAM_TYPES = {"float": float.fromhex, "int": int, "str": str}
 
 
-def decode(head: bytes, body: bytes) -> tuple[PointRecord, bool]:
-    """The record (and its ``replace`` flag) of a frame whose checksum was verified."""
-    h = json.loads(head.decode("utf-8"))
-    arrays = {}
-    offset = 0
-    for name, dtype, shape, nbytes in h["arrays"]:
-        chunk = body[offset : offset + nbytes]
-        arrays[name] = np.frombuffer(chunk, dtype=np.dtype(dtype)).reshape(shape)
-        offset += nbytes
+def from_header(h: dict, arrays: dict[str, np.ndarray], *, verify: bool = True) -> PointRecord:
+    """The record described by header ``h`` with its ``arrays``; its digest checked."""
     record = PointRecord(
         key=h["key"],
         index=h["index"],
@@ -115,9 +124,21 @@ def decode(head: bytes, body: bytes) -> tuple[PointRecord, bool]:
         arrays=arrays,
         wall_s=float.fromhex(h["wall_s"]),
     )
-    if record.digest() != h["digest"]:
-        raise JournalDamage(f"point {record.key!r}: journal frame does not match its digest")
-    return record, bool(h["replace"])
+    if verify and record.digest() != h["digest"]:
+        raise JournalDamage(f"point {record.key!r}: stored data does not match its digest")
+    return record
+
+
+def decode(head: bytes, body: bytes) -> tuple[PointRecord, bool]:
+    """The record (and its ``replace`` flag) of a frame whose checksum was verified."""
+    h = json.loads(head.decode("utf-8"))
+    arrays = {}
+    offset = 0
+    for name, dtype, shape, nbytes in h["arrays"]:
+        chunk = body[offset : offset + nbytes]
+        arrays[name] = np.frombuffer(chunk, dtype=np.dtype(dtype)).reshape(shape)
+        offset += nbytes
+    return from_header(h, arrays), bool(h["replace"])
 
 
 @dataclass(frozen=True)
@@ -130,59 +151,69 @@ class Frame:
     index: int
     status: str
     replace: bool
-    columns: tuple[tuple[str, bool], ...] = ()
+    columns: tuple[tuple[str, str], ...] = ()
 
 
-def _frame_columns(h: dict) -> tuple[tuple[str, bool], ...]:
-    """Summary columns of a frame's point and whether each holds text."""
-    out = [(f"params/{name}", kind == "str") for name, kind, _ in h["params"]]
-    out += [(f"scalars/{name}", False) for name, _ in h["scalars"]]
-    out += [(f"strings/{name}", True) for name, _ in h["strings"]]
+def columns_of(h: dict) -> tuple[tuple[str, str], ...]:
+    """What a header's point puts where: ``(path, kind)`` for its summary columns
+    (kind ``"text"`` or ``"number"``) and its arrays (``arrays/<name>``, kind its dtype)."""
+    out = [
+        (f"params/{name}", "text" if kind == "str" else "number") for name, kind, _ in h["params"]
+    ]
+    out += [(f"scalars/{name}", "number") for name, _ in h["scalars"]]
+    out += [(f"strings/{name}", "text") for name, _ in h["strings"]]
+    out += [(f"arrays/{name}", dtype) for name, dtype, _, _ in h["arrays"]]
     return tuple(out)
 
 
-def _frames(data: bytes, seq: int, name: str) -> Iterator[tuple[Frame, bytes, bytes]]:
-    offset = 0
-    end = len(data)
-    while offset < end:
-        if end - offset < _HEAD.size:  # a header cut short by a crash
-            return
-        magic, n_head, n_body, check = _HEAD.unpack_from(data, offset)
-        start = offset + _HEAD.size
-        stop = start + n_head + n_body
-        if magic != MAGIC:
-            _torn_or_damaged(data, offset, name)
-            return
-        if stop > end:  # cut short by a crash while it was appended: never reported
-            return
-        head, body = data[start : start + n_head], data[start + n_head : stop]
-        if hashlib.sha256(head + body).digest() != check:
-            if stop == end:  # the last frame, partly written
+def _frames(path: Path, seq: int) -> Iterator[tuple[Frame, bytes, bytes]]:
+    """The complete frames of a segment, read one at a time (memory: one frame)."""
+    name = path.name
+    with path.open("rb") as f:
+        offset = 0
+        while True:
+            fixed = f.read(_HEAD.size)
+            if len(fixed) < _HEAD.size:  # the end, or a header cut short by a crash
                 return
-            raise JournalDamage(f"{name}: frame at byte {offset} does not match its checksum")
-        h = json.loads(head.decode("utf-8"))
-        frame = Frame(
-            seq, offset, h["key"], int(h["index"]), h["status"], bool(h["replace"]),
-            _frame_columns(h),
-        )
-        yield frame, head, body
-        offset = stop
+            magic, n_head, n_body, check = _HEAD.unpack(fixed)
+            if magic != MAGIC:
+                _zeros_to_the_end(f, fixed, offset, name)
+                return
+            rest = f.read(n_head + n_body)
+            if len(rest) < n_head + n_body:  # cut short by a crash: never reported
+                return
+            if hashlib.sha256(rest).digest() != check:
+                if not f.read(1):  # the last frame, partly written
+                    return
+                raise JournalDamage(f"{name}: frame at byte {offset} does not match its checksum")
+            head, body = rest[:n_head], rest[n_head:]
+            h = json.loads(head.decode("utf-8"))
+            yield (
+                Frame(seq, offset, h["key"], int(h["index"]), h["status"], bool(h["replace"]),
+                      columns_of(h)),
+                head,
+                body,
+            )
+            offset += _HEAD.size + n_head + n_body
 
 
-def _torn_or_damaged(data: bytes, offset: int, name: str) -> None:
+def _zeros_to_the_end(f: BinaryIO, first: bytes, offset: int, name: str) -> None:
     """A tail of zeros is a crash's leftover (ignored); anything else is damage."""
-    if any(data[offset:]):
-        raise JournalDamage(f"{name}: unreadable data at byte {offset}")
+    chunk = first
+    while chunk:
+        if any(chunk):
+            raise JournalDamage(f"{name}: unreadable data at byte {offset}")
+        chunk = f.read(1 << 20)
 
 
 def scan(path: Path, seq: int) -> list[Frame]:
     """The complete frames of segment ``path`` (checksums verified, torn tail ignored)."""
-    return [frame for frame, _, _ in _frames(path.read_bytes(), seq, path.name)]
+    return [frame for frame, _, _ in _frames(path, seq)]
 
 
 def read_segment(path: Path, seq: int) -> Iterator[tuple[Frame, PointRecord, bool]]:
     """Every complete frame of a segment with its decoded record and ``replace`` flag."""
-    for frame, head, body in _frames(path.read_bytes(), seq, path.name):
+    for frame, head, body in _frames(path, seq):
         record, replace = decode(head, body)
         yield frame, record, replace
 

@@ -177,8 +177,8 @@ class _Queue:
         self.wall[1] += 1
         if self.follow is not None:
             nxt = self.follow(task, record)
-            if nxt is not None:
-                self.ready.append(nxt)
+            if nxt is not None:  # depth first: a chain goes on before the next one starts
+                self.ready.appendleft(nxt)
 
     def died(self, tasks: list[Task], alone: bool, exc: BaseException) -> list[PointRecord]:
         """Tasks whose worker died: retried, or failed records for those out of attempts."""
@@ -200,17 +200,16 @@ class _Queue:
         return failed
 
 
-def _serial(queue: _Queue, function: Callable[[Task], PointRecord]) -> Iterator[PointRecord]:
+Batches = Iterator[list[tuple[Task, PointRecord]]]
+
+
+def _serial(queue: _Queue, function: Callable[[Task], PointRecord]) -> Batches:
     while queue.ready:
         task = queue.ready.popleft()
-        record = execute_task(function, task)
-        yield record
-        queue.done(task, record)
+        yield [(task, execute_task(function, task))]
 
 
-def _loky(
-    queue: _Queue, function: Callable[[Task], PointRecord], workers: int
-) -> Iterator[PointRecord]:
+def _loky(queue: _Queue, function: Callable[[Task], PointRecord], workers: int) -> Batches:
     """Run on loky worker processes, surviving workers that die (segfault, OOM kill).
 
     At most two chunks per worker are in flight, so that results stream back and a
@@ -240,17 +239,19 @@ def _loky(
                     break
             finished, _ = wait(list(inflight), return_when=FIRST_COMPLETED)
             broken = False
+            batch: list[tuple[Task, PointRecord]] = []
             for future in finished:
                 tasks, alone = inflight.pop(future)
                 try:
                     records = future.result()
                 except BrokenProcessPool as exc:  # includes TerminatedWorkerError
                     broken = True
-                    yield from queue.died(tasks, alone, exc)
+                    given_up = queue.died(tasks, alone, exc)
+                    batch.extend(zip(tasks, given_up, strict=True) if given_up else ())
                     continue
-                for task, record in zip(tasks, records, strict=True):
-                    yield record
-                    queue.done(task, record)
+                batch.extend(zip(tasks, records, strict=True))
+            if batch:
+                yield batch
             if broken:
                 for future, (tasks, _alone) in list(inflight.items()):
                     # the other futures of a broken pool fail too: they are suspects as well
@@ -285,7 +286,7 @@ def _dask(
     function: Callable[[Task], PointRecord],
     workers: int,
     scheduler: str | None,
-) -> Iterator[PointRecord]:
+) -> Batches:
     """Run on a Dask cluster (a local one unless ``scheduler`` is given).
 
     Dask itself resubmits the task of a worker that died, and marks it
@@ -312,21 +313,22 @@ def _dask(
 
     try:
         submit()
-        for future in pending:
-            tasks = meta.pop(future)
-            try:
-                records = future.result()
-            except Exception as exc:  # the worker died (KilledWorker) or the task cannot run
-                records = [
-                    PointRecord.failed(
-                        t.key, t.index, t.params, f"worker error: {failure_reason(exc)}"
-                    )
-                    for t in tasks
-                ]
-            future.release()
-            for task, record in zip(tasks, records, strict=True):
-                yield record
-                queue.done(task, record)
+        for futures in pending.batches():
+            batch: list[tuple[Task, PointRecord]] = []
+            for future in futures:
+                tasks = meta.pop(future)
+                try:
+                    records = future.result()
+                except Exception as exc:  # the worker died (KilledWorker), or cannot run it
+                    records = [
+                        PointRecord.failed(
+                            t.key, t.index, t.params, f"worker error: {failure_reason(exc)}"
+                        )
+                        for t in tasks
+                    ]
+                future.release()
+                batch.extend(zip(tasks, records, strict=True))
+            yield batch
             submit()
     finally:
         if meta:
@@ -344,8 +346,14 @@ def _run(
     backend: str,
     scheduler: str | None,
     on_record: Callable[[PointRecord], None],
+    on_batch: Callable[[list[PointRecord]], None] | None = None,
 ) -> RunStats:
-    """Drive ``queue`` on ``backend``, reporting every record; the common core of the runs."""
+    """Drive ``queue`` on ``backend``, reporting every record; the common core of the runs.
+
+    Records arrive in batches (those finished together); ``on_batch`` (e.g. one durable
+    store write for the batch) sees each batch before ``on_record`` sees its records, and
+    only then are the tasks they unlock queued.
+    """
     if backend not in BACKENDS:
         raise ValueError(f"unknown backend {backend!r}; choose one of {', '.join(BACKENDS)}")
     check_workers(workers)
@@ -355,18 +363,22 @@ def _run(
     ok = failed = 0
     if queue.ready:
         if backend == "serial":
-            records: Iterator[PointRecord] = _serial(queue, function)
+            batches = _serial(queue, function)
         elif backend == "loky":
-            records = _loky(queue, function, workers)
+            batches = _loky(queue, function, workers)
         else:
-            records = _dask(queue, function, workers, scheduler)
+            batches = _dask(queue, function, workers, scheduler)
         try:
-            for record in records:
-                on_record(record)
-                ok += record.ok
-                failed += not record.ok
+            for batch in batches:
+                if on_batch is not None:
+                    on_batch([record for _, record in batch])
+                for task, record in batch:
+                    on_record(record)
+                    ok += record.ok
+                    failed += not record.ok
+                    queue.done(task, record)
         finally:
-            records.close()
+            batches.close()
     return RunStats(
         computed=ok + failed,
         ok=ok,
@@ -406,6 +418,7 @@ def run_tasks(
     backend: Backend = "loky",
     scheduler: str | None = None,
     on_record: Callable[[PointRecord], None],
+    on_batch: Callable[[list[PointRecord]], None] | None = None,
 ) -> RunStats:
     """Execute independent ``tasks`` and report each record in the main process.
 
@@ -429,6 +442,9 @@ def run_tasks(
     on_record
         Called in the main process with every record as it finishes, in
         completion order (which depends on the backend; the records do not).
+    on_batch
+        Called first with each batch of records that finished together (for
+        one durable store write per batch: a group commit).
 
     Returns the run's counts. A worker process that dies (segfault, killed
     for memory) gives a failed record ``"worker process died: ..."`` for the
@@ -445,6 +461,7 @@ def run_tasks(
         backend=backend,
         scheduler=scheduler,
         on_record=on_record,
+        on_batch=on_batch,
     )
 
 
@@ -475,22 +492,26 @@ def run_study_points(
     counted in ``RunStats.skipped``; with ``retry_failed=True`` the points
     stored as failed are computed again and their records replaced (for
     failures that may not recur: a worker killed for memory, a time limit).
-    Each record is written durably by :meth:`ResultStore.write` before
-    ``on_record`` (e.g. a progress display) sees it and before the next
-    record is handled. The store is not marked
+    Each record is written durably (:meth:`ResultStore.write_many`, one
+    flush per batch of records that finished together) before ``on_record``
+    (e.g. a progress display) sees it and before the next batch is handled. The store is not marked
     finished: call :meth:`ResultStore.mark_finished` once the study's own
     results are written. Other arguments as in :func:`run_tasks`.
     """
     _check_tasks(tasks)
     todo = pending_tasks(store, tasks, retry_failed=retry_failed)
 
-    def write(record: PointRecord) -> None:
-        store.write(record, replace_failed=retry_failed)
-        if on_record is not None:
-            on_record(record)
+    def write(records: list[PointRecord]) -> None:
+        store.write_many(records, replace_failed=retry_failed)
 
     stats = run_tasks(
-        todo, function, workers=workers, backend=backend, scheduler=scheduler, on_record=write
+        todo,
+        function,
+        workers=workers,
+        backend=backend,
+        scheduler=scheduler,
+        on_record=on_record or (lambda record: None),
+        on_batch=write,
     )
     return dataclasses.replace(stats, skipped=len(tasks) - len(todo))
 
@@ -504,6 +525,7 @@ def run_chains(
     backend: Backend = "loky",
     scheduler: str | None = None,
     on_record: Callable[[PointRecord], None],
+    on_batch: Callable[[list[PointRecord]], None] | None = None,
     done: Callable[[Task], bool] = lambda task: False,
 ) -> RunStats:
     """Run chains of dependent tasks, the chains in parallel, each chain in order.
@@ -543,5 +565,6 @@ def run_chains(
         backend="serial" if workers <= 1 else backend,
         scheduler=scheduler,
         on_record=on_record,
+        on_batch=on_batch,
     )
     return dataclasses.replace(stats, skipped=skipped)

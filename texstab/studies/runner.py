@@ -291,8 +291,10 @@ def _run_into(
         _backend(backend, workers, scheduler) as address,
     ):
 
+        def store_batch(records: list[PointRecord]) -> None:
+            store.write_many(records, replace_failed=retry_failed)
+
         def write(record: PointRecord) -> None:
-            store.write(record, replace_failed=retry_failed)
             if record.ok and "threshold_kg_m" in record.scalars:
                 label = ", ".join(f"{k}={v}" for k, v in record.params.items())
                 progress.set_status(
@@ -312,6 +314,7 @@ def _run_into(
                     backend=backend,  # type: ignore[arg-type]
                     scheduler=address,
                     on_record=write,
+                    on_batch=store_batch,
                 )
                 report_retries(stats)
 
@@ -340,6 +343,7 @@ def _run_into(
                 backend=backend,  # type: ignore[arg-type]
                 scheduler=address,
                 on_record=write,
+                on_batch=store_batch,
                 done=lambda task: done(task.key),
             )
             report_retries(stats)
