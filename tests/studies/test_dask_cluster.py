@@ -30,7 +30,7 @@ ROOT = Path(__file__).resolve().parents[2]
 STUDY = ROOT / "studies" / "quick-grid.yaml"
 GRID = (
     "study={kind: grid, parameters: {speed: [2400 rad/s, 2500 rad/s, 2600 rad/s, "
-    "2700 rad/s, 2800 rad/s, 2900 rad/s], unbalance[0].magnitude: [0.5 g*mm, 1 g*mm]}}"
+    "2700 rad/s, 2800 rad/s, 2900 rad/s], 'unbalance[0].magnitude': [0.5 g*mm, 1 g*mm]}}"
 )
 TIMEOUT_S = 300  # to fail instead of hanging
 
@@ -108,13 +108,13 @@ def test_study_on_a_real_cluster_survives_a_killed_worker(tmp_path):
             cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
         )
         # kill worker 0 once the study is under way (some points stored, more to come)
-        wait_for(lambda: output.exists() and len(ResultStore.open_read(output)) >= 2
+        wait_for(lambda: (output.exists() and len(ResultStore.open_read(output)) >= 2)
                  or sweep.poll() is not None, "the first points")
         assert sweep.poll() is None, "the study ended before the kill: " + sweep.stderr.read()
         killed_at = len(ResultStore.open_read(output))
         workers[0].send_signal(signal.SIGKILL)
         workers[0].wait(timeout=60)
-        out, err = sweep.communicate(timeout=TIMEOUT_S)
+        _, err = sweep.communicate(timeout=TIMEOUT_S)
     assert sweep.returncode == 0, err
     assert killed_at < 12
     assert comparable(output) == comparable(serial)
