@@ -634,6 +634,11 @@ class ResultStore:
     def __len__(self) -> int:
         return len(self._entries)
 
+    def status(self, key: str) -> str | None:
+        """``"ok"`` or ``"failed"`` for a stored point, ``None`` if ``key`` is not stored."""
+        entry = self._entries.get(key)
+        return None if entry is None else entry.status
+
     def finished_keys(self) -> frozenset[str]:
         """Keys of all stored points, ok and failed (a recorded failure is a result)."""
         return frozenset(self._entries)
@@ -914,6 +919,15 @@ class ResultStore:
     def record(self, key: str, *, verify: bool = True) -> PointRecord:
         """The stored point ``key`` (``KeyError`` if absent)."""
         entry = self._entries[key]
+        if self._writable:
+            with self._state:
+                frame = self._pending.get(key)
+                if frame is not None:  # one frame, not the whole journal
+                    path = journal.segment_path(self._path, frame.seq)
+                    try:
+                        return journal.read_frame(path, frame.offset)
+                    except (journal.JournalDamage, OSError) as exc:
+                        raise StoreError(f"{self._path}: damaged journal ({exc})") from exc
         try:
             with self._view() as (f, pending):
                 if key in pending:

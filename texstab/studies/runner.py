@@ -176,7 +176,7 @@ def threshold_task(
 
 def _stored(store: ResultStore, params: dict) -> PointRecord | None:
     key = point_key(params)
-    return store.record(key) if key in store.finished_keys() else None
+    return store.record(key) if store.status(key) is not None else None
 
 
 def planned_count(cfg: Config) -> int:
@@ -277,7 +277,8 @@ def _run_into(
     """Compute the study's missing points into ``store``, its results, the finish mark."""
 
     def done(key: str) -> bool:
-        return key in store.finished_keys() and not (retry_failed and key in store.failed_keys())
+        status = store.status(key)
+        return status is not None and not (retry_failed and status == "failed")
 
     already = sum(done(key) for key in store.finished_keys())
     with (
