@@ -338,11 +338,15 @@ def compare(a: str, b: str, rtol: float, atol: float, as_json: bool) -> None:
                                      param_hint=name)
     try:
         diffs = compare_stores(a, b, rtol, atol)
+        states = {p: describe(p, verify=False).state for p in (a, b)}
     except StoreError as err:
         raise click.ClickException(str(err)) from None
+    for p, state in states.items():
+        if not state.startswith("finished"):
+            click.echo(f"note: {p} is not finished ({state}); compared as it is now", err=True)
     if as_json:
         emit_json({"a": a, "b": b, "rtol": rtol, "atol": atol, "agree": not diffs,
-                   "differences": [d.as_dict() for d in diffs]})
+                   "states": states, "differences": [d.as_dict() for d in diffs]})
         if diffs:
             raise SystemExit(1)
         return
