@@ -16,11 +16,19 @@ issue 12:
 * resume (``ResultStore.open_resume``) of the finished file <= 3 s;
 * memory of the process bounded: resident size after the last point minus that
   after the first 1 000, compared with the size of the data written.
+
+A durable write costs one disk flush (``fdatasync``), whose latency is the
+disk's, not the store's: every 10th point the script also times a bare
+append + ``fdatasync`` of a point-sized block to a scratch file in the same
+directory (the baseline, interleaved), and prints the store's own cost
+(write minus that flush) next to the total. ``--no-fsync`` measures the
+store's work alone.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import tempfile
 import time
@@ -59,15 +67,24 @@ def main(argv: list[str]) -> int:
             path, kind="grid", study_text="x: 1\n", fingerprint="f", settings={}, fsync=fsync
         )
         times = np.empty(n)
+        flush = np.full(n, np.nan)
         rss = []
+        scratch = os.open(Path(tmp) / "scratch", os.O_WRONLY | os.O_CREAT | os.O_APPEND)
+        block = os.urandom(12_500)  # a point's journal frame
         t0 = time.perf_counter()
         for i in range(n):
             record = realistic_record(i, rng)
             start = time.perf_counter()
             store.write(record)
             times[i] = time.perf_counter() - start
+            if fsync and i % 10 == 0:
+                start = time.perf_counter()
+                os.write(scratch, block)
+                os.fdatasync(scratch)
+                flush[i] = time.perf_counter() - start
             if i + 1 in (window, n):
                 rss.append(rss_mb())
+        os.close(scratch)
         loop_s = time.perf_counter() - t0
         start = time.perf_counter()
         store.mark_finished()
@@ -86,6 +103,13 @@ def main(argv: list[str]) -> int:
     print(f"{n} points, fsync={fsync}: file {size_mb:.0f} MB")
     print(f"write(): first {window} {first:.2f} ms/point, last {window} {last:.2f} ms/point "
           f"(ratio {last / first:.2f}, target <= 1.2); max {times.max() * 1e3:.1f} ms")
+    if fsync:
+        f_first = np.nanmean(flush[:window]) * 1e3
+        f_last = np.nanmean(flush[-window:]) * 1e3
+        own_first, own_last = first - f_first, last - f_last
+        print(f"baseline flush (bare append + fdatasync, same disk, interleaved): first "
+              f"{f_first:.2f} ms, last {f_last:.2f} ms; the store's own cost: first "
+              f"{own_first:.2f} ms, last {own_last:.2f} ms (ratio {own_last / own_first:.2f})")
     print(f"merges: {store.merges}, {store.merge_s:.1f} s in all (background, and the final "
           f"one {finish_s:.1f} s); loop wall {loop_s:.1f} s")
     print(f"total store time {total_s:.1f} s = {100 * total_s / compute_s:.1f} % of the "

@@ -239,8 +239,21 @@ def _write_rows(
             ds[row] = values.get(path, fill)
 
 
-def _file_digest(attrs: Mapping[str, Any], columns: Mapping[str, np.ndarray]) -> str:
-    """SHA-256 over the root attributes (except the digest itself) and every summary column."""
+#: Rows of a column hashed at a time (the file digest never holds a whole column).
+_DIGEST_ROWS = 4096
+
+
+def _rows(column: h5py.Dataset | np.ndarray, start: int, stop: int) -> np.ndarray:
+    if isinstance(column, h5py.Dataset) and _is_text(column):
+        return column.asstr()[start:stop]
+    return column[start:stop]
+
+
+def _file_digest(
+    attrs: Mapping[str, Any], columns: Mapping[str, h5py.Dataset | np.ndarray]
+) -> str:
+    """SHA-256 over the root attributes (except the digest itself) and every column given
+    (datasets are read a slice at a time: bounded memory whatever the study size)."""
     h = hashlib.sha256()
 
     def put(data: bytes) -> None:
@@ -254,15 +267,19 @@ def _file_digest(attrs: Mapping[str, Any], columns: Mapping[str, np.ndarray]) ->
             put(str(attrs[name]).encode("utf-8"))
     for path in sorted(columns):
         column = columns[path]
+        text = _is_text(column)
+        little = None if text else np.dtype(column.dtype).newbyteorder("<")
         put(path.encode())
-        if _is_text(column):
-            put(b"text")
-            for text in column:
-                put(str(text).encode("utf-8"))
-        else:
-            little = np.ascontiguousarray(column.astype(column.dtype.newbyteorder("<")))
-            put(little.dtype.str.encode())
-            put(little.tobytes())
+        put(b"text" if little is None else little.str.encode())
+        rows = column.shape[0]
+        h.update(rows.to_bytes(8, "little"))
+        for start in range(0, rows, _DIGEST_ROWS):
+            part = _rows(column, start, start + _DIGEST_ROWS)
+            if little is None:
+                for item in part:
+                    put(str(item).encode("utf-8"))
+            else:
+                h.update(np.ascontiguousarray(part.astype(little)).tobytes())
     return h.hexdigest()
 
 
@@ -273,12 +290,12 @@ def _point_layout(f: h5py.File) -> None:
     points.create_group("arrays")
 
 
-def _digested_columns(f: h5py.File) -> dict[str, np.ndarray]:
+def _digested_columns(f: h5py.File) -> dict[str, h5py.Dataset]:
     """What the file digest covers besides the root attributes: the summary table and,
     in layout v2, the point headers (which hold each point's own digest)."""
-    columns = {path: _read_column(ds) for path, ds in _columns(f).items()}
+    columns = dict(_columns(f))
     if "header" in f["points"]:
-        columns["points/header"] = _read_column(f["points/header"])
+        columns["points/header"] = f["points/header"]
     return columns
 
 
@@ -1189,13 +1206,13 @@ def _load(path: Path, *, verify: bool) -> _Loaded:
                 raise damaged(f"missing root attributes {missing}")
             attrs = _root_attrs(f)
             digested = _digested_columns(f)
-            columns = {k: v for k, v in digested.items() if not k.startswith("points/")}
-            lengths = {len(c) for c in digested.values()}
+            lengths = {ds.shape[0] for ds in digested.values()}
             if len(lengths) > 1:
                 raise damaged(f"summary columns of different lengths {sorted(lengths)}")
             if version >= 2 and _file_digest(attrs, digested) != attrs["file_digest"]:
                 raise damaged("the root attributes or summary table do not match the file digest")
             json.loads(attrs["settings"])
+            columns = {name: _read_column(digested[name]) for name in ("key", "index", "status")}
             table = {
                 str(k): _Entry(int(i), str(s))
                 for k, i, s in zip(columns["key"], columns["index"], columns["status"], strict=True)
@@ -1207,13 +1224,19 @@ def _load(path: Path, *, verify: bool) -> _Loaded:
                           for n, ds in f["points/arrays"].items()}
                 if verify:
                     cache: dict[str, np.ndarray] = {}
-                    for row, text in enumerate(digested["points/header"]):
+                    for row, text in enumerate(_read_column(digested["points/header"])):
                         record = _v2_record(f, text, True, cache)
                         if columns["key"][row] != record.key:
                             raise damaged("the summary table does not match the stored points")
             else:
                 arrays = {}
+                columns = {p: _read_column(ds) for p, ds in digested.items()}
                 _check_v1_points(f, table, columns, verify, damaged)
+            types = {
+                p: "text" if _is_text(ds) else "number"
+                for p, ds in digested.items()
+                if not p.startswith("points/")
+            }
             if verify:
                 for name, group in f["results"].items():
                     read_result_group(group, name, verify=True)
@@ -1222,7 +1245,6 @@ def _load(path: Path, *, verify: bool) -> _Loaded:
     except Exception as exc:  # any failure to read a stored object means damage
         raise damaged(f"{type(exc).__name__}: {exc}") from exc
     merged = int(attrs.get("journal_merged", 0))
-    types = {path: "text" if _is_text(column) else "number" for path, column in columns.items()}
     types.update(arrays)
     entries = dict(table)
     pending: dict[str, journal.Frame] = {}
