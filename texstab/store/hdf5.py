@@ -718,12 +718,13 @@ class ResultStore:
                 raise StoreError(
                     f"{self._path}: point {record.key!r} has index {record.index}, already used"
                 )
-            for path, kind in journal.columns_of(journal.header(record)):
+            h = journal.header(record)
+            for path, kind in journal.columns_of(h):
                 known = self._types.get(path, types.get(path))
                 if known is not None:
                     _check_kind(path, known, kind, record.key)
                 types.setdefault(path, kind)
-            frames.append((record, journal.encode(record, replace=stored is not None)))
+            frames.append((record, journal.encode(record, replace=stored is not None, h=h)))
             entries[record.key] = _Entry(record.index, record.status)
         if not frames:
             return

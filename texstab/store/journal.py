@@ -94,9 +94,10 @@ def dumps(h: dict) -> str:
     return json.dumps(h, separators=(",", ":"), ensure_ascii=False)
 
 
-def encode(record: PointRecord, *, replace: bool = False) -> bytes:
-    """The journal frame of ``record`` (``replace``: it replaces a stored failed point)."""
-    h = header(record)
+def encode(record: PointRecord, *, replace: bool = False, h: dict | None = None) -> bytes:
+    """The journal frame of ``record`` (``replace``: it replaces a stored failed point);
+    ``h`` is its :func:`header` if already made."""
+    h = dict(header(record) if h is None else h)
     h["replace"] = bool(replace)
     payload = [
         np.ascontiguousarray(array.astype(array.dtype.newbyteorder("<"), copy=False)).tobytes()
