@@ -2,7 +2,9 @@
 
 A point here is the size of a real one: 11 x 40 complex harmonics, 80 complex
 multipliers, a residual history, 3 scalars and 2 strings (about 8.5 kB of
-data). The numbers are quoted in docs/results-format.md.
+data). The 20 000-point scale benchmark, quoted in docs/results-format.md, is
+``benchmarks/store/bench_scale.py``; this test keeps a quick check of the
+per-point cost at 500 points.
 """
 
 from __future__ import annotations
