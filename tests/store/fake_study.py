@@ -48,7 +48,7 @@ def compute(task: Task) -> PointRecord:
     if log:
         with open(log, "a", encoding="utf-8") as f:
             f.write(f"{os.getpid()} {task.key}\n")
-    time.sleep(0.002 + 0.001 * (task.index % 5))
+    time.sleep(0.008 + 0.002 * (task.index % 5))  # the study lasts ~0.5 s: kills land mid-run
     if task.index % 9 == 4:
         raise ArithmeticError(f"no convergence at speed {task.params['speed']}")
     rng = np.random.default_rng(task.index)
