@@ -27,7 +27,7 @@ from .flow_factors import flow_factors_command  # noqa: E402
 from .modes import modes  # noqa: E402
 from .simulate import simulate  # noqa: E402
 from .solve import solve  # noqa: E402
-from .study import bisect_unbalance, compare, info, plot, sweep  # noqa: E402
+from .study import bisect_unbalance, compare, export, info, plot, sweep  # noqa: E402
 
 
 @click.group(cls=TexstabGroup, context_settings={"help_option_names": ["-h", "--help"]})
@@ -49,6 +49,7 @@ main.add_command(bisect_unbalance)
 main.add_command(info)
 main.add_command(plot)
 main.add_command(compare)
+main.add_command(export)
 main.add_command(bearing)
 main.add_command(flow_factors_command)
 

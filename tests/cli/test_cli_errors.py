@@ -228,23 +228,25 @@ def test_disk_full_is_one_line_and_resume_completes(tmp_path, monkeypatch, error
     or h5py's RuntimeError with errno 28) gave a traceback.  The writer is patched to fail
     on the second point; the message is one line, and --resume completes the study."""
     out = tmp_path / "full.h5"
-    real_write = ResultStore.write
+    real_write_many = ResultStore.write_many
     calls = []
 
-    def failing_write(self, record, **kwargs):
-        calls.append(record.key)
-        if len(calls) == 2:
-            raise error
-        return real_write(self, record, **kwargs)
+    def failing_write_many(self, records, **kwargs):  # the runner's group commit
+        for i, record in enumerate(records):
+            calls.append(record.key)
+            if len(calls) == 2:
+                real_write_many(self, records[:i], **kwargs)
+                raise error
+        return real_write_many(self, records, **kwargs)
 
-    monkeypatch.setattr(ResultStore, "write", failing_write)
+    monkeypatch.setattr(ResultStore, "write_many", failing_write_many)
     args = ("sweep", QUICK_GRID, "-o", str(out), "--backend", "serial", "--quiet",
             "--set", grid("1 g*mm", "1.2 g*mm"))
     result = run(*args)
     assert_clean(result, 1)
     assert "No space left on device (errno 28)" in result.output
     assert "--resume" in result.output
-    monkeypatch.setattr(ResultStore, "write", real_write)
+    monkeypatch.setattr(ResultStore, "write_many", real_write_many)
     resumed = run(*args, "--resume")
     assert resumed.exit_code == 0, resumed.output
     with ResultStore.open_read(out) as store:

@@ -8,8 +8,6 @@ limit names) is tested in tests/hbm/test_solver_nonfinite.py.  Either way: a fai
 with its reason and finite data.
 """
 
-REFUSED = ("non-finite residual norm", "exceeds the limit")
-
 import numpy as np
 
 from texstab.config import load_config
@@ -18,6 +16,7 @@ from texstab.studies.dispatch import Task
 from texstab.studies.points import OperatingPointJob, operating_point_record
 from texstab.system.operating_point import solve_operating_point
 
+REFUSED = ("non-finite residual norm", "exceeds the limit")
 ABSURD = 1e154  # kg m = 1e160 g mm: every entry finite, the excitation's 2-norm overflows
 
 

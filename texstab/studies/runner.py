@@ -34,7 +34,15 @@ from texstab.config.dump import dump_config
 from texstab.config.source import Source, apply_override
 from texstab.config.study import StudyConfig
 from texstab.store import PointRecord, ResultStore, fingerprint, point_key
-from texstab.studies.dispatch import Task, local_cluster, run_chains, run_tasks
+from texstab.studies.dispatch import (
+    BACKENDS,
+    RunStats,
+    Task,
+    check_workers,
+    local_cluster,
+    run_chains,
+    run_tasks,
+)
 from texstab.studies.points import (
     DEFAULT_BRACKET,
     OperatingPointJob,
@@ -173,7 +181,7 @@ def threshold_task(
 
 def _stored(store: ResultStore, params: dict) -> PointRecord | None:
     key = point_key(params)
-    return store.record(key) if key in store.finished_keys() else None
+    return store.record(key) if store.status(key) is not None else None
 
 
 def planned_count(cfg: Config) -> int:
@@ -232,17 +240,32 @@ def run_study(
     quiet: bool = False,
     on_record: Callable[[PointRecord], None] | None = None,
     src: Source | None = None,
+    retry_failed: bool = False,
 ) -> Path:
     """Run (or resume) the study of ``cfg`` into the HDF5 file ``output``.
 
     ``study_text`` is the study's full YAML text (stored verbatim); ``src`` the
-    parsed source (needed by grids to apply their overrides).
+    parsed source (needed by grids to apply their overrides). With
+    ``retry_failed`` (and ``resume``) the points stored as failed are computed
+    again and replaced.
     """
     study: StudyConfig | None = cfg.study
     if study is None:
         raise ValueError("the configuration has no `study:` section")
-    check_study(cfg)  # before any file is created
+    # Everything that can be refused is checked before the store exists: a run that
+    # does not start leaves no file behind (that would block the next run).
+    check_study(cfg)
     check_cavitation(cfg, "harmonic balance")
+    if backend not in BACKENDS:
+        raise ValueError(f"unknown backend {backend!r}; choose one of {', '.join(BACKENDS)}")
+    check_workers(workers)
+    if scheduler is not None and backend != "dask":
+        raise ValueError("--scheduler needs the dask backend")
+    grid = None
+    if study.kind == "grid":
+        if src is None:
+            raise ValueError("a grid study needs the configuration source")
+        grid = grid_tasks(cfg, src)
     output = Path(output)
     fp = fingerprint(dump_config(cfg))
     if resume:
@@ -256,19 +279,51 @@ def run_study(
             settings=study_settings(cfg),
             overwrite=overwrite,
         )
+    try:
+        _run_into(store, cfg, study, grid, workers, backend, scheduler, quiet, on_record,
+                  retry_failed)
+    except BaseException:
+        if not resume and len(store) == 0:  # nothing was computed: leave no empty file
+            store.close()
+            store.path.unlink(missing_ok=True)
+        raise
+    return output
+
+
+def _run_into(
+    store: ResultStore,
+    cfg: Config,
+    study: StudyConfig,
+    grid: list[Task] | None,
+    workers: int,
+    backend: str,
+    scheduler: str | None,
+    quiet: bool,
+    on_record: Callable[[PointRecord], None] | None,
+    retry_failed: bool,
+) -> None:
+    """Compute the study's missing points into ``store``, its results, the finish mark."""
+
+    def done(key: str) -> bool:
+        status = store.status(key)
+        return status is not None and not (retry_failed and status == "failed")
+
+    already = sum(done(key) for key in store.finished_keys())
     with (
         store,
         StudyProgress(
             planned_count(cfg),
-            already_done=len(store.finished_keys()),
+            already_done=already,
             description=study.kind,
             quiet=quiet,
         ) as progress,
         _backend(backend, workers, scheduler) as address,
     ):
 
+        def store_batch(records: list[PointRecord]) -> None:
+            store.write_many(records, replace_failed=retry_failed)
+
         def write(record: PointRecord) -> None:
-            store.write(record)
             if record.ok and "threshold_kg_m" in record.scalars:
                 label = ", ".join(f"{k}={v}" for k, v in record.params.items())
                 progress.set_status(
@@ -279,22 +334,28 @@ def run_study(
                 on_record(record)
 
         def run(tasks: Sequence[Task], function: Callable[[Task], PointRecord]) -> None:
-            done = store.finished_keys()
-            todo = [t for t in tasks if t.key not in done]
+            todo = [t for t in tasks if not done(t.key)]
             if todo:
-                run_tasks(
+                stats = run_tasks(
                     todo,
                     function,
                     workers=workers,
                     backend=backend,  # type: ignore[arg-type]
                     scheduler=address,
                     on_record=write,
+                    on_batch=store_batch,
+                )
+                report_retries(stats)
+
+        def report_retries(stats: RunStats) -> None:
+            if stats.retried and not quiet:
+                progress.note(
+                    f"{stats.retried} point(s) were computed again after their worker "
+                    "process died"
                 )
 
-        if study.kind == "grid":
-            if src is None:
-                raise ValueError("a grid study needs the configuration source")
-            run(grid_tasks(cfg, src), operating_point_record)
+        if grid is not None:
+            run(grid, operating_point_record)
         elif study.kind in ("bisect-unbalance", "texture-sweep"):
             variants, values, _ = _search_points(cfg)
             orders = [
@@ -303,7 +364,7 @@ def run_study(
             chains = [
                 functools.partial(threshold_task, cfg, v, order, store=store) for v, order in orders
             ]
-            run_chains(
+            stats = run_chains(
                 chains,
                 [len(order) for _, order in orders],
                 threshold_record,
@@ -311,15 +372,16 @@ def run_study(
                 backend=backend,  # type: ignore[arg-type]
                 scheduler=address,
                 on_record=write,
-                done=lambda task: task.key in store.finished_keys(),
+                on_batch=store_batch,
+                done=lambda task: done(task.key),
             )
+            report_retries(stats)
             _write_threshold_curves(cfg, store)
         else:
             from texstab.studies.branch import branch_record, branch_tasks
 
             run(branch_tasks(cfg), branch_record)
         store.mark_finished()
-    return output
 
 
 def _write_threshold_curves(cfg: Config, store: ResultStore) -> None:
