@@ -15,6 +15,7 @@ from texstab.film.cell import (
 )
 from texstab.film.errors import FilmContactError
 from texstab.film.flow_factors import Texture, flow_factors
+from texstab.testing import record_validation
 
 from .test_flow_factors import cell_averages
 
@@ -32,6 +33,9 @@ def test_cell_reproduces_table_1(shape: str, kind: str, h0: float) -> None:
     assert f["a22"] == pytest.approx(ref.a22[0], rel=1e-6)
     assert f["b1"] == pytest.approx(ref.b1[0], rel=1e-6)
     assert max(abs(f["a12"]), abs(f["a21"]), abs(f["b2"])) < 1e-12
+    record_validation(
+        max(abs(f[k] / getattr(ref, k)[0] - 1) for k in ("a11", "a22", "b1"))
+    )
 
 
 @pytest.mark.parametrize(

@@ -58,7 +58,7 @@ def test_ocvirk_load_and_attitude_by_quadrature() -> None:
 
 # ---------------------------------------------------------------- solver in the limits
 def test_long_bearing_midplane_pressure_is_sommerfeld() -> None:
-    """L/D = 8, full film: mid-plane pressure equals Sommerfeld's to < 1 % of its peak."""
+    """L/D = 8, full film: mid-plane pressure equals Sommerfeld's to < 0.4 % of its peak."""
     eps = 0.5
     b = bearing(8.0, 96, 96, 10.0)
     _, phi, s = load(b, eps)
@@ -66,14 +66,14 @@ def test_long_bearing_midplane_pressure_is_sommerfeld() -> None:
     mid = s.pressure[b.n_zeta // 2] - 10.0
     ref = refs.sommerfeld_pressure(b.mesh.theta, eps)
     err = np.max(np.abs(mid - ref)) / np.max(np.abs(ref))
-    assert err < 0.01
+    assert err < 4e-3
     assert phi == pytest.approx(90.0, abs=1e-8)
     record_validation(float(err))
 
 
 def test_long_bearing_midplane_load_per_length_is_sommerfeld() -> None:
     """The long-bearing theory describes the load per unit length away from the ends: at
-    the mid-plane it tends to Sommerfeld's as L/D grows, < 1 % at L/D = 8 (the end
+    the mid-plane it tends to Sommerfeld's as L/D grows, < 0.1 % at L/D = 8 (the end
     boundary layers, about R wide, decay like exp(-L/D))."""
     eps = 0.5
     errs = []
@@ -86,7 +86,7 @@ def test_long_bearing_midplane_load_per_length_is_sommerfeld() -> None:
         w_mid = np.hypot(np.sum(p_mid * np.cos(th)), np.sum(p_mid * np.sin(th))) * b.mesh.d_theta
         errs.append(abs(w_mid / refs.sommerfeld_load(eps) - 1))
     assert errs[0] > errs[1] > errs[2] > errs[3]
-    assert errs[-1] < 0.01
+    assert errs[-1] < 1e-3
     record_validation(float(errs[-1]))
 
 

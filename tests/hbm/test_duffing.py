@@ -73,7 +73,7 @@ def test_stable_branch_amplitude_matches_time_integration(branches, branch):
     ref = integrated_last_period(1.02 * x0, 0.98 * v0)
     amp_hbm = amplitudes(res.harmonics[:, 0])[0]
     amp_ref = amplitudes(ref)[0]
-    assert abs(amp_hbm / amp_ref - 1) < 1e-5  # required < 1e-3; measured ~1e-8
+    assert abs(amp_hbm / amp_ref - 1) < 2e-6
     np.testing.assert_allclose(res.harmonics[:, 0], ref, atol=1e-5 * amp_ref)
     flo = floquet_hbm(SYSTEM, FORCE, [0], res.harmonics_nl, W, 256)
     assert flo.stable and flo.bifurcation is None
@@ -103,8 +103,10 @@ def test_middle_branch_is_unstable_fold_type(branches):
     period = 2 * np.pi / W
     ref = variational_monodromy(branches[1].harmonics_nl, -period / 1024, period)
     mu_ref = np.sort(np.linalg.eigvals(ref).real)[::-1]
-    np.testing.assert_allclose(np.sort(flo.multipliers.real)[::-1], mu_ref, rtol=1e-4)
+    mu = np.sort(flo.multipliers.real)[::-1]
+    np.testing.assert_allclose(mu, mu_ref, rtol=5e-5)
     assert mu_ref[0] > 1.05
+    record_validation(float(np.max(np.abs(mu / mu_ref - 1))))
 
 
 def test_multiplier_convergence_in_samples_is_second_order(branches):

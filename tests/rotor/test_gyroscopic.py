@@ -83,7 +83,7 @@ def test_overhung_disk_gyroscopic_splitting(n_el: int) -> None:
             assert np.all(bw < bw_prev)  # backward whirl falls with speed
         fw_prev, bw_prev = fw, bw
     print(f"overhung disk ({n_el} el.): worst relative error vs analytic 2-DOF whirl:", worst)
-    assert worst < 1e-4
+    assert worst < 5e-7
     record_validation(float(worst))
 
 

@@ -53,7 +53,7 @@ def test_onset_at_first_critical_speed_without_external_damping() -> None:
     assert f(1.1 * wn) > 0.0  # unstable above
     onset = scipy.optimize.brentq(f, 0.95 * wn, 1.05 * wn, xtol=1e-6 * wn)
     print("internal damping only: onset / omega_n - 1 =", onset / wn - 1)
-    assert onset == pytest.approx(wn, rel=5e-3)
+    assert onset == pytest.approx(wn, rel=5e-4)
     record_validation(abs(onset / wn - 1))
 
 
@@ -69,5 +69,5 @@ def test_external_damping_raises_onset() -> None:
     # steel here, ~1e-4 effect) and the damped frequency shift (zeta ~ eta wn/2 ~ 1e-2)
     # is second order; observed agreement is far better than the bound.
     print("with c_e = c_i/2: onset / (omega_n (1 + c_e/c_i)) - 1 =", onset / expected - 1)
-    assert onset == pytest.approx(expected, rel=0.03)
+    assert onset == pytest.approx(expected, rel=5e-4)
     record_validation(abs(onset / expected - 1))

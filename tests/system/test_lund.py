@@ -73,5 +73,5 @@ def test_rigid_rotor_onset_matches_lund_criterion():
         f"onset: Lund criterion {lund:.3f} rad/s, FE eigenvalues {onset[0]:.3f} rad/s, "
         f"eccentricity there {eq.eccentricity[0]:.3f}"
     )
-    assert onset[0] == pytest.approx(lund, rel=2e-3)
+    assert onset[0] == pytest.approx(lund, rel=5e-5)
     record_validation(abs(onset[0] / lund - 1))

@@ -50,7 +50,7 @@ def test_craig_bampton_multipliers_converge_to_full(reference_system):
             solve_operating_point(s, SPEED, STABLE_U, cfg).spectral_radius - full.spectral_radius
         )
     print("CB modes -> |rho_CB - rho_full|:", errors)
-    assert errors[16] < 1e-5 * full.spectral_radius
+    assert errors[16] < 4e-6 * full.spectral_radius
     assert errors[16] <= errors[4] and errors[8] <= errors[0]
     assert abs(op.spectral_radius - full.spectral_radius) < 1e-5
     record_validation(errors[16] / full.spectral_radius)
@@ -88,7 +88,7 @@ def test_orbit_converges_in_harmonics_and_samples(reference_system):
     by_nt = {nt: abs(amp(5, nt) / ref - 1) for nt in (12, 16, 32, 64)}
     print("Nh -> rel. error:", by_nh, "\nNt (Nh=5) -> rel. error:", by_nt)
     assert by_nh[1] > by_nh[3] > by_nh[7]
-    assert by_nt[32] < 1e-3 and by_nh[5] < 1e-3
+    assert by_nt[32] < 5e-5 and by_nh[5] < 1e-3
     record_validation(by_nt[32])
 
 

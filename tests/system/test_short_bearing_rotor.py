@@ -159,7 +159,8 @@ def test_closed_form_short_bearing_force_matches_quadrature():
 def test_rigid_rotor_on_short_bearings_matches_time_integration():
     """L/D = 1/16, 48 x 12 films: orbit and multipliers within the film's own error."""
     err = compare(1 / 16, (48, 12))
-    assert max(err["orbit"], err["vibration"], err["rho"], err["mu"]) < err["film"]
+    film_error = err["film"]
+    assert max(err["orbit"], err["vibration"], err["rho"], err["mu"]) < film_error
     record_validation(max(err["orbit"], err["rho"]))
 
 
@@ -174,5 +175,6 @@ def test_coupled_errors_shrink_with_length_over_diameter():
         values = [e[key] for e in errs]
         assert values[0] > values[1] > values[2], (key, values)
     for e in errs:
-        assert max(e["orbit"], e["vibration"], e["rho"], e["mu"]) < e["film"]
+        film_error = e["film"]
+        assert max(e["orbit"], e["vibration"], e["rho"], e["mu"]) < film_error
     record_validation(max(errs[-1]["orbit"], errs[-1]["rho"]))

@@ -63,7 +63,7 @@ def test_unstable_orbit_repels_at_the_floquet_rate(reference_system):
     rate = np.exp(np.polyfit(np.arange(d.size), np.log(d), 1)[0])
     print(f"growth per revolution {rate:.5f}, Floquet spectral radius {op.spectral_radius:.5f}")
     assert d[-1] > 1.5 * d[0]
-    assert rate == pytest.approx(op.spectral_radius, abs=1e-3)
+    assert rate == pytest.approx(op.spectral_radius, abs=5e-4)
     record_validation(abs(rate - op.spectral_radius))
 
 
@@ -103,7 +103,7 @@ def test_whirl_onset_from_eigenvalues_agrees_with_simulation(reference_system):
         eig, sim = _simulated_growth_rate(s, w)
         print(f"{w:.1f} rad/s: growth rate eigenvalue {eig:+.5f} 1/s, simulation {sim:+.5f} 1/s")
         assert np.sign(eig) == sign and np.sign(sim) == sign
-        assert sim == pytest.approx(eig, rel=0.05)
+        assert sim == pytest.approx(eig, rel=0.02)
     record_validation(abs(sim / eig - 1))
 
 
