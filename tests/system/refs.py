@@ -5,9 +5,11 @@ bearings integrated by :func:`scipy.integrate.solve_ivp`: its periodic unbalance
 by shooting and its Floquet multipliers from the integrated variational equation.
 
 Short-bearing (Ocvirk) film, half-Sommerfeld with squeeze (the "pi film"):
-Dubois and Ocvirk, NACA Report 1157 (1953); dynamic form as in Childs,
-*Turbomachinery Rotordynamics* (Wiley 1993), sec. 3.4, and San Andres, *Modern
-Lubrication Theory*, notes 4 (short-length journal bearings), Texas A&M (2010).
+Dubois and Ocvirk, NACA Report 1157 (1953); the dynamic (squeeze) form as in Childs,
+*Turbomachinery Rotordynamics* (Wiley 1993), ch. 3, San Andres, *Modern Lubrication
+Theory* (Texas A&M course notes, short-length journal bearings), and in Cartesian form
+Adiletta, Guido and Rossi, Nonlinear Dynamics 10 (1996) 251-269.  Derived again here
+(below) and checked against quadrature by the tests.
 Derivation in texstab's conventions (film ``h = C (1 - e_x cos th - e_y sin th)``,
 journal spinning at ``Omega`` from x towards y, ``theta`` from x): the short-bearing
 Reynolds equation ``d/dz (h^3 dp/dz) = 6 mu (Omega dh/dth + 2 dh/dt)`` with
