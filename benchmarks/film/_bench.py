@@ -2,7 +2,11 @@
 
 The candidates of one comparison are timed in alternation (A, B, A, B, ...) so that a
 change of machine load affects all of them alike; each repeat times ``number`` calls;
-ratios are the median of the per-repeat ratios.
+ratios are the median of the per-repeat ratios. The clock is the process CPU time
+(``time.process_time``) unless asked otherwise: everything timed is single-threaded
+(texstab pins BLAS to one thread), and on a shared, overloaded machine the wall clock
+mostly measures the scheduler (a 1 ms solve took 1-4 ms of wall time at a load average
+of 11 on 2 cores, and 1.0-1.1 ms of CPU time).
 """
 
 from __future__ import annotations
@@ -19,7 +23,10 @@ import scipy
 
 
 def interleaved(
-    funcs: Mapping[str, Callable[[], Any]], number: int, repeats: int
+    funcs: Mapping[str, Callable[[], Any]],
+    number: int,
+    repeats: int,
+    clock: Callable[[], float] = time.process_time,
 ) -> dict[str, list[float]]:
     """Per-call times (s) of each function, one entry per repeat."""
     for f in funcs.values():  # warm up
@@ -27,10 +34,10 @@ def interleaved(
     times: dict[str, list[float]] = {k: [] for k in funcs}
     for _ in range(repeats):
         for name, f in funcs.items():
-            t0 = time.perf_counter()
+            t0 = clock()
             for _ in range(number):
                 f()
-            times[name].append((time.perf_counter() - t0) / number)
+            times[name].append((clock() - t0) / number)
     return times
 
 

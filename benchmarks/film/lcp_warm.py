@@ -1,41 +1,55 @@
-"""Warm-started Reynolds LCP solve against one factorisation + solve of the same matrix.
+"""Warm film solve against one factorisation + solve of the same matrix, per mesh.
 
 Reference bearing (paper Table 2: R = 2.5 mm, L = 5 mm, C = 10 um, mu = 0.002 Pa s, edges
-1 bar above cavitation) at 2500 rad/s, default grid 48 x 12, journal at e = 0.58 below
-and ahead of the centre (about a fifth of the film cavitated). Timed:
+1 bar above cavitation) at 2500 rad/s, journal at e = 0.58 below and ahead of the centre
+(about a fifth of the film cavitated), on the meshes 48 x 12, 96 x 24, 192 x 48. Timed
+(process CPU time, interleaved, see ``_bench.py``):
 
-* ``solve warm``: ``FilmBearing.solve`` from the converged active set (one LCP solve):
-  assembly + LCP + forces, what a time sample of the harmonic balance costs;
-* ``LCP only``: the lock-step active-set LCP on the assembled coefficients (band
-  matrix, banded Cholesky ``dpbsv``, complementarity check), warm;
-* ``assembly``: the face coefficients of one journal state;
-* baselines: one banded Cholesky ``dpbtrf`` + ``dpbtrs`` of the same (restricted) band
-  matrix, and one sparse LU (SuperLU ``splu``, the fastest of its column orderings
-  on this matrix, chosen at start-up) + solve of it in CSC form (the issue's baseline).
+* ``warm solve``: what one time sample of the harmonic balance costs: assembly of the
+  face coefficients with derivatives + the active-set LCP from the converged set (one
+  linear solve) + forces + the exact adjoint Jacobians (compiled kernels);
+* ``warm solve, today's path``: the same with the whole-array numpy definitions
+  (``reference_*``), the code path before the compiled kernels;
+* ``FilmBearing.linearised``: the public call (argument checks, contact check, the
+  above, the grid pressure and the result objects);
+* the floor candidates, direct methods on the same restricted matrix: banded Cholesky
+  (LAPACK ``dpbtrf`` + ``dpbtrs``) and sparse LU (SuperLU ``splu`` with the fastest of
+  its column orderings, chosen at start-up) + solve. The floor is the faster of them.
 
-Target: ``solve warm`` <= 1.5 x the banded factorisation + solve.
+Target: ``warm solve`` <= 1.5 x the floor.
 
-    python benchmarks/film/lcp_warm.py [--repeats 15] [--number 200]
+    python benchmarks/film/lcp_warm.py [--repeats 15] [--meshes 48x12,96x24,192x48]
 """
 
 from __future__ import annotations
+
+# isort: skip_file
+import texstab  # noqa: F401  (first: single-threaded BLAS before numpy loads)
 
 import argparse
 import timeit
 
 import numpy as np
 import scipy.sparse as sp
-from _bench import interleaved, machine_note, ratio, table, timing_rows, verdict
+from _bench import interleaved, machine_note, median, ratio, spread, table, verdict
 from scipy.linalg import get_lapack_funcs
 from scipy.sparse.linalg import splu
 
 from texstab.film.bearing import FilmBearing
-from texstab.film.reynolds import coefficients
-from texstab.film.reynolds_lcp import solve_states
+from texstab.film.reynolds import coefficients, reference_coefficients
+from texstab.film.reynolds_lcp import (
+    forces,
+    jacobians,
+    reference_jacobians,
+    reference_solve_states,
+    solve_states,
+)
 
 _PBTRF, _PBTRS = get_lapack_funcs(("pbtrf", "pbtrs"), dtype=np.float64)
 
 OMEGA = 2500.0
+#: calls per repeat, per mesh (about 20 ms of work each)
+NUMBER = {48: 200, 96: 20, 192: 3}
 
 
 def reference_bearing(n_theta: int = 48, n_zeta: int = 12) -> FilmBearing:
@@ -59,71 +73,103 @@ def factor_solve(ab: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     return x
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeats", type=int, default=15)
-    ap.add_argument("--number", type=int, default=200)
-    args = ap.parse_args()
-
-    b = reference_bearing()
+def mesh_rows(n_theta: int, n_zeta: int, repeats: int) -> tuple[list[tuple[str, ...]], dict]:
+    b = reference_bearing(n_theta, n_zeta)
     m, op = b.mesh, b.operator
     q = np.array([0.5e-5, -0.3e-5, 0.0, 0.0])
     zero = np.zeros(4)
     cold = b.solve(q, zero, OMEGA)
     act = cold.active
-    warm = b.solve(q, zero, OMEGA, act)
-    assert warm.converged and warm.iterations == 1
     e = b.eccentricity_state(q)[None]
     p_a = b.edge_pressure(OMEGA)
-
-    def assembly():
-        return coefficients(op, b.texture, e, zero[None], 1.0, p_a, False)
-
-    coef = assembly()
     act_vec = act.reshape(1, -1)[:, m.perm]
-    st = solve_states(op, coef, act_vec, b.tol, b.max_iter)
-    # the restricted band matrix the LCP factorised, rebuilt (kd+1, n) for the baselines
+
+    def warm(coef_fn=coefficients, lcp=solve_states, jac=jacobians):
+        coef = coef_fn(op, b.texture, e, zero[None], 1.0, p_a, True)
+        st = lcp(op, coef, act_vec, b.tol, b.max_iter)
+        return st, forces(op, st), jac(op, st)
+
+    def today():
+        return warm(reference_coefficients, reference_solve_states, reference_jacobians)
+
+    st, f_new, j_new = warm()
+    _, f_old, j_old = today()
+    assert st.converged.all() and (st.iterations == 1).all()
+    np.testing.assert_allclose(f_new, f_old, rtol=1e-12, atol=1e-12 * np.abs(f_old).max())
+    for a, c in zip(j_new, j_old, strict=True):
+        np.testing.assert_allclose(a, c, rtol=1e-10, atol=1e-12 * np.abs(c).max())
+    coef = st.coef
+    # the restricted band matrix the LCP factorised, rebuilt (kd+1, n) for the floor
     ab = np.zeros((m.n_unknowns, m.kd + 1))
     ab.ravel()[op.diag_idx] = np.where(act_vec[0], coef.diag[0], 1.0)
-    a_in, b_in = op.face_a[op.inner], op.face_b[op.inner]
-    ab.ravel()[op.band_idx] = -coef.t[0, op.inner] * (act_vec[0, a_in] & act_vec[0, b_in])
+    ab.ravel()[op.band_idx] = -coef.t[0, op.inner] * (
+        act_vec[0, op.inner_a] & act_vec[0, op.inner_b]
+    )
     ab = np.ascontiguousarray(ab.T)
     rhs = np.where(act_vec[0], coef.rhs[0], 0.0)
     csc = sparse_from_band(ab)
     order = min(
         ("COLAMD", "MMD_AT_PLUS_A", "MMD_ATA", "NATURAL"),
         key=lambda o: min(
-            timeit.repeat(lambda: splu(csc, permc_spec=o).solve(rhs), number=20, repeat=3)
+            timeit.repeat(lambda: splu(csc, permc_spec=o).solve(rhs), number=2, repeat=3)
         ),
     )
-
-    funcs = {
-        "solve warm": lambda: b.solve(q, zero, OMEGA, act),
-        "LCP only": lambda: solve_states(op, coef, act_vec, b.tol, b.max_iter),
-        "assembly": assembly,
-        "banded Cholesky factor + solve": lambda: factor_solve(ab, rhs),
-        "sparse LU (splu) factor + solve": lambda: splu(csc, permc_spec=order).solve(rhs),
-    }
-    # same answer from every path
     x = factor_solve(ab, rhs)
-    np.testing.assert_allclose(splu(csc).solve(rhs), x, rtol=1e-10, atol=1e-14)
+    np.testing.assert_allclose(splu(csc, permc_spec=order).solve(rhs), x, rtol=1e-9)
     np.testing.assert_allclose(st.p[0], np.maximum(x, 0), rtol=1e-10, atol=1e-14)
-    np.testing.assert_allclose(m.to_grid(x), warm.pressure[1:-1] * act, rtol=1e-10, atol=1e-14)
-
-    t = interleaved(funcs, args.number, args.repeats)
-    base = "banded Cholesky factor + solve"
-    rows = timing_rows(t, lambda _: base)
-    print(
-        f"grid {m.n_theta} x {m.n_zeta} ({m.n_unknowns} unknowns, half bandwidth {m.kd}); "
-        f"cold solve: {cold.iterations} LCP solves, warm: {warm.iterations}; "
-        f"cavitated nodes {int((~act).sum())} of {act.size}"
+    funcs = {
+        "warm solve (assembly + LCP + forces + Jacobians)": warm,
+        "warm solve, today's path": today,
+        "FilmBearing.linearised, warm": lambda: b.linearised(q, zero, OMEGA, act),
+        "banded Cholesky dpbtrf + dpbtrs": lambda: factor_solve(ab, rhs),
+        f"sparse LU splu ({order}) + solve": lambda: splu(csc, permc_spec=order).solve(rhs),
+    }
+    t = interleaved(funcs, NUMBER.get(n_theta, 3), repeats)
+    names = list(funcs)
+    floor = min(names[3:], key=lambda k: median(t[k]))
+    rows = [
+        (
+            f"{n_theta} x {n_zeta}",
+            name,
+            f"{median(v) * 1e6:.0f}",
+            spread(v),
+            f"{ratio(t, name, floor):.2f}",
+        )
+        for name, v in t.items()
+    ]
+    info = dict(
+        mesh=f"{n_theta} x {n_zeta}",
+        n=m.n_unknowns,
+        kd=m.kd,
+        cavitated=int((~act).sum()),
+        floor=floor,
+        new=ratio(t, names[0], floor),
+        old=ratio(t, names[1], floor),
     )
-    print(f"median over {args.repeats} repeats of {args.number} calls; splu ordering {order}")
-    print(table(rows, ("operation", "time [us]", "IQR", "ratio to banded factor + solve")))
-    r = ratio(t, "solve warm", "sparse LU (splu) factor + solve")
-    print(verdict("solve warm / sparse LU factor + solve", r, 1.5))
-    r = ratio(t, "solve warm", base)
-    print("stricter, " + verdict("solve warm / banded Cholesky factor + solve", r, 1.5))
+    return rows, info
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=15)
+    ap.add_argument("--meshes", default="48x12,96x24,192x48")
+    args = ap.parse_args()
+    rows, infos = [], []
+    for spec in args.meshes.split(","):
+        nt, nz = (int(v) for v in spec.split("x"))
+        r, info = mesh_rows(nt, nz, args.repeats)
+        rows += r
+        infos.append(info)
+        print(
+            f"grid {info['mesh']}: {info['n']} unknowns, half bandwidth {info['kd']}, "
+            f"{info['cavitated']} nodes cavitated; floor: {info['floor']}",
+            flush=True,
+        )
+    print(f"process CPU time, median over {args.repeats} interleaved repeats")
+    print(table(rows, ("mesh", "operation", "time [us]", "IQR", "ratio to the floor")))
+    for info in infos:
+        print(f"{info['mesh']}: today's path {info['old']:.2f} x the floor; " + verdict(
+            "warm solve / floor", info["new"], 1.5))
     print("machine:", machine_note())
 
 

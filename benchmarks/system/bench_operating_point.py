@@ -1,10 +1,18 @@
-"""One synchronous solution + Floquet of the reference rotor at 2500 rad/s (defaults).
+"""One synchronous solution + Floquet of the reference rotor at 2500 rad/s (defaults),
+with the compiled film kernel against today's numpy film path, per film mesh.
 
-Reports the median wall time (target <= 0.5 s on one core) and its ratio to the
-floor: the number of film solves it made times the median time of one warm
-film solve with its exact Jacobian, measured in the same process.
+For each mesh the two paths are run alternately (new, today, new, today, ...) in this
+process and timed in process CPU time (everything is single-threaded; on a shared
+machine the wall clock mostly measures the scheduler) and in wall time; ratios are the
+median of the per-pair ratios. Both paths give the same orbit (checked). Also reported:
+the film solves and LCP linear solves (factorisations) of one point, and the fitted
+exponent of the cost per point against the number of film cells (with ``--meshes``
+covering several meshes).
 
-    python benchmarks/system/bench_operating_point.py
+Targets: <= 0.45 x today's time at 48 x 12, <= 0.2 x at 96 x 24; exponent <= 1.15 up to
+192 x 48; <= 0.5 s per point at the default mesh.
+
+    python benchmarks/system/bench_operating_point.py [--meshes 24x6,48x12,96x24,192x48]
 """
 
 from __future__ import annotations
@@ -12,42 +20,125 @@ from __future__ import annotations
 # isort: skip_file
 import texstab  # noqa: F401  (first: single-threaded BLAS before numpy loads)
 
+import argparse
+import statistics
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "film"))
 
-from timing import median_time
+from _baseline import todays_kernel
+from _bench import machine_note
 
+import texstab.film.bearing as film_bearing
+import texstab.film.reynolds_lcp as reynolds_lcp
 from texstab.config import load_config
 from texstab.system.model import RotorBearingSystem
 from texstab.system.operating_point import solve_operating_point
 
 SPEED = 2500.0
 UNBALANCE = 1.0e-6  # 1 g mm, a stable point
+TARGETS = {(48, 12): 0.45, (96, 24): 0.2}
+REPEATS = {24: 7, 48: 7, 96: 3, 192: 1}
+
+
+def linear_solves(point) -> int:
+    """LCP linear solves (banded factorisations) of one call of ``point()``."""
+    count = 0
+    solve = reynolds_lcp.solve_states
+
+    def counting(*args, **kwargs):
+        nonlocal count
+        st = solve(*args, **kwargs)
+        count += int(st.iterations.sum())
+        return st
+
+    film_bearing.solve_states = counting
+    try:
+        point()
+    finally:
+        film_bearing.solve_states = solve
+    return count
+
+
+def measure(n_theta: int, n_zeta: int, repeats: int) -> dict:
+    mesh = [f"bearings[{i}].mesh={{n_theta: {n_theta}, n_zeta: {n_zeta}}}" for i in (0, 1)]
+    system = RotorBearingSystem.from_config(load_config(None, mesh))
+
+    def new():
+        return solve_operating_point(system, SPEED, UNBALANCE)
+
+    def today():
+        with todays_kernel():
+            return solve_operating_point(system, SPEED, UNBALANCE)
+
+    a, b = new(), today()
+    assert a.ok and b.ok and a.stable
+    scale = np.abs(b.harmonics).max()
+    assert np.abs(a.harmonics - b.harmonics).max() <= 1e-9 * scale
+    assert abs(a.spectral_radius - b.spectral_radius) <= 1e-9
+    cpu = {"new": [], "today": []}
+    wall = {"new": [], "today": []}
+    for _ in range(repeats):
+        for name, f in (("new", new), ("today", today)):
+            c0, w0 = time.process_time(), time.perf_counter()
+            f()
+            cpu[name].append(time.process_time() - c0)
+            wall[name].append(time.perf_counter() - w0)
+    med = statistics.median
+    return dict(
+        mesh=(n_theta, n_zeta),
+        cells=n_theta * n_zeta,
+        cpu_new=med(cpu["new"]),
+        cpu_today=med(cpu["today"]),
+        wall_new=med(wall["new"]),
+        wall_today=med(wall["today"]),
+        ratio_cpu=med(x / y for x, y in zip(cpu["new"], cpu["today"], strict=True)),
+        ratio_wall=med(x / y for x, y in zip(wall["new"], wall["today"], strict=True)),
+        film_solves=a.n_film_solves,
+        factorisations=linear_solves(new),
+        iterations=a.iterations,
+        spectral_radius=a.spectral_radius,
+    )
+
+
+def fit(x, y) -> float:
+    return float(np.polyfit(np.log(x), np.log(y), 1)[0])
 
 
 def main() -> None:
-    system = RotorBearingSystem.from_config(load_config())
-    t_point, op = median_time(lambda: solve_operating_point(system, SPEED, UNBALANCE), repeats=7)
-    assert op.ok and op.stable
-    # one warm film solve + exact Jacobian at a state of the converged orbit
-    film = system.films[0]
-    q = op.harmonics[0, system.nl_dofs[:4]] + op.harmonics[1, system.nl_dofs[:4]]
-    _, _, _, active = film.force_and_jacobian(q, np.zeros(4), SPEED)
-    t_film, _ = median_time(lambda: film.force_and_jacobian(q, np.zeros(4), SPEED, active),
-                            repeats=200, warmup=5)
-    floor = op.n_film_solves * t_film
-    print("| quantity | value |")
-    print("|---|---|")
-    print(f"| solve + Floquet, median of 7 | {t_point * 1e3:.0f} ms |")
-    print(f"| Newton iterations / film solves | {op.iterations} / {op.n_film_solves} |")
-    print(f"| one warm film solve + Jacobian (48x12), median | {t_film * 1e6:.0f} us |")
-    print(f"| floor = film solves x one film solve | {floor * 1e3:.0f} ms |")
-    print(f"| ratio to the floor | {t_point / floor:.2f} |")
-    print(f"| target <= 0.5 s | {'met' if t_point <= 0.5 else 'MISSED'} |")
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--meshes", default="48x12,96x24")
+    args = ap.parse_args()
+    rows = []
+    for spec in args.meshes.split(","):
+        nt, nz = (int(v) for v in spec.split("x"))
+        rows.append(measure(nt, nz, REPEATS.get(nt, 3)))
+        r = rows[-1]
+        print(f"{nt} x {nz}: {r['cpu_new']:.3f} s vs {r['cpu_today']:.3f} s CPU", flush=True)
+    print("| mesh | Newton its / film solves / LCP factorisations | new CPU [s] | today CPU [s] "
+          "| ratio CPU | new wall [s] | today wall [s] | ratio wall | target |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        limit = TARGETS.get(r["mesh"])
+        verdict = "" if limit is None else (
+            f"<= {limit}: {'met' if r['ratio_cpu'] <= limit else 'MISSED'}")
+        print(f"| {r['mesh'][0]} x {r['mesh'][1]} | {r['iterations']} / {r['film_solves']} / "
+              f"{r['factorisations']} | {r['cpu_new']:.3f} | {r['cpu_today']:.3f} | "
+              f"{r['ratio_cpu']:.2f} | {r['wall_new']:.3f} | {r['wall_today']:.3f} | "
+              f"{r['ratio_wall']:.2f} | {verdict} |")
+    if len(rows) > 2:
+        cells = [r["cells"] for r in rows]
+        for key in ("cpu_new", "cpu_today"):
+            e = fit(cells, [r[key] for r in rows])
+            tail = fit(cells[-2:], [r[key] for r in rows[-2:]])
+            print(f"cost exponent ({key}): {e:.2f} over all meshes, {tail:.2f} between the "
+                  f"two finest" + (f"; target <= 1.15: {'met' if e <= 1.15 else 'MISSED'}"
+                                   if key == "cpu_new" else ""))
+    print("machine:", machine_note())
 
 
 if __name__ == "__main__":

@@ -48,6 +48,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
+from texstab.film import kernels
 from texstab.film.flow_factors import Texture, flow_factors
 from texstab.film.mesh import FilmMesh
 
@@ -69,6 +70,8 @@ class FaceOperator:
     face_a: NDArray[np.intp]  # (F,) first node (band position, n = edge)
     face_b: NDArray[np.intp]  # (F,) second node
     inner: NDArray[np.intp]  # (Fi,) faces joining two interior nodes
+    inner_a: NDArray[np.intp]  # (Fi,) their first node
+    inner_b: NDArray[np.intp]  # (Fi,) their second node
     band_idx: NDArray[np.intp]  # (Fi,) their flat index in (n, kd+1) band storage
     diag_idx: NDArray[np.intp]  # (n,) flat index of the diagonal
     gb_ab: NDArray[np.intp]  # (Fi,) flat index of (a_f, b_f) in general band storage
@@ -141,6 +144,8 @@ class FaceOperator:
             face_a=face_a,
             face_b=face_b,
             inner=inner,
+            inner_a=a_in,
+            inner_b=b_in,
             band_idx=band_idx,
             diag_idx=np.arange(n) * (kd + 1),
             gb_ab=general(a_in, b_in),
@@ -204,8 +209,43 @@ def coefficients(
 
     ``sign = sign(Omega)``, ``p_a`` the dimensionless edge pressure; ``derivatives``
     also returns ``dT/dh0`` and ``dB/dh0`` for the Jacobians. The caller has checked
-    that the film does not touch.
+    that the film does not touch. Formulas: the module docstring and
+    :func:`reference_coefficients`; computed by the compiled
+    :func:`texstab.film.kernels.face_coefficients` (a tabulated texture's factors are
+    evaluated by its table first).
     """
+    e = np.ascontiguousarray(e, dtype=float)
+    edot = np.ascontiguousarray(edot, dtype=float)
+    if texture.table is None:
+        kind, table = kernels.CLOSED_FORM[texture.kind], _NO_TABLE
+    else:
+        h = e @ op.dh_face
+        h += 1.0
+        kind, table = kernels.TABULATED, np.stack(texture.table.evaluate(h))
+    t, t_nodes, diag, rhs, b, dt, db = kernels.face_coefficients(
+        kind, texture.amplitude, table, e, edot, float(sign), float(p_a), bool(derivatives),
+        op.dh_face, op.c_face, op.n_tf, op.node_faces, op.west, op.east, op.rate,
+        op.edge_low, op.edge_up, op.half,
+    )  # fmt: skip
+    if not derivatives:
+        dt = db = None
+    return FaceCoefficients(t, t_nodes, diag, rhs, b, dt, db, float(p_a), float(sign))
+
+
+_NO_TABLE = np.empty((6, 0, 0))
+
+
+def reference_coefficients(
+    op: FaceOperator,
+    texture: Texture,
+    e: NDArray[np.float64],
+    edot: NDArray[np.float64],
+    sign: float,
+    p_a: float,
+    derivatives: bool,
+) -> FaceCoefficients:
+    """The definition of :func:`coefficients` in whole-array numpy (the reference the
+    compiled kernel is tested against, and today's code path of the benchmarks)."""
     h = e @ op.dh_face
     h += 1.0
     ff = flow_factors(h, texture, check=False)

@@ -5,11 +5,16 @@ harmonic-balance residual), on the operator of :mod:`~texstab.film.reynolds`.
 * the restricted matrix of the primal-dual active-set LCP (:mod:`~texstab.film.lcp`)
   zeroes the couplings of cavitated nodes and puts 1 on their diagonal, stored directly
   in LAPACK lower band layout (``(n, kd+1)`` C order, i.e. Fortran ``(kd+1, n)``) and
-  factorised in place by one ``dpbsv`` per state and iteration;
+  factorised in place by one LAPACK ``dpbtrf`` per state and iteration (the fastest
+  direct method on every film mesh up to 192 x 48: docs/performance.md);
 * forces are the pressure integrals ``G p``; the exact Jacobians come from four adjoint
   solves on the same factor: ``lam = H_AA^-1 G_A^T`` and
   ``dF/de_k = lam^T dr/de_k`` with ``dr/dh0_f = dq_f/dh0 (lam_a - lam_b)``
   (:func:`~texstab.film.reynolds.flux_sensitivity`) summed against ``dh0_f/de_k``.
+
+The hot path runs in the compiled kernels of :mod:`~texstab.film.kernels`, state after
+state; ``reference_solve_states`` and ``reference_jacobians`` are the same computation
+in whole-array numpy, kept as the kernels' test oracle and the benchmarks' baseline.
 
 Shapes: ``S`` states, ``n`` interior unknowns in band order. Everything is dimensionless.
 """
@@ -22,6 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.linalg import get_lapack_funcs
 
+from texstab.film import kernels
 from texstab.film.lcp import active_set_lcp
 from texstab.film.reynolds import FaceCoefficients, FaceOperator, flux_sensitivity, residual
 
@@ -47,10 +53,52 @@ def solve_states(
     tol: float,
     max_iter: int,
 ) -> FilmStates:
-    """Reynolds LCP of every state from the starting sets ``active`` (S, n), in lock step.
+    """Reynolds LCP of every state from the starting sets ``active`` (S, n).
 
+    Each state runs the primal-dual active-set iteration of
+    :func:`~texstab.film.lcp.active_set_lcp` on its restricted band matrix (compiled:
+    :func:`texstab.film.kernels.solve_lcp`; reference: :func:`reference_solve_states`).
     Never raises on non-convergence: check ``converged``.
     """
+    if max_iter < 1:
+        raise ValueError(f"max_iter must be >= 1, got {max_iter}")
+    act = np.array(active, dtype=np.bool_, order="C", copy=True)
+    p, its, conv, viol, factors, info = kernels.solve_lcp(
+        coef.t, coef.diag, coef.rhs, act, float(tol), int(max_iter), op.kd,
+        op.inner, op.inner_a, op.inner_b, op.band_idx, op.node_faces, op.node_nbrs,
+    )  # fmt: skip
+    if info.any():
+        raise np.linalg.LinAlgError(
+            f"banded Cholesky failed (leading minor {int(info[info != 0][0])} not positive)"
+        )
+    return FilmStates(p, act, its, conv, viol, factors, coef)
+
+
+def jacobians(op: FaceOperator, states: FilmStates) -> tuple[NDArray, NDArray]:
+    """Derivatives of the pressure integrals (:func:`forces`) w.r.t. ``e`` and ``edot``,
+    each (S, 4, 4), exact for the discrete problem with the converged active sets held
+    fixed (requires ``derivatives=True`` coefficients): ``d int/de = -lam^T dr/de``
+    (compiled: :func:`texstab.film.kernels.adjoint_jacobians`; reference:
+    :func:`reference_jacobians`)."""
+    coef = states.coef
+    if coef.dt is None or coef.db is None:
+        raise ValueError("jacobians need coefficients assembled with derivatives=True")
+    return kernels.adjoint_jacobians(
+        states.factors, states.active, states.p, coef.p_a, coef.dt, coef.db, op.forces,
+        op.face_a, op.face_b, op.n_tf, op.dh_face.T, op.rate.T,
+    )  # fmt: skip
+
+
+def reference_solve_states(
+    op: FaceOperator,
+    coef: FaceCoefficients,
+    active: NDArray[np.bool_],
+    tol: float,
+    max_iter: int,
+) -> FilmStates:
+    """:func:`solve_states` in whole-array numpy, all states in lock step on the generic
+    :func:`~texstab.film.lcp.active_set_lcp` with LAPACK ``dpbsv``: the reference the
+    compiled kernel is tested against, and today's code path of the benchmarks."""
     s, n = coef.diag.shape
     ab = np.empty((s, n, op.kd + 1))
     inner = op.inner
@@ -91,10 +139,9 @@ def forces(op: FaceOperator, states: FilmStates) -> NDArray[np.float64]:
     return f
 
 
-def jacobians(op: FaceOperator, states: FilmStates) -> tuple[NDArray, NDArray]:
-    """Derivatives of the pressure integrals (:func:`forces`) w.r.t. ``e`` and ``edot``,
-    each (S, 4, 4), exact for the discrete problem with the converged active sets held
-    fixed (requires ``derivatives=True`` coefficients): ``d int/de = -lam^T dr/de``."""
+def reference_jacobians(op: FaceOperator, states: FilmStates) -> tuple[NDArray, NDArray]:
+    """:func:`jacobians` in whole-array numpy with LAPACK ``dpbtrs`` (the reference of the
+    compiled kernel, today's code path of the benchmarks)."""
     coef = states.coef
     if coef.dt is None or coef.db is None:
         raise ValueError("jacobians need coefficients assembled with derivatives=True")

@@ -1,0 +1,36 @@
+"""Today's code path of the film kernel, for the benchmarks' same-run baselines.
+
+:func:`todays_kernel` switches :class:`texstab.film.bearing.FilmBearing` to the
+whole-array numpy definitions that were the hot path before the compiled kernels
+(``reference_coefficients``, ``reference_solve_states``, ``reference_jacobians``: the
+numpy assembly, the lock-step active-set LCP on LAPACK ``dpbsv`` and the ``dpbtrs``
+adjoint solves) for the duration of a ``with`` block. Only the benchmarks use it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from contextlib import contextmanager
+
+import texstab.film.bearing as film_bearing
+from texstab.film.reynolds import reference_coefficients
+from texstab.film.reynolds_lcp import reference_jacobians, reference_solve_states
+
+_SWITCH = {
+    "coefficients": reference_coefficients,
+    "solve_states": reference_solve_states,
+    "jacobians": reference_jacobians,
+}
+
+
+@contextmanager
+def todays_kernel() -> Iterator[None]:
+    """Run the film solves of the block on today's numpy kernel."""
+    saved = {name: getattr(film_bearing, name) for name in _SWITCH}
+    try:
+        for name, func in _SWITCH.items():
+            setattr(film_bearing, name, func)
+        yield
+    finally:
+        for name, func in saved.items():
+            setattr(film_bearing, name, func)

@@ -1,0 +1,160 @@
+"""The compiled film kernels (texstab/film/kernels.py) against the reference definitions.
+
+The references are independent of the kernels: the whole-array numpy definitions of the
+operator (``reference_coefficients``), the lock-step active-set LCP on the generic
+``active_set_lcp`` with LAPACK ``dpbsv`` (``reference_solve_states``) and the adjoint
+Jacobians on ``dpbtrs`` (``reference_jacobians``), and scipy's banded Cholesky for the
+band solvers. Random journal states, rates, textures, edge pressures and rotation signs.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.linalg as sl
+
+from texstab.film import kernels
+from texstab.film.cell import tabulated_texture
+from texstab.film.flow_factors import Texture
+from texstab.film.mesh import FilmMesh
+from texstab.film.reynolds import (
+    FaceCoefficients,
+    FaceOperator,
+    coefficients,
+    reference_coefficients,
+)
+from texstab.film.reynolds_lcp import (
+    jacobians,
+    reference_jacobians,
+    reference_solve_states,
+    solve_states,
+)
+
+RTOL = 1e-12  # relative to the largest entry: round-off of a different operation order
+
+
+def close(a, b, rtol=RTOL) -> None:
+    scale = max(float(np.max(np.abs(b))), 1e-300)
+    np.testing.assert_allclose(a, b, rtol=0, atol=rtol * scale)
+
+
+def random_states(rng, s: int) -> tuple[np.ndarray, np.ndarray]:
+    """States (S, 4) with eccentricities up to 0.6 (the film never touches a texture of
+    amplitude <= 0.3) and rates (S, 4)."""
+    ecc = rng.uniform(0.0, 0.45, s)
+    phi = rng.uniform(0.0, 2 * np.pi, s)
+    tilt = rng.uniform(-0.25, 0.25, (s, 2))
+    e = np.column_stack([ecc * np.cos(phi), ecc * np.sin(phi), tilt])
+    return e, rng.normal(0.0, 0.3, (s, 4))
+
+
+@pytest.fixture(scope="module")
+def operator() -> FaceOperator:
+    return FaceOperator.build(FilmMesh.build(24, 8), 0.25)
+
+
+TEXTURES = {
+    "smooth": Texture(),
+    "transverse": Texture("transverse", 0.3),
+    "longitudinal": Texture("longitudinal", 0.3),
+}
+
+
+@pytest.fixture(scope="module")
+def tabulated(tmp_path_factory) -> Texture:
+    path = tmp_path_factory.mktemp("cells")
+    return tabulated_texture("sinusoid_transverse", 0.3, cache_dir=path, n_cell=16, count=24)
+
+
+@pytest.mark.parametrize("kind", [*TEXTURES, "tabulated"])
+@pytest.mark.parametrize(("sign", "p_a"), [(1.0, 0.02), (-1.0, 0.0)])
+@pytest.mark.parametrize("derivatives", [True, False])
+def test_coefficients_equal_reference(operator, tabulated, kind, sign, p_a, derivatives):
+    texture = tabulated if kind == "tabulated" else TEXTURES[kind]
+    e, edot = random_states(np.random.default_rng(1), 6)
+    got = coefficients(operator, texture, e, edot, sign, p_a, derivatives)
+    ref = reference_coefficients(operator, texture, e, edot, sign, p_a, derivatives)
+    for name, a, b in zip(FaceCoefficients._fields, got, ref, strict=True):
+        if b is None or isinstance(b, float):
+            assert a == b, name
+        else:
+            assert a.shape == b.shape, name
+            close(a, b)
+
+
+@pytest.mark.parametrize("kind", list(TEXTURES))
+@pytest.mark.parametrize("start", ["full", "random", "converged"])
+def test_lcp_and_jacobians_equal_reference(operator, kind, start):
+    rng = np.random.default_rng(2)
+    e, edot = random_states(rng, 8)
+    coef = coefficients(operator, TEXTURES[kind], e, edot, 1.0, 0.01, True)
+    ref_coef = reference_coefficients(operator, TEXTURES[kind], e, edot, 1.0, 0.01, True)
+    act = np.ones((8, operator.n), dtype=bool)
+    if start != "full":
+        act = rng.random((8, operator.n)) < 0.7
+    if start == "converged":
+        act = reference_solve_states(operator, ref_coef, act, 1e-10, 50).active
+    got = solve_states(operator, coef, act, 1e-10, 50)
+    ref = reference_solve_states(operator, ref_coef, act, 1e-10, 50)
+    assert got.converged.all() and ref.converged.all()
+    np.testing.assert_array_equal(got.active, ref.active)
+    np.testing.assert_array_equal(got.iterations, ref.iterations)
+    if start == "converged":
+        assert (got.iterations == 1).all()
+    close(got.p, ref.p)
+    assert (got.p >= 0).all() and not got.p[~got.active].any()
+    for a, b in zip(jacobians(operator, got), reference_jacobians(operator, ref), strict=True):
+        close(a, b, 1e-10)
+
+
+def test_unconverged_lcp_reports_like_reference(operator):
+    """A one-solve budget from a full film: same sets, iterations and violation."""
+    e, edot = random_states(np.random.default_rng(3), 5)
+    e[:, 0] += 0.2  # every state cavitates
+    coef = coefficients(operator, Texture(), e, edot, 1.0, 0.0, False)
+    full = np.ones((5, operator.n), dtype=bool)
+    got = solve_states(operator, coef, full, 1e-10, 1)
+    ref = reference_solve_states(operator, coef, full, 1e-10, 1)
+    assert not got.converged.any()
+    np.testing.assert_array_equal(got.active, ref.active)
+    close(got.violation, ref.violation)
+    close(got.p, ref.p)
+
+
+def test_band_solvers_equal_scipy():
+    rng = np.random.default_rng(4)
+    n, kd = 60, 7
+    a = np.zeros((n, n))
+    for i in range(n):
+        for j in range(max(0, i - kd), i):
+            if rng.random() < 0.6:
+                a[i, j] = a[j, i] = -rng.random()
+    np.fill_diagonal(a, np.abs(a).sum(axis=1) + 0.1)
+    ab = np.zeros((n, kd + 1))  # lower band storage, C order
+    for k in range(kd + 1):
+        ab[: n - k, k] = np.diag(a, -k)
+    lower = np.ascontiguousarray(ab.T)
+    work = kernels._scratch()
+    fac = ab.copy()
+    assert kernels.band_cholesky(fac, work) == 0
+    ref = sl.cholesky_banded(lower, lower=True)
+    valid = np.arange(kd + 1)[None, :] < (n - np.arange(n))[:, None]
+    close(fac[valid], ref.T[valid])
+    x = rng.normal(size=(n, 4))
+    y = x.copy()
+    kernels.band_solve4(fac, y)
+    close(y, np.linalg.solve(a, x), 1e-11)
+    rows = x.T.copy()  # Fortran (n, 4)
+    assert kernels.band_solve(fac, rows, 4, n, work) == 0
+    close(rows.T, np.linalg.solve(a, x), 1e-11)
+    bad = ab.copy()
+    bad[5, 0] = -1.0
+    assert kernels.band_cholesky(bad, work) == 6  # LAPACK's info: the failing minor
+
+
+def test_indefinite_matrix_is_an_error(operator):
+    e, edot = random_states(np.random.default_rng(5), 2)
+    coef = coefficients(operator, Texture(), e, edot, 1.0, 0.0, False)
+    broken = coef._replace(diag=-coef.diag)
+    with pytest.raises(np.linalg.LinAlgError, match="banded Cholesky failed"):
+        solve_states(operator, broken, np.ones((2, operator.n), dtype=bool), 1e-10, 5)
