@@ -13,8 +13,12 @@ Reference bearing (paper Table 2: R = 2.5 mm, L = 5 mm, C = 10 um, mu = 0.002 Pa
 * ``FilmBearing.linearised``: the public call (argument checks, contact check, the
   above, the grid pressure and the result objects);
 * the floor candidates, direct methods on the same restricted matrix: banded Cholesky
-  (LAPACK ``dpbtrf`` + ``dpbtrs``) and sparse LU (SuperLU ``splu`` with the fastest of
-  its column orderings, chosen at start-up) + solve. The floor is the faster of them.
+  (LAPACK ``dpbtrf`` + ``dpbtrs``), sparse LU (SuperLU ``splu`` with the fastest of
+  its column orderings, chosen at start-up) + solve, and, when the package ``qdldl`` is
+  installed (it is not a texstab dependency: ``pip install qdldl``), a sparse LDL^T with
+  its AMD fill-reducing ordering and symbolic analysis done once for the film's
+  full-film pattern, timed as the numeric refactorisation + solve. The floor is the
+  fastest of them.
 
 Target: ``warm solve`` <= 1.5 x the floor.
 
@@ -73,6 +77,30 @@ def factor_solve(ab: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     return x
 
 
+def sparse_ldl(op, act: np.ndarray, diag: np.ndarray, t: np.ndarray, rhs: np.ndarray):
+    """Numeric refactorisation + solve by ``qdldl`` on the fixed full-film pattern (explicit
+    zeros where the active set cuts a coupling), or None when qdldl is not installed."""
+    try:
+        import qdldl
+    except ImportError:
+        return None
+    n = op.n
+    keep = act[op.inner_a] & act[op.inner_b]
+    rows = np.concatenate([np.arange(n), op.inner_a, op.inner_b])
+    cols = np.concatenate([np.arange(n), op.inner_b, op.inner_a])
+    off = -t[op.inner] * keep
+    data = np.concatenate([np.where(act, diag, 1.0), off, off])
+    a = sp.csc_matrix((data, (rows, cols)), shape=(n, n))
+    assert a.nnz == rows.size  # the explicit zeros are kept: a fixed pattern
+    solver = qdldl.Solver(a)  # AMD ordering + symbolic analysis, once per mesh
+
+    def run():
+        solver.update(a)
+        return solver.solve(rhs)
+
+    return run
+
+
 def mesh_rows(n_theta: int, n_zeta: int, repeats: int) -> tuple[list[tuple[str, ...]], dict]:
     b = reference_bearing(n_theta, n_zeta)
     m, op = b.mesh, b.operator
@@ -124,6 +152,12 @@ def mesh_rows(n_theta: int, n_zeta: int, repeats: int) -> tuple[list[tuple[str, 
         "banded Cholesky dpbtrf + dpbtrs": lambda: factor_solve(ab, rhs),
         f"sparse LU splu ({order}) + solve": lambda: splu(csc, permc_spec=order).solve(rhs),
     }
+    ldl = sparse_ldl(op, act_vec[0], coef.diag[0], coef.t[0], rhs)
+    if ldl is None:
+        print("qdldl not installed: the sparse LDL^T candidate is left out")
+    else:
+        np.testing.assert_allclose(ldl(), x, rtol=1e-9, atol=1e-12 * np.abs(x).max())
+        funcs["sparse LDL^T qdldl (AMD, refactorisation) + solve"] = ldl
     t = interleaved(funcs, NUMBER.get(n_theta, 3), repeats)
     names = list(funcs)
     floor = min(names[3:], key=lambda k: median(t[k]))
