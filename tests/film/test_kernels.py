@@ -9,6 +9,9 @@ band solvers. Random journal states, rates, textures, edge pressures and rotatio
 
 from __future__ import annotations
 
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 import scipy.linalg as sl
@@ -158,3 +161,13 @@ def test_indefinite_matrix_is_an_error(operator):
     broken = coef._replace(diag=-coef.diag)
     with pytest.raises(np.linalg.LinAlgError, match="banded Cholesky failed"):
         solve_states(operator, broken, np.ones((2, operator.n), dtype=bool), 1e-10, 5)
+
+
+def test_missing_numba_is_an_error_not_a_slow_path():
+    """Without numba, importing the film package fails (no numpy fallback is used)."""
+    code = (
+        "import sys; sys.modules['numba'] = None\n"
+        "try:\n    import texstab.film\nexcept ImportError as exc:\n    print('ImportError', exc)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.startswith("ImportError") and "numba" in out.stdout
