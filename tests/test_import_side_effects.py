@@ -17,7 +17,7 @@ import pytest
 
 from texstab import process
 
-# Run in a fresh interpreter with a fake ``mallopt``: ctypes.CDLL is replaced before
+# Run in a fresh interpreter with a fake ``mallopt``: ctypes.CDLL(None) is replaced before
 # texstab is imported, so every heap setting texstab would make is recorded.
 _PROBE = textwrap.dedent(
     """
@@ -27,7 +27,10 @@ _PROBE = textwrap.dedent(
         def mallopt(self, param, value):
             calls.append([param, value])
             return 1
-    ctypes.CDLL = lambda name: FakeLibc()
+    real_cdll = ctypes.CDLL
+    # the process's own C library (CDLL(None)) is faked; real libraries (llvmlite's,
+    # loaded by numba) load as usual
+    ctypes.CDLL = lambda name, *a, **k: FakeLibc() if name is None else real_cdll(name, *a, **k)
     before = dict(os.environ)
     import texstab
     {body}

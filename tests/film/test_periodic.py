@@ -103,7 +103,7 @@ def test_periodic_jacobian_matches_finite_differences() -> None:
     assert np.array_equal(plus.active, pf.active) and np.array_equal(minus.active, pf.active)
     fd = (plus.force - minus.force) / (2 * dt)
     worst = max(worst, np.abs(fd - pf.dF_dperiod).max() / np.abs(pf.dF_dperiod).max())
-    assert worst < 1e-6
+    assert worst < 8e-8
     record_validation(worst)
 
 

@@ -156,7 +156,7 @@ def test_step_derivatives_match_finite_differences(texture) -> None:
             np.abs(fd_f - jf).max() / np.abs(jf).max(),
             np.abs(fd_v - jv).max() / np.abs(jv).max(),
         )
-    assert worst < 1e-6
+    assert worst < 4e-8
     record_validation(worst)
 
 

@@ -175,7 +175,7 @@ def test_period_doubled_branch_and_its_stability_match_shooting(doublings):
             )
             assert np.hypot(*d.X[i][1:3]) > 0.0  # a genuine subharmonic (odd order 1)
     print("doubled branch vs shooting, max relative state error", worst)
-    assert worst < 1e-6  # truncation at 2Nh = 12 harmonics of w/2
+    assert worst < 9e-8  # truncation at 2Nh = 12 harmonics of w/2
     record_validation(worst)
 
 
@@ -232,7 +232,7 @@ def test_flip_criticality_and_hysteresis_match_brute_force_sweeps(primary, doubl
     ref = np.interp(ws_down[on], d.p[stable][::-1], split_hbm[stable][::-1])
     err = np.max(np.abs(down[on] / ref - 1))
     print("sweep up", np.c_[ws_up, up], "sweep down", np.c_[ws_down, down, spread], "err", err)
-    assert err < 1e-3  # measured 7.9e-5: residual transients of the sweep
+    assert err < 7.5e-4  # measured 7.9e-5: residual transients of the sweep
     # hysteresis: period 2 below w1 on the way down, the primary orbit on the way up
     both = (ws_down > 1.76) & (ws_down < 1.88)
     assert np.all(down[both] > 0.09)

@@ -29,7 +29,8 @@ def test_info_rows_keep_the_creation_time_whole():
     result = run("info", FIG5)
     assert result.exit_code == 0, result.output
     line = next(ln for ln in result.output.splitlines() if " created " in ln)
-    assert "2026-12-12T14:22:37+00:00" in line  # the time's colons stay in the value
+    created = json.loads(run("info", "--json", FIG5).output)["created"]
+    assert created.count(":") == 3 and created in line  # the time's colons stay in the value
 
 
 def test_info_json():

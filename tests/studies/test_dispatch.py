@@ -410,3 +410,15 @@ def test_a_worker_killed_mid_chain_is_retried_and_the_chains_finish(tmp_path):
     for chain in (0, 1):  # each chain still ran in order
         order = [r.index for r in reported if r.index % 2 == chain]
         assert order == sorted(order)
+
+
+def test_joblib_parallel_works_after_a_loky_study():
+    """A study's loky pool is joblib's reusable executor: ``joblib.Parallel(backend="loky")``
+    in the same process afterwards (a notebook) works.  On loky's own reusable pool it
+    failed with ``'_ReusablePoolExecutor' object has no attribute '_temp_folder_manager'``."""
+    from joblib import Parallel, delayed
+
+    records: list[PointRecord] = []
+    run_tasks(sweep(4), compute, workers=2, backend="loky", on_record=records.append)
+    assert len(records) == 4
+    assert Parallel(n_jobs=2, backend="loky")(delayed(abs)(-i) for i in range(3)) == [0, 1, 2]

@@ -64,7 +64,7 @@ def test_aft_jacobian_with_a_jfo_bearing_matches_finite_differences() -> None:
     dw = 1e-6 * w
     fd_w = (aft(basis, x, w + dw, forces).force - aft(basis, x, w - dw, forces).force) / (2 * dw)
     worst = max(worst, np.abs(fd_w - res.d_force_dw).max() / np.abs(res.d_force_dw).max())
-    assert worst < 1e-5
+    assert worst < 2.5e-7
     # memory: the JFO bearing's force harmonics depend on the Reynolds bearing's DOFs not
     # at all, and its Jacobian is not that of a memoryless force
     jac = res.jacobian.reshape(7, 8, 7, 8)

@@ -175,7 +175,23 @@ def floquet_from_jacobians(
 ) -> FloquetResult:
     """Floquet analysis from sampled force Jacobians (see :func:`monodromy_exponential`)."""
     phi = monodromy_exponential(system, nl_dofs, jac_x, jac_v, period)
-    mu = np.linalg.eigvals(phi)
+    return floquet_result(
+        np.linalg.eigvals(phi), phi, period, jac_x.shape[0], tol=tol, imag_tol=imag_tol
+    )
+
+
+def floquet_result(
+    multipliers: np.ndarray,
+    monodromy: np.ndarray | None,
+    period: float,
+    n_samples: int,
+    *,
+    tol: float = 1e-6,
+    imag_tol: float = 1e-6,
+) -> FloquetResult:
+    """The :class:`FloquetResult` of ``multipliers`` (any order): sorted by decreasing
+    modulus, classified by :func:`classify_multipliers`."""
+    mu = np.asarray(multipliers)
     mu = mu[np.argsort(-np.abs(mu), kind="stable")]
     stable, bif = classify_multipliers(mu, tol, imag_tol)
     return FloquetResult(
@@ -183,9 +199,9 @@ def floquet_from_jacobians(
         spectral_radius=float(np.abs(mu[0])),
         stable=stable,
         bifurcation=bif,
-        monodromy=phi,
+        monodromy=monodromy,
         period=float(period),
-        n_samples=int(jac_x.shape[0]),
+        n_samples=int(n_samples),
     )
 
 

@@ -26,7 +26,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from texstab.hbm.aft import sample_states, time_jacobian_to_harmonic
-from texstab.hbm.floquet import FloquetResult, classify_multipliers
+from texstab.hbm.floquet import FloquetResult, floquet_result
 from texstab.hbm.fourier import FourierBasis
 from texstab.hbm.nonlinear import NonlinearForce, check_force_output
 from texstab.hbm.system import LinearSystem
@@ -158,14 +158,4 @@ def floquet_hill(
     check_force_output(f, jx, jv, n_samples, harmonics_nl.shape[1])
     lam = hill_exponents(system, nl_dofs, jx, jv, w, n_harmonics)
     mu = np.exp(lam * (2.0 * np.pi / w))
-    mu = mu[np.argsort(-np.abs(mu), kind="stable")]
-    stable, bif = classify_multipliers(mu, tol, imag_tol)
-    return FloquetResult(
-        multipliers=mu,
-        spectral_radius=float(np.abs(mu[0])),
-        stable=stable,
-        bifurcation=bif,
-        monodromy=None,
-        period=2.0 * np.pi / w,
-        n_samples=n_samples,
-    )
+    return floquet_result(mu, None, 2.0 * np.pi / w, n_samples, tol=tol, imag_tol=imag_tol)

@@ -40,7 +40,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from texstab.hbm.aft import AFTResult, sample_states
-from texstab.hbm.floquet import FloquetResult, classify_multipliers, state_matrix_constant
+from texstab.hbm.floquet import FloquetResult, floquet_result, state_matrix_constant
 from texstab.hbm.fourier import FourierBasis, nabla_matrix, sample_phases, synthesis_matrix
 from texstab.hbm.nonlinear import ForceEvaluationError
 from texstab.hbm.system import LinearSystem
@@ -357,17 +357,7 @@ def floquet_memory(
     hybrid = HybridMonodromy(system, nl_dofs, out.steps, period)
     phi = hybrid.matrix() if count is None else None
     mu = np.linalg.eigvals(phi) if phi is not None else hybrid.multipliers(count)
-    mu = mu[np.argsort(-np.abs(mu), kind="stable")]
-    stable, bif = classify_multipliers(mu, tol, imag_tol)
-    return FloquetResult(
-        multipliers=mu,
-        spectral_radius=float(np.abs(mu[0])),
-        stable=stable,
-        bifurcation=bif,
-        monodromy=phi,
-        period=float(period),
-        n_samples=int(n_samples),
-    )
+    return floquet_result(mu, phi, period, n_samples, tol=tol, imag_tol=imag_tol)
 
 
 @dataclass(frozen=True, eq=False)

@@ -221,11 +221,14 @@ def _loky(queue: _Queue, function: Callable[[Task], PointRecord], workers: int) 
     """
     from concurrent.futures import FIRST_COMPLETED, wait
 
-    from joblib.externals.loky import get_reusable_executor
+    from joblib.executor import get_memmapping_executor
     from joblib.externals.loky.process_executor import BrokenProcessPool
 
     def executor() -> Any:
-        return get_reusable_executor(max_workers=workers, timeout=LOKY_IDLE_WORKER_TIMEOUT_S)
+        # joblib's reusable executor, not loky's own: both are the one process-wide
+        # pool, and joblib.Parallel(backend="loky") in the same process (a user's
+        # notebook, the tests) fails on a plain loky pool left behind by a study
+        return get_memmapping_executor(workers, timeout=LOKY_IDLE_WORKER_TIMEOUT_S)
 
     pool = executor()
     inflight: dict[Any, tuple[list[Task], bool]] = {}
