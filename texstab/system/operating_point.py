@@ -129,9 +129,11 @@ def floquet_system(
     return cb.system, np.arange(system.nl_dofs.size)
 
 
-#: Dominant multipliers computed for an orbit on films with memory (JFO): enough for
-#: the verdict and the type of the critical one; the rest are the film's own, ~0.
-MEMORY_MULTIPLIERS = None
+#: Multipliers computed for an orbit on films with memory (JFO): ``None`` forms the
+#: hybrid monodromy on the ruptured support and gives all of them (a few hundred at
+#: 48 x 12); an integer ``k`` would give only the ``k`` dominant ones by Arnoldi on the
+#: matrix-free map (enough for the verdict, the rest being the film's own, ~0).
+MEMORY_MULTIPLIERS: int | None = None
 
 
 def orbit_floquet(
