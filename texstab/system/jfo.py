@@ -33,6 +33,7 @@ from texstab.film.reynolds import node_film
 from texstab.film.transient import SCHEMES, journal_state, step, tangent
 from texstab.hbm.memory import PeriodicEvaluation
 from texstab.hbm.nonlinear import ForceEvaluationError
+from texstab.system.forces import _same
 
 
 class FilmSteps:
@@ -183,8 +184,26 @@ class MemoryBearingForces:
         self._start: dict[tuple[int, int], PeriodicFilm] = {}
         self.n_film_solves = 0
         self.last: tuple[PeriodicFilm, ...] | None = None
+        self._last: tuple[np.ndarray, np.ndarray, tuple[float, float], PeriodicEvaluation] | None
+        self._last = None
 
     def evaluate_periodic(self, x: np.ndarray, v: np.ndarray, w: float) -> PeriodicEvaluation:
+        # The Floquet analysis of a converged orbit asks again for the samples of the
+        # last Newton residual (resynthesised, so equal to round-off): answer from memory
+        # instead of solving the periodic films again.
+        last = self._last
+        if (
+            last is not None
+            and last[2] == (w, self.speed)
+            and _same(last[0], x)
+            and _same(last[1], v)
+        ):
+            return last[3]
+        out = self._evaluate_periodic(x, v, w)
+        self._last = (x.copy(), v.copy(), (w, self.speed), out)
+        return out
+
+    def _evaluate_periodic(self, x: np.ndarray, v: np.ndarray, w: float) -> PeriodicEvaluation:
         nt = x.shape[0]
         period = 2.0 * np.pi / w
         nd = self.n_dofs
