@@ -67,3 +67,23 @@ def test_steady_bearing_command_honours_jfo():
     result = run("bearing", "--cavitation", "jfo", "--eccentricity", "0.3", "--json")
     assert result.exit_code == 0, result.output
     assert json.loads(result.output)["cavitation"] == "jfo"
+
+
+def test_continuation_study_runs_with_jfo_films(tmp_path):
+    """A continuation in speed on mass-conserving films: the number of multipliers stays
+    that of the rotor model along the branch (the film's own, whose number follows the
+    ruptured area, are left out), so the bifurcation tracking runs."""
+    from texstab.store import ResultStore
+
+    out = tmp_path / "c.h5"
+    result = run(
+        "sweep", "studies/quick-fig4.yaml", "-o", str(out), "--quiet", "--backend", "serial",
+        "--set", "bearings[*].cavitation=jfo", "--set", "study.period_doubling=false",
+        "--set", "study.start=2700 rad/s", "--set", "study.stop=2730 rad/s",
+        "--set", "study.textures=[{kind: longitudinal, amplitude: 0.5}]",
+    )
+    assert result.exit_code == 0, result.output
+    with ResultStore.open_read(out) as store:
+        (record,) = store.records()
+        assert record.ok and record.scalars["n_points"] >= 2
+        assert store.settings["cavitation"] == {"A": "jfo", "B": "jfo"}

@@ -116,6 +116,7 @@ def test_jfo_orbit_is_stable_with_its_multipliers_and_differs_from_reynolds(cavi
     rey = solve_operating_point(_system("reynolds"), SPEED, 1e-6)
     assert jfo.ok and rey.ok
     assert jfo.stable and rey.stable
-    assert jfo.multipliers.size > rey.multipliers.size  # rotor + ruptured film states
+    # the dominant multipliers of rotor + film states, as many as the rotor has states
+    assert jfo.multipliers.size == rey.multipliers.size
     diff = abs(jfo.amplitudes["orbit_max"] / rey.amplitudes["orbit_max"] - 1)
     assert 0.005 < diff < 0.2

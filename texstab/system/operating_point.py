@@ -10,6 +10,7 @@ never an exception.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass, field
 
@@ -150,12 +151,18 @@ def orbit_floquet(
     Memoryless films (Reynolds): the exponential midpoint product
     (:func:`texstab.hbm.floquet.floquet_hbm`).  Films with memory (JFO): the hybrid
     monodromy of rotor and film states (:func:`texstab.hbm.memory.floquet_memory`),
-    the periodic film re-solved at ``n_samples`` steps per period.
+    the periodic film re-solved at ``n_samples`` steps per period; the ``2 N``
+    dominant multipliers are kept (``N`` the DOFs of ``model``), as many as without
+    memory.
     """
     if hasattr(forces, "evaluate_periodic"):
-        return floquet_memory(
+        fl = floquet_memory(
             model, forces, dofs, harmonics_nl, w, n_samples, count=MEMORY_MULTIPLIERS, tol=tol
         )
+        # as many multipliers as the rotor model has states: the dominant ones (the film's
+        # own are ~0.01 and their number follows the ruptured area, which changes along a
+        # branch; continuation tracks a set of constant size)
+        return dataclasses.replace(fl, multipliers=fl.multipliers[: 2 * model.n_dofs])
     return floquet_hbm(model, forces, dofs, harmonics_nl, w, n_samples, tol=tol)
 
 
