@@ -66,6 +66,10 @@ class FilmSteps:
         nt, nd = self.n_samples, self.n_dofs
         self._fx = np.zeros((nt, nd, nd))
         self._fv = np.zeros((nt, nd, nd))
+        self._dv_motion: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}
+        # the new contents' response to the previous ones, from the last memory_force
+        # call (advance at the same step and block reuses it: the step is linear)
+        self._dv_memory: tuple[int, np.ndarray, dict[int, np.ndarray]] | None = None
         eye = np.eye(4)
         for i, (bearing, film) in enumerate(zip(self.bearings, self.films, strict=True)):
             sl = slice(4 * i, 4 * i + 4)
@@ -76,10 +80,12 @@ class FilmSteps:
                 continue
             unit, sq = self._units(bearing)
             for j, st in enumerate(film.steps):
-                df_e, _ = tangent(bearing, st, None, None, 4, de=eye)
-                df_ed, _ = tangent(bearing, st, None, None, 4, dedot=eye)
+                df_e, dv_e = tangent(bearing, st, None, None, 4, de=eye)
+                df_ed, dv_ed = tangent(bearing, st, None, None, 4, dedot=eye)
                 self._fx[j, sl, sl] = unit[:, None] * df_e * sq[None, :]
                 self._fv[j, sl, sl] = unit[:, None] * df_ed * (sq / abs(self.speed))[None, :]
+                # the new content's response to the motion, per SI unit of q and qdot
+                self._dv_motion[(i, j)] = (dv_e * sq[None, :], dv_ed * (sq / abs(self.speed)))
 
     def support(self) -> np.ndarray:
         """State entries that can be nonzero entering the period: the void contents
@@ -107,36 +113,33 @@ class FilmSteps:
     def memory_force(self, j: int, dy: np.ndarray) -> np.ndarray:
         """Force (4 nb, k) of the previous-content perturbations ``dy`` (m, k) at step ``j``."""
         out = np.zeros((self.n_dofs, dy.shape[1]))
+        responses: dict[int, np.ndarray] = {}
         for i, (bearing, film, offset) in enumerate(
             zip(self.bearings, self.films, self._offsets, strict=True)
         ):
             if offset is None:
                 continue
             dv1, dv2 = self._split(bearing, offset, dy)
-            dfint, _ = tangent(bearing, film.steps[j], dv1, dv2, dy.shape[1])
+            dfint, responses[i] = tangent(bearing, film.steps[j], dv1, dv2, dy.shape[1])
             out[4 * i : 4 * i + 4] = bearing.force_unit(self.speed)[:, None] * dfint
+        self._dv_memory = (j, dy, responses)
         return out
 
     def advance(self, j: int, dx: np.ndarray, dv: np.ndarray, dy: np.ndarray) -> np.ndarray:
         """New state (m, k) after step ``j`` from ``dq_j, dqdot_j`` (4 nb, k) and ``dy``."""
         out = np.zeros_like(dy)
-        for i, (bearing, film, offset) in enumerate(
-            zip(self.bearings, self.films, self._offsets, strict=True)
-        ):
+        cached = self._dv_memory
+        if cached is None or cached[0] != j or cached[1] is not dy:
+            self.memory_force(j, dy)
+            cached = self._dv_memory
+        assert cached is not None
+        for i, (bearing, offset) in enumerate(zip(self.bearings, self._offsets, strict=True)):
             if offset is None:
                 continue
-            sq = bearing.state_scale
-            dv1, dv2 = self._split(bearing, offset, dy)
+            dv1, _ = self._split(bearing, offset, dy)
             sl = slice(4 * i, 4 * i + 4)
-            _, dv_new = tangent(
-                bearing,
-                film.steps[j],
-                dv1,
-                dv2,
-                dy.shape[1],
-                de=sq[:, None] * dx[sl],
-                dedot=(sq / abs(self.speed))[:, None] * dv[sl],
-            )
+            dv_q, dv_qdot = self._dv_motion[(i, j)]
+            dv_new = cached[2][i] + dv_q @ dx[sl] + dv_qdot @ dv[sl]
             n = bearing.operator.n
             out[offset : offset + n] = dv_new
             out[offset + n : offset + 2 * n] = dv1
