@@ -10,6 +10,8 @@ The result store builds its crash safety from these few POSIX operations (see
 * :class:`AppendFile` — appends bytes and ``fdatasync``-s them before
   returning, so what was appended survives; a write cut short leaves at most a
   torn tail, which readers detect by the frame checksums of the journal;
+* :func:`temporary_path` / :func:`stale_copies` — where a new version is built, and
+  the leftovers of a writer killed while building one (removed on the next open);
 * :class:`WriterLock` — an advisory ``flock`` on a sibling lock file, taken
   once per study file (symbolic links resolved first), so two processes never
   write the same study.
@@ -54,6 +56,22 @@ def fsync_path(path: Path, *, directory: bool = False) -> None:
         os.fsync(fd)
     finally:
         os.close(fd)
+
+
+def temporary_path(path: Path) -> Path:
+    """The temporary sibling a writer builds a new version of ``path`` in (hidden, per process)."""
+    return path.with_name(f".{path.name}.tmp-{os.getpid()}")
+
+
+def stale_copies(path: Path) -> list[Path]:
+    """Temporary copies (and version-1 replaced versions) of ``path`` left by a killed writer."""
+    out = []
+    for p in path.parent.glob(f".{path.name}.*"):
+        rest = p.name[len(path.name) + 2 :]
+        kind, _, tail = rest.partition("-")
+        if kind in ("tmp", "old") and tail.replace("-", "").isdigit():
+            out.append(p)
+    return out
 
 
 def replace_atomically(tmp: Path, target: Path, *, fsync: bool) -> None:

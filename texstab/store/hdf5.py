@@ -52,7 +52,16 @@ import numpy as np
 from texstab import __version__
 
 from . import journal
-from .atomic import AppendFile, LockedError, WriterLock, fsync_path, real_path, replace_atomically
+from .atomic import (
+    AppendFile,
+    LockedError,
+    WriterLock,
+    fsync_path,
+    real_path,
+    replace_atomically,
+    stale_copies,
+    temporary_path,
+)
 from .records import (
     PointRecord,
     StudyResult,
@@ -131,21 +140,6 @@ def _now() -> str:
 
 def _text(value: Any) -> str:
     return value.decode("utf-8") if isinstance(value, bytes) else str(value)
-
-
-def _tmp_path(path: Path) -> Path:
-    return path.with_name(f".{path.name}.tmp-{os.getpid()}")
-
-
-def _stale_copies(path: Path) -> list[Path]:
-    """Temporary copies (and version-1 replaced versions) left by a killed writer."""
-    out = []
-    for p in path.parent.glob(f".{path.name}.*"):
-        rest = p.name[len(path.name) + 2 :]
-        kind, _, tail = rest.partition("-")
-        if kind in ("tmp", "old") and tail.replace("-", "").isdigit():
-            out.append(p)
-    return out
 
 
 def _empty_column(f: h5py.File, path: str, dtype: Any, rows: int, fill: Any) -> h5py.Dataset:
@@ -446,7 +440,7 @@ class ResultStore:
                     f"{path}: a study file already exists; resume it (--resume) or "
                     "replace it explicitly (overwrite)"
                 )
-            for stale in _stale_copies(path):
+            for stale in stale_copies(path):
                 stale.unlink(missing_ok=True)
             now = _now()
             attrs: dict[str, Any] = {
@@ -462,7 +456,7 @@ class ResultStore:
                 "study_text": study_text,
                 "journal_merged": 0,
             }
-            tmp = _tmp_path(path)
+            tmp = temporary_path(path)
             try:
                 with h5py.File(tmp, "w", libver=_LIBVER) as f:
                     _point_layout(f)
@@ -523,7 +517,7 @@ class ResultStore:
             raise StoreError(f"{path}: no study file to resume; start the study without --resume")
         lock = _lock(path)
         try:
-            for stale in _stale_copies(path):
+            for stale in stale_copies(path):
                 stale.unlink(missing_ok=True)
             loaded = _load(path, verify=verify)
             if loaded.attrs["fingerprint"] != fingerprint:
@@ -803,7 +797,7 @@ class ResultStore:
                 [int(attrs.get("journal_merged", 0))] + [seq for seq, _ in segments]
             )
             attrs["updated"] = _now()
-            tmp = _tmp_path(self._path)
+            tmp = temporary_path(self._path)
             try:
                 shutil.copyfile(self._path, tmp)
                 with h5py.File(tmp, "r+", libver=_LIBVER) as f:
