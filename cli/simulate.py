@@ -152,8 +152,8 @@ def simulate(
     op = solve_operating_point(system, speed, unbalance)
     names = [b.name for b in cfg.bearings]
     # a run that stopped has no "last revolution" of the asked history: no orbit radius
-    amps = {n: sim.last_revolution_amplitude(i) for i, n in enumerate(names)} if sim.ok else {}
-    hbm_amps = {n: op.amplitudes.get(f"orbit_{n}") for n in names} if op.ok else {}
+    amps = {n: sim.last_revolution_amplitude(i) for i, n in enumerate(names)} if sim.success else {}
+    hbm_amps = {n: op.amplitudes.bearing(n).orbit_radius for n in names} if op.success else {}
     if plot:
         save(
             simulation_figure(
@@ -163,19 +163,19 @@ def simulate(
                 sim.clearances,
                 names,
                 steps,
-                journal_orbits(system, op.harmonics) if op.ok else None,
+                journal_orbits(system, op.harmonics) if op.success else None,
                 title=f"{config_label(cfg)}: {speed:g} rad/s, simulated",
             ),
             plot,
         )
     summary = {
         "speed_rad_s": speed,
-        "ok": sim.ok,
+        "ok": sim.success,
         "revolutions": revolutions,
         "revolutions_done": float((sim.t[-1] - sim.t[0]) * speed / (2 * np.pi)),
         "steps_per_revolution": steps,
         "start": start,
-        "failure": sim.failure,
+        "failure": sim.message,
         "orbit_radius_last_revolution": amps,
         "hbm_orbit_radius": hbm_amps,
         "hbm_stable": op.stable,
@@ -186,11 +186,11 @@ def simulate(
         "n_film_solves": sim.n_film_solves,
         "wall_s": sim.wall_s,
     }
-    if not (sim.ok and np.isfinite(summary["periodicity_defect"])):
+    if not (sim.success and np.isfinite(summary["periodicity_defect"])):
         summary["periodicity_defect"] = None
     if as_json:
         emit_json(summary)
-        if not sim.ok:
+        if not sim.success:
             raise SystemExit(1)
         return
     console.print(
@@ -198,10 +198,10 @@ def simulate(
         f"revolutions at {speed:g} rad/s from {start}, {steps} steps/rev, "
         f"{sim.wall_s:.1f} s, {sim.n_film_solves} film solves"
     )
-    if not sim.ok:
+    if not sim.success:
         console.print(
             f"[red]failed[/red] after {summary['revolutions_done']:.2f} of {revolutions} "
-            f"revolutions: {sim.failure}"
+            f"revolutions: {sim.message}"
         )
         if plot:
             console.print(f"plot of the history up to the failure written to {plot}")
@@ -258,7 +258,7 @@ def _ramp(
         "revolutions": float(sim.angles[-1] / (2 * np.pi)),
         "steps_per_revolution_at_top_speed": steps,
         "start": start,
-        "failure": sim.failure,
+        "failure": sim.message,
         "whirl_threshold_C": whirl_threshold,
         "whirl_speed_rad_s": run.whirl_speed,
         "quasi_static_threshold_rad_s": quasi,
@@ -281,8 +281,8 @@ def _ramp(
         f"{summary['revolutions']:.0f} revolutions) from {start}, {steps} steps/rev at top "
         f"speed, {sim.wall_s:.1f} s, {sim.n_film_solves} film solves"
     )
-    if sim.failure:
-        console.print(f"[red]{sim.failure}[/red]")
+    if sim.message:
+        console.print(f"[red]{sim.message}[/red]")
     if run.whirl_speed is not None:
         event = "dies out" if profile.rate > 0 else "appears"
         whirl = f"{event} at {run.whirl_speed:.1f} rad/s"

@@ -21,6 +21,15 @@ from .common import (
     operating_point_options,
 )
 
+#: The documented JSON keys of a bearing's orbit measures (docs/commands.md).
+_BEARING_KEYS = (
+    "max_eccentricity",
+    "orbit_radius",
+    "peak_to_peak_x_m",
+    "peak_to_peak_y_m",
+    "h_min",
+)
+
 
 def solver_options(func):
     """--harmonics and --samples overriding the configuration's solver settings."""
@@ -79,20 +88,24 @@ def solve(
         if op.unbalance is not None
         else (cfg.unbalance[0].magnitude if cfg.unbalance else 0.0)
     )
-    amp = {
-        b.name: {
-            "max_eccentricity": op.amplitudes.get(f"ecc_max_{b.name}"),
-            "orbit_radius": op.amplitudes.get(f"orbit_{b.name}"),
-            "peak_to_peak_x_m": op.amplitudes.get(f"p2p_x_{b.name}"),
-            "peak_to_peak_y_m": op.amplitudes.get(f"p2p_y_{b.name}"),
-            "h_min": op.amplitudes.get(f"h_min_{b.name}"),
+    amplitudes = op.amplitudes
+    if amplitudes is None:  # a failed point: the documented keys, without values
+        amp = {b.name: dict.fromkeys(_BEARING_KEYS) for b in cfg.bearings}
+        disks = {d.name: {"orbit_radius_m": None} for d in cfg.disks}
+    else:
+        amp = {
+            a.name: dict(
+                zip(
+                    _BEARING_KEYS,
+                    (a.max_eccentricity, a.orbit_radius, a.peak_to_peak_x, a.peak_to_peak_y,
+                     a.h_min),
+                    strict=True,
+                )
+            )
+            for a in amplitudes.bearings
         }
-        for b in cfg.bearings
-    }
-    disks = {
-        d.name: {"orbit_radius_m": op.amplitudes.get(f"disk_orbit_{d.name}")} for d in cfg.disks
-    }
-    if plot and op.ok:
+        disks = {d.name: {"orbit_radius_m": d.orbit_radius} for d in amplitudes.disks}
+    if plot and op.success:
         save(
             orbit_figure(
                 journal_orbits(system, op.harmonics),
@@ -108,33 +121,38 @@ def solve(
                 "speed_rad_s": speed,
                 "unbalance_kg_m": u,
                 "cavitation": {b.name: b.cavitation for b in cfg.bearings},
-                "converged": op.converged,
-                "failure": op.failure,
+                # the documented keys: converged = the harmonic balance converged
+                "converged": op.status in ("converged", "stability failed"),
+                "failure": "" if op.success else op.message,
                 "stable": op.stable,
                 "multipliers": [[m.real, m.imag] for m in op.multipliers],
-                "spectral_radius": op.spectral_radius if op.ok else None,
-                "critical_type": op.critical_type,
-                "amplitude": {"bearings": amp, "disks": disks, "h_min": op.amplitudes.get("h_min")},
+                "spectral_radius": op.spectral_radius if op.success else None,
+                "critical_type": op.bifurcation,
+                "amplitude": {
+                    "bearings": amp,
+                    "disks": disks,
+                    "h_min": amplitudes.h_min if amplitudes is not None else None,
+                },
                 "harmonics": solver.harmonics,
                 "samples": solver.samples,
-                "iterations": op.iterations,
+                "iterations": op.nit,
                 "residual_norms": op.residual_norms.tolist(),
                 "n_film_solves": op.n_film_solves,
                 "wall_s": op.wall_s,
             }
         )
-        if not op.ok:
+        if not op.success:
             raise SystemExit(1)
         return
     head = f"[bold]{config_label(cfg)}[/bold] at {speed:g} rad/s, unbalance {u * 1e6:.4g} g mm"
     models = ", ".join(sorted({b.cavitation for b in cfg.bearings}))
     console.print(head + f" (Nh = {solver.harmonics}, Nt = {solver.samples}, cavitation {models})")
-    if not op.ok:
-        console.print(f"[red]failed[/red]: {op.failure}")
+    if not op.success:
+        console.print(f"[red]failed[/red]: {op.message}")
         raise SystemExit(1)
-    verdict = "[green]stable[/green]" if op.stable else f"[red]unstable[/red] ({op.critical_type})"
+    verdict = "[green]stable[/green]" if op.stable else f"[red]unstable[/red] ({op.bifurcation})"
     console.print(
-        f"harmonic balance converged in {op.iterations} iterations, "
+        f"harmonic balance converged in {op.nit} iterations, "
         f"{op.n_film_solves} film solves, {op.wall_s:.2f} s"
     )
     console.print(f"orbit is {verdict}: spectral radius {op.spectral_radius:.6f}")
@@ -157,3 +175,4 @@ def solve(
     console.print(f"leading multipliers: {mu}")
     if plot:
         console.print(f"orbit plot written to {plot}")
+

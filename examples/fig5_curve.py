@@ -37,11 +37,11 @@ for texture in textures:
     for speed in speeds:
         job = texstab.ThresholdJob(cfg, speed, bracket, tolerance=tolerance, method="illinois")
         result, _ = texstab.threshold_search(job)
-        if not result.converged:
-            raise SystemExit(f"{texture} at {speed:.0f} rad/s: {result.reason}")
+        if not result.success:
+            raise SystemExit(f"{texture} at {speed:.0f} rad/s: {result.message}")
         thresholds.append(result.threshold)
         print(f"{texture} {speed:.0f} rad/s: {result.threshold * 1e6:.4f} g mm "
-              f"({result.n_evaluations} solves)")
+              f"({result.nfev} solves)")
         if full:  # the next search starts around this one's answer
             bracket = (0.8 * result.threshold, 1.25 * result.threshold)
     ax.plot(speeds, np.array(thresholds) * 1e6, "o-", label=texture)

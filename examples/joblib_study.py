@@ -29,11 +29,11 @@ def solve(clearance_um: float, unbalance_g_mm: float) -> dict:
     return {
         "clearance_um": clearance_um,
         "unbalance_g_mm": unbalance_g_mm,
-        "ok": op.ok,
+        "ok": op.success,
         "stable": op.stable,
-        "spectral_radius": op.spectral_radius if op.ok else "",
-        "orbit_A": op.amplitudes.get("orbit_A", ""),
-        "failure": op.failure,
+        "spectral_radius": op.spectral_radius if op.success else "",
+        "orbit_A": op.amplitudes.bearing("A").orbit_radius if op.success else "",
+        "failure": "" if op.success else op.message,
     }
 
 

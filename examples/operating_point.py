@@ -19,10 +19,10 @@ cfg = texstab.load_config()  # the built-in reference rotor; or load_config("my-
 system = texstab.RotorBearingSystem.from_config(cfg)
 op = texstab.solve_operating_point(system, speed=2500.0, unbalance=1e-6)  # rad/s, kg m
 
-print(f"converged in {op.iterations} iterations, {op.wall_s:.2f} s")
+print(f"converged in {op.nit} iterations, {op.wall_s:.2f} s")
 print(f"stable: {op.stable}, spectral radius {op.spectral_radius:.6f}")
 for name in system.bearing_names:
-    print(f"bearing {name}: max |u|/C {op.amplitudes[f'ecc_max_{name}']:.4f}")
+    print(f"bearing {name}: max |u|/C {op.amplitudes.bearing(name).max_eccentricity:.4f}")
 
 orbits = texstab.journal_orbits(system, op.harmonics)
 fig = texstab.orbit_figure(orbits, op.multipliers, title="2500 rad/s, 1 g mm", stable=op.stable)

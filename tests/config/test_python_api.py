@@ -51,7 +51,7 @@ def test_solve_operating_point_accepts_a_python_solver_config():
 
     system = RotorBearingSystem.from_config(load_config())
     op = solve_operating_point(system, 2500.0, 5e-7, solver=SolverConfig(harmonics=3, samples=16))
-    assert op.converged
+    assert op.success
 
 
 def _reference_in_python() -> Config:

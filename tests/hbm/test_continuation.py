@@ -75,7 +75,7 @@ def duffing_frequency_branch(nh, nt, stability=None, **kw):
 
 def test_duffing_folds_match_the_one_harmonic_amplitude_equation():
     branch = duffing_frequency_branch(1, 8)
-    assert branch.success and branch.p[-1] == 1.4, branch.reason
+    assert branch.success and branch.p[-1] == 1.4, branch.message
     ref = sampled_roots(lambda w: cubic_discriminant(w, F), np.linspace(0.6, 1.4, 8001))
     assert ref.size == 2
     folds = np.sort([f.p for f in branch.folds])
@@ -102,7 +102,7 @@ def duffing_with_floquet():
 
 def test_duffing_middle_branch_unstable_and_folds_are_stability_changes(duffing_with_floquet):
     branch = duffing_with_floquet
-    assert branch.success, branch.reason
+    assert branch.success, branch.message
     folds = sorted(branch.folds, key=lambda f: f.arclength)
     assert len(folds) == 2
     # the upper fold comes first along the branch (w rises, then falls back)
@@ -113,7 +113,7 @@ def test_duffing_middle_branch_unstable_and_folds_are_stability_changes(duffing_
     assert not branch.stable[inside].any()
     assert branch.stable[~inside].all()
     assert np.all(branch.spectral_radius[inside] > 1)
-    assert set(branch.critical_type[i] for i in np.nonzero(inside)[0]) == {"fold"}
+    assert set(branch.bifurcation[i] for i in np.nonzero(inside)[0]) == {"fold"}
     bifs = branch.bifurcations
     assert [b.kind for b in bifs] == ["fold", "fold"]
     for bif, fold in zip(bifs, folds, strict=True):
@@ -133,7 +133,7 @@ def test_duffing_middle_branch_unstable_and_folds_are_stability_changes(duffing_
         "points",
         branch.n_points,
         "evaluations",
-        branch.n_evaluations,
+        branch.nfev,
         branch.n_stability_evaluations,
     )
 
@@ -164,7 +164,7 @@ def test_general_parameter_adapter_finds_folds_in_the_forcing_amplitude():
     branch = continue_branch(
         ev, linear_guess(w, 1, 0.01), 0.01, p_min=0.01, p_max=0.2, p_scale=0.1, x_scale=1.0
     )
-    assert branch.success, branch.reason
+    assert branch.success, branch.message
     ref = sampled_roots(lambda f: cubic_discriminant(w, f), np.linspace(0.01, 0.2, 4001))
     got = np.sort([f.p for f in branch.folds])
     print("fold forcing amplitudes", got, "reference", ref)
@@ -192,7 +192,7 @@ def parameter_sweep_root(solve, stable_of, grid):
 def hbm_sweep_solver(system, force, excitation, nh, nt, n_floquet):
     def solve(w, guess):
         res = solve_hbm(system, excitation, force, w, nh, nt, guess)
-        assert res.converged, res.message
+        assert res.success, res.message
         flo = floquet_hbm(system, force, [0], res.harmonics_nl, w, n_floquet)
         return res.harmonics, flo.spectral_radius
 
@@ -211,7 +211,7 @@ def test_period_doubling_of_a_quadratic_oscillator_near_twice_its_frequency():
     x0 = np.zeros(2 * nh + 1)
     x0[1] = 0.5 / (1 - 1.7**2)
     branch = continue_branch(ev, x0, 1.7, stability=stab, p_min=1.7, p_max=2.4, x_scale=1.0)
-    assert branch.success, branch.reason
+    assert branch.success, branch.message
     assert not branch.folds
     ref = parameter_sweep_root(
         hbm_sweep_solver(system, force, exc, nh, nt, nflo), None, np.linspace(1.7, 2.4, 36)
@@ -225,7 +225,7 @@ def test_period_doubling_of_a_quadratic_oscillator_near_twice_its_frequency():
         assert abs(b.multipliers[np.argmax(np.abs(b.multipliers))] + 1) < 1e-6
     between = (branch.p > ref[0]) & (branch.p < ref[1])
     assert not branch.stable[between].any() and branch.stable[~between].all()
-    assert {branch.critical_type[i] for i in np.nonzero(between)[0]} == {"flip"}
+    assert {branch.bifurcation[i] for i in np.nonzero(between)[0]} == {"flip"}
 
 
 def test_neimark_sacker_of_the_forced_van_der_pol_oscillator():
@@ -241,7 +241,7 @@ def test_neimark_sacker_of_the_forced_van_der_pol_oscillator():
     x0 = np.zeros(2 * nh + 1)
     x0[1] = 0.3 / (1 - 0.7**2)
     branch = continue_branch(ev, x0, 0.7, stability=stab, p_min=0.7, p_max=1.3, x_scale=1.0)
-    assert branch.success, branch.reason
+    assert branch.success, branch.message
     ref = parameter_sweep_root(
         hbm_sweep_solver(system, force, exc, nh, nt, nflo), None, np.linspace(0.7, 1.3, 31)
     )
@@ -281,7 +281,7 @@ def circle(x, p):
 def test_generic_problem_folds_and_exact_bounds():
     branch = continue_branch(circle, [1.0, 0.0], 0.0, p_min=-0.5, p_max=2.0, direction=1)
     # p rises to the fold p = 1 (x = 0), comes back and ends exactly on p_min
-    assert branch.success and branch.p[-1] == -0.5, branch.reason
+    assert branch.success and branch.p[-1] == -0.5, branch.message
     assert len(branch.folds) == 1
     fold = branch.folds[0]
     assert abs(fold.p - 1.0) < 1e-14 and np.all(np.abs(fold.X) < 1e-7)
@@ -293,7 +293,7 @@ def test_generic_problem_folds_and_exact_bounds():
     down = continue_branch(circle, [1.0, 0.0], 0.0, p_min=-0.5, direction=-1)
     assert down.p[-1] == -0.5 and down.n_points < branch.n_points
     capped = continue_branch(circle, [1.0, 0.0], 0.0, max_points=7)
-    assert capped.success and capped.n_points == 7 and "max_points" in capped.reason
+    assert capped.success and capped.n_points == 7 and "max_points" in capped.message
 
 
 def test_evaluation_errors_reject_steps_and_end_the_branch_with_the_reason():
@@ -304,7 +304,7 @@ def test_evaluation_errors_reject_steps_and_end_the_branch_with_the_reason():
 
     branch = continue_branch(fragile, [1.0, 0.0], 0.0, p_max=2.0)
     assert not branch.success
-    assert "solid contact" in branch.reason and "ds_min" in branch.reason
+    assert "solid contact" in branch.message and "ds_min" in branch.message
     assert branch.n_rejected_steps > 0
     assert np.all(branch.p <= 0.6) and branch.p[-1] > 0.6 - 1e-4
     assert np.all(np.isfinite(branch.X))
@@ -313,7 +313,7 @@ def test_evaluation_errors_reject_steps_and_end_the_branch_with_the_reason():
         return np.full(2, np.nan), np.eye(2), np.zeros(2)
 
     failed = continue_branch(nan_at_start, [1.0, 0.0], 0.0)
-    assert not failed.success and "non-finite" in failed.reason and failed.n_points == 0
+    assert not failed.success and "non-finite" in failed.message and failed.n_points == 0
     assert failed.X.shape == (0, 2)
 
 
@@ -336,7 +336,7 @@ def test_stability_failure_and_synthetic_stability_changes():
         return stab(x, p)
 
     cut = continue_branch(circle, [1.0, 0.0], 0.0, p_max=0.9, stability=broken)
-    assert not cut.success and "film rupture" in cut.reason
+    assert not cut.success and "film rupture" in cut.message
     assert cut.stable.shape == cut.p.shape and np.all(cut.p <= 0.5)
 
 

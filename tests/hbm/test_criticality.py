@@ -85,7 +85,7 @@ def forced(c_lin, coefs, x_exp, v_exp, damping, w):
     def fixed(f):
         exc = Excitation.from_components(1, cos={1: [f]})
         res = solve_hbm(system, exc, force, w, nh, 32, guess.get("x"))
-        assert res.converged
+        assert res.success
         guess["x"] = res.harmonics
         h, k = res.harmonics[:, 0], np.arange(1, nh + 1)
         return np.array([h[0] + h[1::2].sum(), w * (k * h[2::2]).sum()])

@@ -39,7 +39,7 @@ def one_harmonic_guesses() -> list[np.ndarray]:
 @pytest.fixture(scope="module")
 def branches():
     results = [solve_hbm(SYSTEM, EXCITATION, FORCE, W, NH, NT, x0) for x0 in one_harmonic_guesses()]
-    assert all(r.converged for r in results)
+    assert all(r.success for r in results)
     return results
 
 

@@ -39,7 +39,7 @@ def test_hill_matches_exponentials_on_a_nonlinear_orbit(jeffcott):
         2, static=[0.0, -0.2], cos={1: [0.3, 0.0]}, sin={1: [0.0, 0.3]}
     )
     res = solve_hbm(system, exc, force, 1.7, 6, 32)
-    assert res.converged
+    assert res.success
     hill = floquet_hill(system, force, [0, 1], res.harmonics_nl, 1.7, 12, 64)
     expo = floquet_hbm(system, force, [0, 1], res.harmonics_nl, 1.7, 1024)
     np.testing.assert_allclose(sorted_mu(hill.multipliers), sorted_mu(expo.multipliers), atol=1e-6)

@@ -103,7 +103,7 @@ def test_hbm_with_a_lag_force_matches_the_closed_form_response(condense):
     for nt in (64, 256):
         res = solve_hbm(system, exc, _lag(), w, 1, nt, nl_dofs=np.array([1]),
                         condense_linear=condense, tol=1e-12)
-        assert res.converged, res.message
+        assert res.success, res.message
         z = system.K - w**2 * system.M + 1j * w * system.C
         z[1, 1] -= CC * B / (A + 1j * w)
         exact = np.linalg.solve(z, np.array([force_amp, 0.0]))

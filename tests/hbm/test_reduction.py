@@ -16,7 +16,7 @@ def orbit(chain):
     force = CubicSprings(np.array([[1.0, -1.0], [0.0, 1.0]]), np.array([5.0, 2.0]))
     exc = Excitation.from_components(N_DOFS, cos={1: 0.002 * np.eye(N_DOFS)[20]})
     res = solve_hbm(system, exc, force, W, 5, 32, nl_dofs=NL)
-    assert res.converged
+    assert res.success
     # the orbit is nonlinear: the cubic springs create a 5 % third harmonic
     assert res.harmonics_nl[5:7].std() > 1e-3 * np.abs(res.harmonics_nl[1:3]).max()
     full = floquet_hbm(system, force, NL, res.harmonics_nl, W, NT)

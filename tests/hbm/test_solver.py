@@ -41,7 +41,7 @@ def test_condensed_and_full_hbm_give_the_same_harmonics(chain):
     kw = {"nl_dofs": NL, "tol": 1e-12}
     cond = solve_hbm(system, exc, force, 0.9, 9, 40, **kw)
     full = solve_hbm(system, exc, force, 0.9, 9, 40, condense_linear=False, **kw)
-    assert cond.converged and full.converged
+    assert cond.success and full.success
     assert cond.jacobian.shape == (19 * 2, 19 * 2) and full.jacobian.shape == (19 * 6, 19 * 6)
     scale = np.abs(full.harmonics).max()
     np.testing.assert_allclose(cond.harmonics, full.harmonics, atol=1e-10 * scale)
@@ -104,13 +104,13 @@ def test_failing_force_gives_a_failed_result_with_the_reason(chain):
 
     force = CallableForce(contact, n_dofs=2)
     res = solve_hbm(system, exc, force, 0.9, 3, 16, nl_dofs=NL)
-    assert not res.converged
+    assert not res.success
     assert "solid contact" in res.message
     assert res.jacobian is None and np.all(np.isfinite(res.harmonics))
 
     nan_force = CallableForce(lambda x, v: np.full_like(x, np.nan), n_dofs=2)
     res = solve_hbm(system, exc, nan_force, 0.9, 3, 16, nl_dofs=NL)
-    assert not res.converged and "non-finite" in res.message
+    assert not res.success and "non-finite" in res.message
 
 
 def test_line_search_retreats_from_a_region_where_the_force_fails():
@@ -129,7 +129,7 @@ def test_line_search_retreats_from_a_region_where_the_force_fails():
 
     force = CallableForce(guarded, n_dofs=1, jacobian=jac)
     res = solve_hbm(system, exc, force, 1.0, 5, 24, x0=np.zeros((1, 1)))
-    assert res.converged, res.message
+    assert res.success, res.message
     ref = solve_hbm(system, exc, CubicSprings.grounded([0.5]), 1.0, 5, 24, x0=res.harmonics)
     np.testing.assert_allclose(res.harmonics, ref.harmonics, atol=1e-10)
 
@@ -141,7 +141,7 @@ def test_period_doubled_base_frequency_reproduces_synchronous_orbit(jeffcott):
         2, static=gravity, cos={1: [unbalance, 0.0]}, sin={1: [0.0, unbalance]}
     )
     sync = solve_hbm(system, sync_exc, force, omega, 6, 32, tol=1e-12)
-    assert sync.converged
+    assert sync.success
     half_exc = Excitation.from_components(
         2, static=gravity, cos={2: [unbalance, 0.0]}, sin={2: [0.0, unbalance]}
     )
@@ -150,7 +150,7 @@ def test_period_doubled_base_frequency_reproduces_synchronous_orbit(jeffcott):
     x0[3::4] = sync.harmonics[1::2]
     x0[4::4] = sync.harmonics[2::2]
     half = solve_hbm(system, half_exc, force, omega / 2, 12, 64, x0, tol=1e-12)
-    assert half.converged and half.iterations <= 1
+    assert half.success and half.nit <= 1
     np.testing.assert_allclose(half.harmonics, x0, atol=1e-11)
     # multipliers over 2T are the squares of those over T
     mu_t = floquet_hbm(system, force, [0, 1], sync.harmonics_nl, omega, 256).multipliers

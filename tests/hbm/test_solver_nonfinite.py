@@ -19,9 +19,9 @@ def test_overflowing_excitation_is_a_failure_not_a_convergence():
     res = solve_hbm(
         jeffcott_linear(), exc, CubicSprings.grounded([0.5, 0.5]), 1.0, 3, 16, x0=np.zeros((1, 2))
     )
-    assert not res.converged
+    assert not res.success
     assert "non-finite residual norm" in res.message and "initial guess" in res.message
-    assert res.iterations == 0 and res.residual_norms.size == 0  # no NaN recorded
+    assert res.nit == 0 and res.residual_norms.size == 0  # no NaN recorded
 
 
 def test_trial_point_with_non_finite_norm_is_a_rejected_step():
@@ -38,6 +38,6 @@ def test_trial_point_with_non_finite_norm_is_a_rejected_step():
     res = solve_hbm(
         jeffcott_linear(), exc, CallableForce(poisoned, n_dofs=2), 1.0, 3, 16, x0=np.zeros((1, 2))
     )
-    assert not res.converged
+    assert not res.success
     assert np.all(np.isfinite(res.residual_norms)) and np.all(np.isfinite(res.harmonics))
     assert np.abs(res.harmonics).max() <= 1e-3  # stayed where the force is finite

@@ -52,12 +52,12 @@ def synthetic(rho, fail=lambda u: False):
 @pytest.mark.parametrize("method", ["bisection", "illinois"])
 def test_monotone_threshold_from_a_guess_expanding_both_ways(u0, method):
     res = find_threshold(synthetic(smooth), u0, method=method, rtol=1e-8, stability_tol=0.0)
-    assert res.converged and res.status == "converged", res.reason
+    assert res.success and res.status == "converged", res.message
     lo, hi = res.bracket
     assert lo < ROOT <= hi and hi - lo <= 1e-8 * hi
     assert res.threshold == hi and res.payload == {"u": hi}
     assert not res.non_monotone
-    assert res.n_evaluations == len(res.evaluations)
+    assert res.nfev == len(res.evaluations)
     stable = [e.stable for e in res.evaluations]
     assert stable == [e.u >= ROOT for e in res.evaluations]
 
@@ -75,17 +75,17 @@ def test_illinois_agrees_with_dichotomy_using_fewer_evaluations(name, rho):
     counts = {}
     for method in ("bisection", "illinois"):
         res = find_threshold(synthetic(rho), 1.0, method=method, rtol=1e-6, stability_tol=0.0)
-        assert res.converged, res.reason
+        assert res.success, res.message
         assert abs(res.threshold / ROOT - 1) <= 1e-6
-        counts[method] = res.n_evaluations
+        counts[method] = res.nfev
     print(f"{name}: evaluations bisection {counts['bisection']}, illinois {counts['illinois']}")
     assert counts["illinois"] < counts["bisection"]
 
 
 def test_exact_root_hit_by_the_secant_closes_the_bracket_at_once():
     res = find_threshold(synthetic(lambda u: 1.0 + (ROOT - u)), 1.0, rtol=1e-8, stability_tol=0)
-    assert res.converged and abs(res.threshold - ROOT) < 1e-15
-    assert res.n_evaluations == 5  # 1.0, 0.5, 0.25 (bracket), secant root, root - tol/2
+    assert res.success and abs(res.threshold - ROOT) < 1e-15
+    assert res.nfev == 5  # 1.0, 0.5, 0.25 (bracket), secant root, root - tol/2
 
 
 @settings(max_examples=40, deadline=None)
@@ -105,7 +105,7 @@ def test_both_methods_bracket_the_root_of_random_monotone_functions(root, slope,
         for m in ("bisection", "illinois")
     ]
     for res in results:
-        assert res.converged, res.reason
+        assert res.success, res.message
         lo, hi = res.bracket
         assert lo < root <= hi * (1 + 1e-12) and hi - lo <= 1e-7 * hi
     assert abs(results[0].threshold / results[1].threshold - 1) <= 2e-7
@@ -119,10 +119,10 @@ def test_initial_bracket_and_warm_payload_are_used():
         return Outcome(smooth(u), True, ("payload", u))
 
     res = find_threshold(evaluate, bracket=(0.25, 0.4), warm_payload="neighbour", rtol=1e-6)
-    assert res.converged and [e.u for e in res.evaluations[:2]] == [0.25, 0.4]
+    assert res.success and [e.u for e in res.evaluations[:2]] == [0.25, 0.4]
     assert seen[0] == "neighbour"  # nothing computed yet: the caller's payload
     assert seen[1] == ("payload", 0.25)  # no stable point yet: the nearest successful one
-    for i in range(2, res.n_evaluations):
+    for i in range(2, res.nfev):
         before = res.evaluations[:i]
         u = res.evaluations[i].u
         nearest = min((e.u for e in before if e.stable), key=lambda s: abs(s - u))
@@ -133,18 +133,18 @@ def test_initial_bracket_and_warm_payload_are_used():
 def test_no_threshold_in_range_is_an_outcome():
     all_stable = find_threshold(synthetic(lambda u: 0.5), 1.0)
     assert all_stable.status == "all stable" and all_stable.threshold is None
-    assert not all_stable.converged and all_stable.bracket is None
+    assert not all_stable.success and all_stable.bracket is None
     assert all_stable.evaluations[-1].u == 0.0  # expansion lands on u_min
     all_unstable = find_threshold(synthetic(lambda u: 2.0), 1.0, u_max=100.0)
     assert all_unstable.status == "all unstable" and all_unstable.evaluations[-1].u == 100.0
     limited = find_threshold(synthetic(lambda u: 2.0), 1.0, max_expansions=3)
-    assert limited.status == "all unstable" and limited.n_evaluations == 4
-    assert "3 expansions" in limited.reason
+    assert limited.status == "all unstable" and limited.nfev == 4
+    assert "3 expansions" in limited.message
     budget = find_threshold(
         synthetic(smooth), 1.0, rtol=1e-12, max_evaluations=10, stability_tol=0.0
     )
-    assert budget.status == "max evaluations" and not budget.converged
-    assert budget.n_evaluations == 10
+    assert budget.status == "max evaluations" and not budget.success
+    assert budget.nfev == 10
     assert budget.bracket[0] < ROOT <= budget.bracket[1] * (1 + 1e-12)
 
 
@@ -154,10 +154,10 @@ def test_failed_points_inside_the_bracket_are_skipped(method):
         return 0.28 < u < 0.3 or 0.33 < u < 0.36
 
     res = find_threshold(synthetic(smooth, fail), 1.0, method=method, rtol=1e-6)
-    assert res.converged, res.reason
+    assert res.success, res.message
     assert abs(res.threshold / ROOT - 1) < 1e-5
-    failed = [e for e in res.evaluations if not e.ok]
-    assert all(e.spectral_radius is None and e.stable is None and e.reason for e in failed)
+    failed = [e for e in res.evaluations if not e.success]
+    assert all(e.spectral_radius is None and e.stable is None and e.message for e in failed)
 
     def raises(u, warm):
         if u > 0.3:
@@ -165,11 +165,11 @@ def test_failed_points_inside_the_bracket_are_skipped(method):
         return Outcome(smooth(u), True)
 
     res = find_threshold(raises, 0.1, method=method, rtol=1e-6, u_max=4.0)
-    assert res.status == "failed" and res.threshold is None and not res.converged
+    assert res.status == "failed" and res.threshold is None and not res.success
     # the search closes in on the failure limit from below instead of expanding past it
-    assert "where the evaluations fail" in res.reason
-    assert max(e.u for e in res.evaluations if e.ok) == pytest.approx(0.3, rel=1e-5)
-    assert any("solid contact" in e.reason for e in res.evaluations if not e.ok)
+    assert "where the evaluations fail" in res.message
+    assert max(e.u for e in res.evaluations if e.success) == pytest.approx(0.3, rel=1e-5)
+    assert any("solid contact" in e.message for e in res.evaluations if not e.success)
 
 
 def test_stable_band_below_failing_points_is_found():
@@ -181,7 +181,7 @@ def test_stable_band_below_failing_points_is_found():
         return Outcome(smooth(u), True)
 
     res = find_threshold(evaluate, bracket=(0.1 * ROOT, 10 * ROOT), rtol=1e-6)
-    assert res.converged, res.reason
+    assert res.success, res.message
     assert res.threshold == pytest.approx(ROOT, rel=1e-5)
 
 
@@ -189,9 +189,9 @@ def test_consecutive_failures_stop_with_the_bracket_found():
     res = find_threshold(
         synthetic(smooth, lambda u: 0.26 < u < 0.49), 0.25, factor=2.0, max_failures=3
     )
-    assert res.status == "failed" and not res.converged
+    assert res.status == "failed" and not res.success
     assert res.bracket == (0.25, 0.5) and res.threshold == 0.5
-    assert "3 consecutive failed points" in res.reason
+    assert "3 consecutive failed points" in res.message
 
 
 def test_non_monotone_stability_is_reported_and_the_lowest_bracket_refined():
@@ -199,10 +199,10 @@ def test_non_monotone_stability_is_reported_and_the_lowest_bracket_refined():
         return 1.2 if u < 1 or 2 < u < 3 else 0.8
 
     res = find_threshold(synthetic(rho), bracket=(1.5, 2.5), rtol=1e-6)
-    assert res.converged and res.non_monotone
+    assert res.success and res.non_monotone
     assert res.non_monotone_values == ((1.5, 2.5),)
     assert abs(res.threshold - 1.0) < 1e-6
-    assert "non-monotone" in res.reason
+    assert "non-monotone" in res.message
 
 
 def test_invalid_arguments_raise():
@@ -227,7 +227,7 @@ VDP_FORCE = PolynomialForce([[-MU]], [[2]], [[1]])  # + mu (1 - x^2) x' with C =
 def vdp_outcome(f, warm):
     exc = Excitation.from_components(1, cos={1: [f]})
     res = solve_hbm(VDP, exc, VDP_FORCE, W, NH, NT, warm)
-    if not res.converged:
+    if not res.success:
         return Outcome(None, False, None, res.message)
     flo = floquet_hbm(VDP, VDP_FORCE, [0], res.harmonics_nl, W, NFLO)
     return Outcome(flo.spectral_radius, True, res.harmonics)
@@ -236,7 +236,7 @@ def vdp_outcome(f, warm):
 def ivp_spectral_radius(f):
     """Monodromy of the variational equation along the HBM orbit by solve_ivp."""
     res = solve_hbm(VDP, Excitation.from_components(1, cos={1: [f]}), VDP_FORCE, W, NH, NT)
-    assert res.converged
+    assert res.success
     harm = res.harmonics[:, 0]
     k = np.arange(1, NH + 1)
 
@@ -266,11 +266,11 @@ def test_forced_van_der_pol_stabilising_forcing_matches_ivp_floquet_reference():
     out = {}
     for method in ("bisection", "illinois"):
         res = find_threshold(vdp_outcome, 0.1, method=method, rtol=1e-7, stability_tol=0.0)
-        assert res.converged, res.reason
+        assert res.success, res.message
         assert not res.non_monotone
         out[method] = res
     err = {m: abs(r.threshold / ref - 1) for m, r in out.items()}
-    counts = {m: r.n_evaluations for m, r in out.items()}
+    counts = {m: r.nfev for m, r in out.items()}
     amp = np.hypot(*out["illinois"].payload[1:3, 0])
     print(f"van der Pol threshold F: reference {ref:.9f}, ", end="")
     print({m: f"{r.threshold:.9f}" for m, r in out.items()}, "rel. errors", err)
@@ -321,7 +321,7 @@ def rotating_frame_growth_rate(u):
 def rotor_outcome(u, warm):
     exc = Excitation.from_components(2, cos={1: [u * RW**2, 0.0]}, sin={1: [0.0, u * RW**2]})
     res = solve_hbm(ROTOR, exc, RADIAL, RW, 3, 16, warm)
-    if not res.converged:
+    if not res.success:
         return Outcome(None, False, None, res.message)
     flo = floquet_hbm(ROTOR, RADIAL, [0, 1], res.harmonics_nl, RW, 256)
     return Outcome(flo.spectral_radius, True, res.harmonics)
@@ -335,12 +335,12 @@ def test_minimum_unbalance_of_a_whirling_rotor_matches_the_rotating_frame_eigenv
         for m in ("bisection", "illinois")
     }
     err = {m: abs(r.threshold / ref - 1) for m, r in out.items()}
-    counts = {m: r.n_evaluations for m, r in out.items()}
+    counts = {m: r.nfev for m, r in out.items()}
     radius = np.hypot(*out["illinois"].payload[1:3, 0])
     print(f"rotor minimum unbalance: reference {ref:.9f}, ", end="")
     print({m: f"{r.threshold:.9f}" for m, r in out.items()}, "rel. errors", err)
     print("evaluations", counts, f"boundary orbit radius {radius:.6f}")
-    assert all(r.converged and not r.non_monotone for r in out.values())
+    assert all(r.success and not r.non_monotone for r in out.values())
     assert max(err.values()) < 1e-4  # Floquet Nt = 256 vs exact eigenvalues
     assert abs(out["bisection"].threshold / out["illinois"].threshold - 1) < 3e-7
     assert counts["illinois"] < counts["bisection"]

@@ -21,7 +21,7 @@ UNBALANCE = 0.7e-6  # 0.7 g mm, plain bearings: unstable at 2500 rad/s, stable a
 def _growth_per_revolution(system, speed: float) -> tuple[float, float]:
     """Floquet spectral radius and the simulated growth of a perturbation of the HBM orbit."""
     op = solve_operating_point(system, speed, UNBALANCE)
-    assert op.ok
+    assert op.success
     n = system.rotor.n_dof
     fl = floquet_hbm(system.linear(speed), system.forces(speed), system.nl_dofs,
                      op.harmonics[:, system.nl_dofs], speed, 64)

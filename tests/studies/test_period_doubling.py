@@ -59,7 +59,7 @@ def test_doubled_branch_of_the_rotor_matches_time_integration():
     d = pd.branch
     print(f"flip at {pd.flip.p:.2f} rad/s: {pd.criticality}, direction {pd.direction:+.0f}, "
           f"primary unstable on side {pd.unstable_side:+.0f}, doubled stable "
-          f"{pd.doubled_stable}; {d.n_points} points, {d.reason}")
+          f"{pd.doubled_stable}; {d.n_points} points, {d.message}")
     assert pd.criticality in ("supercritical", "subcritical") and pd.consistent
     i = min(pd.departure_index + 2, d.n_points - 1)
     speed = float(d.p[i])
@@ -70,14 +70,14 @@ def test_doubled_branch_of_the_rotor_matches_time_integration():
         floquet_samples=2 * (cfg.solver.floquet_samples or cfg.solver.samples))
     op = solve_operating_point(system, speed, 0.7e-6, doubled, subharmonic=2,
                                initial=d.X[i].reshape(4 * nh + 1, -1))
-    assert op.ok and op.stable == bool(d.stable[i])  # the same orbit, all DOFs recovered
+    assert op.success and op.stable == bool(d.stable[i])  # the same orbit, all DOFs recovered
     # time integration from the doubled orbit (state at t = 0)
     k = np.arange(1, 2 * nh + 1)
     x0 = op.harmonics[0] + op.harmonics[1::2].sum(axis=0)
     v0 = (speed / 2) * (k[:, None] * op.harmonics[2::2]).sum(axis=0)
     sim = simulate(system, speed, 0.7e-6, revolutions=24, steps_per_revolution=32,
                    state0=(x0, v0), rho_inf=1.0)
-    assert not sim.failure
+    assert sim.success
     u = sim.poincare[:, 0] / system.films[0].clearance  # (r + 1, 2) once per revolution
     split = np.hypot(*(u[1:] - u[:-1]).T)  # large: period 2, not 1
     drift = np.hypot(*(u[2:] - u[:-2]).T)  # small while on the 2T orbit

@@ -43,9 +43,9 @@ def test_threshold_search_matches_brute_force_grid():
         job = ThresholdJob(config=cfg, speed=2500.0, bracket=(0.3e-6, 1.5e-6), tolerance=1e-3,
                            method=method)
         result, _ = threshold_search(job)
-        assert result.converged
+        assert result.success
         found[method] = result.threshold
-        counts[method] = result.n_evaluations
+        counts[method] = result.nfev
         assert brute[0] - 1e-3 * brute[1] <= result.threshold <= brute[1] + 1e-3 * brute[1]
     print(f"brute force bracket {brute[0] * 1e6:.4f}-{brute[1] * 1e6:.4f} g mm; "
           f"thresholds {found}; solves {counts}")

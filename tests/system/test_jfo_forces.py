@@ -112,10 +112,10 @@ def test_harmonic_balance_with_jfo_films_converges_quadratically(reference_syste
     centred = np.zeros((2 * nh + 1, system.nl_dofs.size))
     reynolds_forces = BearingForces(films, speed, system.bearing_names)
     rey = solve_hbm(*args, reynolds_forces, speed, nh, nt, centred, **kw)
-    assert rey.converged
+    assert rey.success
     jfo_forces = MemoryBearingForces(films, speed, system.bearing_names, ["jfo"] * len(films))
     jfo = solve_hbm(*args, jfo_forces, speed, nh, nt, rey.harmonics_nl, **kw)
-    assert jfo.converged, jfo.message
+    assert jfo.success, jfo.message
     r = np.asarray(jfo.residual_norms)
     assert r[0] > 1e-6 and len(r) <= 6
     assert np.all(r[1:-1] < 1e3 * r[:-2] ** 2 / r[0])  # quadratic: r_k+1 ~ r_k^2 / r_0

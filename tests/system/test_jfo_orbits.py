@@ -40,12 +40,12 @@ def test_full_film_jfo_orbit_and_multipliers_equal_reynolds():
     """0.001 g mm: the nearly centred journal never cavitates (film edges at +1 bar)."""
     points = {m: solve_operating_point(_system(m), SPEED, 1e-9) for m in ("reynolds", "jfo")}
     rey, jfo = points["reynolds"], points["jfo"]
-    assert rey.ok and jfo.ok, (rey.failure, jfo.failure)
+    assert rey.success and jfo.success, (rey.message, jfo.message)
     err_h = np.max(np.abs(jfo.harmonics - rey.harmonics)) / np.max(np.abs(rey.harmonics))
     assert err_h < 1e-8
     err_rho = abs(jfo.spectral_radius - rey.spectral_radius) / rey.spectral_radius
     assert err_rho < 1e-8
-    assert jfo.critical_type == rey.critical_type
+    assert jfo.bifurcation == rey.bifurcation
     top = np.sort_complex(rey.multipliers[:6])
     assert np.sort_complex(jfo.multipliers[:6]) == pytest.approx(top, rel=1e-7, abs=1e-9)
     record_validation(max(err_h, err_rho))
@@ -56,7 +56,7 @@ def cavitating():
     """A JFO orbit at 1 g mm (about 6 % of each film ruptured over the period)."""
     system = _system("jfo")
     op = solve_operating_point(system, SPEED, 1e-6, stability=False)
-    assert op.ok, op.failure
+    assert op.success, op.message
     return system, op
 
 
@@ -114,9 +114,9 @@ def test_jfo_orbit_is_stable_with_its_multipliers_and_differs_from_reynolds(cavi
     system, _ = cavitating
     jfo = solve_operating_point(system, SPEED, 1e-6)
     rey = solve_operating_point(_system("reynolds"), SPEED, 1e-6)
-    assert jfo.ok and rey.ok
+    assert jfo.success and rey.success
     assert jfo.stable and rey.stable
     # the dominant multipliers of rotor + film states, as many as the rotor has states
     assert jfo.multipliers.size == rey.multipliers.size
-    diff = abs(jfo.amplitudes["orbit_max"] / rey.amplitudes["orbit_max"] - 1)
+    diff = abs(jfo.amplitudes.orbit_max / rey.amplitudes.orbit_max - 1)
     assert 0.005 < diff < 0.2

@@ -44,7 +44,7 @@ def test_full_film_jfo_run_equals_the_reynolds_film():
     run_j = simulate(jfo, SPEED, 1e-9, revolutions=2, steps_per_revolution=32, state0=state)
     rey = _system("reynolds")
     run_r = simulate(rey, SPEED, 1e-9, revolutions=2, steps_per_revolution=32, state0=state)
-    assert not run_j.failure and not run_r.failure
+    assert run_j.success and run_r.success
     scale = np.abs(run_r.bearings[..., :2]).max()
     # the Reynolds run evaluates its film at the alpha point, the JFO run at the end of
     # the step with the force averaged: equal up to the scheme's O(dt^2)
@@ -75,13 +75,13 @@ def test_settled_jfo_run_matches_the_harmonic_balance_orbit():
     """
     system = _system("jfo")
     op = solve_operating_point(system, SPEED, 1e-6)
-    assert op.ok and op.stable
+    assert op.success and op.stable
     sim = simulate(system, SPEED, 1e-6, revolutions=24, steps_per_revolution=64, start="hbm")
-    assert not sim.failure, sim.failure
+    assert sim.success, sim.message
     amp = sim.revolution_amplitudes(0)
     settled = 0.5 * (amp[-1] + amp[-2])
-    err = abs(settled / op.amplitudes["orbit_A"] - 1)
-    print(f"settled {settled:.6f} vs HBM {op.amplitudes['orbit_A']:.6f}: {err:.2e}")
+    err = abs(settled / op.amplitudes.bearing("A").orbit_radius - 1)
+    print(f"settled {settled:.6f} vs HBM {op.amplitudes.bearing('A').orbit_radius:.6f}: {err:.2e}")
     assert err < 5e-3
     record_validation(err)
     # the alternation decays: the run is attracted by the (stable) orbit
@@ -99,7 +99,7 @@ def test_jfo_run_is_second_order_in_the_time_step():
     for spr in (32, 64, 128, 256):
         sim = simulate(system, SPEED, 1e-6, revolutions=1, steps_per_revolution=spr,
                        state0=(x0, v0))
-        assert not sim.failure
+        assert sim.success
         ends.append(sim.bearings[-1, 0, :2])
     d1 = np.linalg.norm(ends[0] - ends[1])
     d2 = np.linalg.norm(ends[1] - ends[2])
@@ -141,11 +141,11 @@ def test_jfo_floquet_multiplier_is_the_simulated_growth_either_side_of_the_thres
     system = _system("jfo")
     u = unbalance_g_mm * 1e-6
     op = solve_operating_point(system, SPEED, u)
-    assert op.ok
+    assert op.success
     critical = op.multipliers[0]
     sim = simulate(system, SPEED, u, revolutions=40, steps_per_revolution=64, start="hbm",
                    perturbation=2e-3)
-    assert not sim.failure, sim.failure
+    assert sim.success, sim.message
     points = sim.poincare.reshape(sim.poincare.shape[0], -1)
     ev = _dmd_eigenvalues(points, start=10)
     err = float(np.min(np.abs(ev - critical)) / abs(critical))

@@ -30,7 +30,7 @@ def test_condensed_hbm_equals_hbm_on_all_dofs(reference_system):
     full = solve_hbm(
         s.linear(SPEED), exc, s.forces(SPEED), SPEED, nh, 16, x0, condense_linear=False, **kwargs
     )
-    assert reduced.converged and full.converged
+    assert reduced.success and full.success
     scale = np.abs(full.harmonics).max()
     assert np.abs(reduced.harmonics - full.harmonics).max() < 1e-8 * scale
     record_validation(float(np.abs(reduced.harmonics - full.harmonics).max() / scale))
@@ -40,7 +40,7 @@ def test_craig_bampton_multipliers_converge_to_full(reference_system):
     """Floquet on the reduced (bearing DOFs + fixed-interface modes) model vs the full model."""
     s = reference_system
     op = solve_operating_point(s, SPEED, STABLE_U)
-    assert op.ok and op.stable
+    assert op.success and op.stable
     full_cfg = dataclasses.replace(s.config.solver, floquet_modes=None)
     full = solve_operating_point(s, SPEED, STABLE_U, full_cfg)
     errors = {}
@@ -80,8 +80,8 @@ def test_orbit_converges_in_harmonics_and_samples(reference_system):
     def amp(nh, nt):
         cfg = dataclasses.replace(base, harmonics=nh, samples=nt)
         op = solve_operating_point(s, SPEED, STABLE_U, cfg, stability=False)
-        assert op.ok, op.failure
-        return op.amplitudes["orbit_A"]
+        assert op.success, op.message
+        return op.amplitudes.bearing("A").orbit_radius
 
     ref = amp(10, 80)
     by_nh = {nh: abs(amp(nh, 8 * nh) / ref - 1) for nh in (1, 2, 3, 5, 7)}
@@ -94,8 +94,8 @@ def test_orbit_converges_in_harmonics_and_samples(reference_system):
 
 def test_contact_is_a_failed_point_with_reason(reference_system):
     op = solve_operating_point(reference_system, SPEED, 5e-4)
-    assert not op.ok and not op.converged
-    assert "contact" in op.failure
+    assert not op.success and op.status == "not converged"
+    assert "contact" in op.message
     assert op.stable is None and op.multipliers.size == 0
 
 
@@ -103,11 +103,11 @@ def test_small_unbalance_unstable_large_stable(reference_system):
     """DESIGN §3: a larger unbalance forces cavitation and stabilises the orbit."""
     low = solve_operating_point(reference_system, SPEED, UNSTABLE_U)
     high = solve_operating_point(reference_system, SPEED, STABLE_U)
-    assert low.ok and high.ok
+    assert low.success and high.success
     assert low.stable is False and low.spectral_radius > 1.0
-    assert low.critical_type in {"flip", "neimark-sacker", "fold"}
+    assert low.bifurcation in {"flip", "neimark-sacker", "fold"}
     assert high.stable is True and high.spectral_radius < 1.0
-    assert high.amplitudes["orbit_A"] > low.amplitudes["orbit_A"]
+    assert high.amplitudes.bearing("A").orbit_radius > low.amplitudes.bearing("A").orbit_radius
 
 
 @pytest.mark.parametrize("subharmonic", [2])
@@ -125,7 +125,7 @@ def test_period_doubled_frame_contains_the_synchronous_orbit(reference_system, s
     doubled = solve_operating_point(
         s, SPEED, STABLE_U, cfg, initial=x0[:, s.nl_dofs], subharmonic=subharmonic, stability=False
     )
-    assert doubled.ok
+    assert doubled.success
     odd = np.abs(doubled.harmonics[1::4]).max() + np.abs(doubled.harmonics[2::4]).max()
     assert odd < 1e-9 * np.abs(doubled.harmonics).max()
-    assert doubled.amplitudes["orbit_A"] == pytest.approx(sync.amplitudes["orbit_A"], rel=1e-6)
+    assert doubled.amplitudes.orbit_max == pytest.approx(sync.amplitudes.orbit_max, rel=1e-6)

@@ -22,8 +22,8 @@ ABSURD = 1e154  # kg m = 1e160 g mm: every entry finite, the excitation's 2-norm
 
 def test_overflowing_unbalance_is_a_failure_with_finite_data(reference_system):
     op = solve_operating_point(reference_system, 2500.0, ABSURD)
-    assert not op.ok and not op.converged
-    assert any(why in op.failure for why in REFUSED)
+    assert not op.success and op.status in ("invalid input", "not converged")
+    assert any(why in op.message for why in REFUSED)
     assert np.all(np.isfinite(op.residual_norms))
 
 
@@ -57,5 +57,5 @@ def test_non_finite_floquet_multipliers_are_a_failed_point(reference_system, mon
     for fake, why in ((overflowing, "non-finite multipliers"), (raising, "infs or NaNs")):
         monkeypatch.setattr(module, "floquet_hbm", fake)
         op = solve_operating_point(reference_system, 2500.0, 1e-6)
-        assert not op.ok and why in op.failure and "Floquet" in op.failure
+        assert not op.success and why in op.message and "Floquet" in op.message
         assert op.stable is None and op.spectral_radius == 0.0

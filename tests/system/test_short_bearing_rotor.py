@@ -107,7 +107,7 @@ def compare(l_over_d: float, mesh: tuple[int, int]) -> dict[str, float]:
     cfg = loads_config(ROTOR.format(length=length, mu=mu, nt=mesh[0], nz=mesh[1]))
     system = RotorBearingSystem.from_config(cfg)
     point = solve_operating_point(system, SPEED)
-    assert point.ok, point.failure
+    assert point.success, point.message
     nh = (point.harmonics.shape[0] - 1) // 2
     x = synthesis_matrix(nh, sample_phases(n)) @ point.harmonics
     u_tex = np.stack([x[:, 4 * k : 4 * k + 2] for k in system.bearing_nodes], axis=1)

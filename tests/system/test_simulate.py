@@ -25,9 +25,9 @@ def test_stable_orbit_attracts_the_simulation(reference_system):
     op = solve_operating_point(s, SPEED, u)
     assert op.stable
     sim = simulate(s, SPEED, u, revolutions=30, steps_per_revolution=32, start="equilibrium")
-    assert not sim.failure
+    assert sim.success
     for i, name in enumerate(s.bearing_names):
-        rel = sim.last_revolution_amplitude(i) / op.amplitudes[f"orbit_{name}"] - 1
+        rel = sim.last_revolution_amplitude(i) / op.amplitudes.bearing(name).orbit_radius - 1
         print(f"bearing {name}: simulated / HBM orbit radius - 1 = {rel:.2e}")
         assert abs(rel) < 5e-3
     assert sim.periodicity_defect() < 1e-3
@@ -58,7 +58,7 @@ def test_unstable_orbit_repels_at_the_floquet_rate(reference_system):
         simulate(s, SPEED, u, revolutions=20, steps_per_revolution=32, rho_inf=1.0, state0=state)
         for state in ((x0 + z[:n], v0 + z[n:]), (x0, v0))
     ]
-    assert not runs[0].failure and not runs[1].failure
+    assert runs[0].success and runs[1].success
     d = np.hypot(*(runs[0].poincare[:, 0] - runs[1].poincare[:, 0]).T)
     rate = np.exp(np.polyfit(np.arange(d.size), np.log(d), 1)[0])
     print(f"growth per revolution {rate:.5f}, Floquet spectral radius {op.spectral_radius:.5f}")
@@ -84,7 +84,7 @@ def _simulated_growth_rate(system, speed: float) -> tuple[float, float]:
         rho_inf=1.0,
         state0=(eq.displacement + z[:n], z[n:]),
     )
-    assert not sim.failure
+    assert sim.success
     d = np.hypot(*(sim.bearings[:, 0, :2] - eq.journal[0, :2]).T)
     k = 64  # the whirl is near half speed: two revolutions per window
     env = np.array([d[i : i + k].max() for i in range(0, d.size - k + 1, k)])
@@ -163,7 +163,7 @@ def test_generalized_alpha_matches_radau():
     errors = {}
     for steps in (64, 128):
         sim = simulate(s, SPEED, u, revolutions=1, steps_per_revolution=steps, state0=(x0, v0))
-        assert not sim.failure
+        assert sim.success
         if steps == 64:
             ref = _radau_reference(s, SPEED, u, x0, v0, sim.t[-1])
             assert ref.success

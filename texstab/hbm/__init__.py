@@ -13,7 +13,12 @@ from texstab.hbm.condensation import (
     SingularDynamicStiffnessError,
     condense,
 )
-from texstab.hbm.continuation import BifurcationPoint, Branch, continue_branch
+from texstab.hbm.continuation import (
+    BifurcationPoint,
+    Branch,
+    ContinuationOptions,
+    continue_branch,
+)
 from texstab.hbm.floquet import (
     FloquetResult,
     classify_multipliers,
@@ -41,7 +46,13 @@ from texstab.hbm.solver import (
     solve_hbm,
 )
 from texstab.hbm.system import Excitation, LinearSystem
-from texstab.hbm.threshold import Evaluation, Outcome, ThresholdResult, find_threshold
+from texstab.hbm.threshold import (
+    Evaluation,
+    Outcome,
+    ThresholdOptions,
+    ThresholdResult,
+    find_threshold,
+)
 
 __all__ = [
     "AFTResult",
@@ -49,6 +60,7 @@ __all__ = [
     "Branch",
     "CallableForce",
     "CondensedSystem",
+    "ContinuationOptions",
     "CraigBampton",
     "CubicSprings",
     "Evaluation",
@@ -64,6 +76,7 @@ __all__ = [
     "PolynomialForce",
     "Residual",
     "SingularDynamicStiffnessError",
+    "ThresholdOptions",
     "ThresholdResult",
     "aft",
     "build_problem",

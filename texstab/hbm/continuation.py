@@ -58,12 +58,15 @@ it ended.
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
 
+from texstab._exports import deprecated_attributes
 from texstab.hbm.floquet import floquet_hbm
 from texstab.hbm.nonlinear import ForceEvaluationError, NonlinearForce
 from texstab.hbm.solver import HBMProblem, build_problem, residual
@@ -123,9 +126,14 @@ class BifurcationPoint:
     tolerance: float
 
 
+@deprecated_attributes
 @dataclass(frozen=True, eq=False)
 class Branch:
-    """A computed solution branch (check ``success``, read ``reason``).
+    """A computed solution branch (check ``success``, read ``message``).
+
+    Field names follow the result vocabulary of ``docs/results.md``; the old names
+    ``reason``, ``critical_type``, ``n_evaluations`` and ``n_corrector_iterations``
+    are deprecated read-only aliases.
 
     Attributes
     ----------
@@ -143,25 +151,31 @@ class Branch:
         Verdict of the stability function (``None`` without one).
     spectral_radius : ndarray, shape (m,), or None
     multipliers : ndarray, shape (m, k), complex, or None
-    critical_type : tuple of (str or None), length m, or None
+    bifurcation : tuple of (str or None), length m, or None
+        Type of the critical multiplier at each point (``None`` where stable), as
+        ``FloquetResult.bifurcation``.
     bifurcations : tuple of BifurcationPoint
         Located stability changes, in branch order.
     folds : tuple of BifurcationPoint
         Located turning points (``kind='fold'``), in branch order.
     success : bool
         Ended at a parameter bound or after ``max_points`` points.
-    reason : str
+    status : str
+        ``'bound'`` (ended on ``p_min``/``p_max``), ``'max points'`` or ``'failed'``.
+    message : str
         Why the branch ended.
-    n_evaluations : int
+    nfev : int
         Calls of ``evaluate``.
     n_stability_evaluations : int
         Calls of ``stability``.
     n_rejected_steps : int
-    n_corrector_iterations : int
+    nit : int
         Newton iterations over all corrector solves (including location).
     x_scale : ndarray, shape (n,)
     p_scale : float
         Scales of the arclength (see module docstring).
+    wall_s : float
+        Wall time of the continuation [s].
     """
 
     X: np.ndarray
@@ -171,17 +185,19 @@ class Branch:
     stable: np.ndarray | None
     spectral_radius: np.ndarray | None
     multipliers: np.ndarray | None
-    critical_type: tuple[str | None, ...] | None
+    bifurcation: tuple[str | None, ...] | None
     bifurcations: tuple[BifurcationPoint, ...]
     folds: tuple[BifurcationPoint, ...]
     success: bool
-    reason: str
-    n_evaluations: int
+    status: str
+    message: str
+    nfev: int
     n_stability_evaluations: int
     n_rejected_steps: int
-    n_corrector_iterations: int
+    nit: int
     x_scale: np.ndarray
     p_scale: float
+    wall_s: float
 
     @property
     def n_points(self) -> int:
@@ -443,46 +459,12 @@ def _locate(
     return _Located(u, sigma, stab, located, abs(hi[0] - lo[0]), ends)
 
 
-def continue_branch(
-    evaluate: Evaluate,
-    x0: np.ndarray,
-    p0: float,
-    *,
-    stability: StabilityFunction | None = None,
-    direction: float = 1.0,
-    ds: float = 0.05,
-    ds_min: float = 1e-6,
-    ds_max: float = 0.1,
-    p_min: float = -math.inf,
-    p_max: float = math.inf,
-    max_points: int = 1000,
-    x_scale: float | np.ndarray | None = None,
-    p_scale: float | None = None,
-    tol: float = 1e-10,
-    max_corrector_iterations: int = 8,
-    target_iterations: int = 4,
-    max_angle: float = 0.5,
-    locate_tol: float = 1e-8,
-    max_locate_iterations: int = 40,
-    locate_folds: bool = True,
-    crossing_tol: float = 1e-6,
-    errors: tuple[type[Exception], ...] = EVALUATION_ERRORS,
-    start_tangent: np.ndarray | None = None,
-) -> Branch:
-    """Pseudo-arclength continuation of ``R(X, p) = 0`` from ``(x0, p0)``.
+@dataclass(frozen=True, eq=False)
+class ContinuationOptions:
+    """Settings of :func:`continue_branch` (validated on construction).
 
-    Parameters
+    Attributes
     ----------
-    evaluate : callable
-        ``evaluate(X, p) -> (R (n,), dR/dX (n, n), dR/dp (n,))``; may raise one of
-        ``errors`` (the step is then rejected).
-    x0 : ndarray, shape (n,)
-        Initial guess at ``p0`` (corrected at fixed ``p0`` first).
-    p0 : float
-        Initial parameter, within ``[p_min, p_max]``.
-    stability : callable, optional
-        ``stability(X, p) -> (multipliers (k,), spectral_radius, stable, critical_type)``
-        at every accepted point (e.g. :func:`hbm_floquet_stability`).
     direction : float
         Sign of ``dp/ds`` at the start (``+1``: increasing ``p``).
     ds, ds_min, ds_max : float
@@ -516,61 +498,125 @@ def continue_branch(
         the location.
     errors : tuple of exception types
         Exceptions of ``evaluate``/``stability`` treated as failed evaluations.
-    start_tangent : ndarray, shape (n+1,), optional
-        Branch switching: the direction ``(dX, dp)`` [units of X and p] in which the
-        branch leaves ``(x0, p0)``, e.g. ``(phi, 0)`` at a branch point where ``phi``
-        spans the new null direction (:mod:`texstab.hbm.branch_switch`). ``(x0, p0)``
-        must then already be a solution: it is kept as the first point without the
-        correction at fixed ``p0`` (the bordered matrix is singular at a branch
-        point), and ``direction`` is ignored.
-
-    Returns
-    -------
-    Branch
-        Never raises on a failed evaluation or corrector; invalid input raises ``ValueError``.
     """
-    x0 = np.asarray(x0, dtype=float).ravel()
-    n = x0.size
-    if not np.all(np.isfinite(x0)) or not math.isfinite(p0):
-        raise ValueError("x0 and p0 must be finite")
-    if not p_min <= p0 <= p_max:
-        raise ValueError(f"p0={p0} outside [{p_min}, {p_max}]")
-    if not 0 < ds_min <= ds <= ds_max:
-        raise ValueError("need 0 < ds_min <= ds <= ds_max")
-    if direction == 0 or max_points < 1:
-        raise ValueError("direction must be nonzero and max_points >= 1")
-    if x_scale is None:
-        rms = float(np.sqrt(np.mean(x0**2))) if n else 0.0
-        sx = np.full(n, rms if rms > 0 else 1.0)
-    else:
-        sx = np.broadcast_to(np.asarray(x_scale, dtype=float), (n,)).copy()
-        if np.any(~np.isfinite(sx)) or np.any(sx <= 0):
-            raise ValueError("x_scale must be positive and finite")
-    sp = float(p_scale) if p_scale is not None else (abs(p0) if p0 != 0 else 1.0)
-    if not (math.isfinite(sp) and sp > 0):
-        raise ValueError("p_scale must be positive and finite")
-    model = _Model(evaluate, stability, sx, sp, errors)
-    e_p = np.zeros(n + 1)
-    e_p[n] = 1.0
 
-    us: list[np.ndarray] = []
-    ps: list[float] = []  # exact parameter values (p0 and bounds are kept bit-exact)
-    ts: list[np.ndarray] = []
-    ss: list[float] = []
-    stabs: list[_Stab] = []
-    bifs: list[BifurcationPoint] = []
-    folds: list[BifurcationPoint] = []
-    n_rejected = 0
+    direction: float = 1.0
+    ds: float = 0.05
+    ds_min: float = 1e-6
+    ds_max: float = 0.1
+    p_min: float = -math.inf
+    p_max: float = math.inf
+    max_points: int = 1000
+    x_scale: float | np.ndarray | None = None
+    p_scale: float | None = None
+    tol: float = 1e-10
+    max_corrector_iterations: int = 8
+    target_iterations: int = 4
+    max_angle: float = 0.5
+    locate_tol: float = 1e-8
+    max_locate_iterations: int = 40
+    locate_folds: bool = True
+    crossing_tol: float = 1e-6
+    errors: tuple[type[Exception], ...] = EVALUATION_ERRORS
 
-    def finish(success: bool, reason: str) -> Branch:
-        m = len(us)
-        u_arr = np.array(us).reshape(m, n + 1)
-        has_stab = stability is not None
+    def __post_init__(self) -> None:
+        if not 0 < self.ds_min <= self.ds <= self.ds_max:
+            raise ValueError("need 0 < ds_min <= ds <= ds_max")
+        if self.direction == 0 or self.max_points < 1:
+            raise ValueError("direction must be nonzero and max_points >= 1")
+        if self.x_scale is not None:
+            sx = np.asarray(self.x_scale, dtype=float)
+            if np.any(~np.isfinite(sx)) or np.any(sx <= 0):
+                raise ValueError("x_scale must be positive and finite")
+        if self.p_scale is not None and not (
+            math.isfinite(self.p_scale) and self.p_scale > 0
+        ):
+            raise ValueError("p_scale must be positive and finite")
+
+    def scales(self, x0: np.ndarray, p0: float) -> tuple[np.ndarray, float]:
+        """``(x_scale (n,), p_scale)`` for a branch from ``(x0, p0)`` (defaults filled in)."""
+        n = x0.size
+        if self.x_scale is None:
+            rms = float(np.sqrt(np.mean(x0**2))) if n else 0.0
+            sx = np.full(n, rms if rms > 0 else 1.0)
+        else:
+            sx = np.broadcast_to(np.asarray(self.x_scale, dtype=float), (n,)).copy()
+        sp = float(self.p_scale) if self.p_scale is not None else (abs(p0) if p0 != 0 else 1.0)
+        return sx, sp
+
+
+_OPTION_NAMES = frozenset(f.name for f in dataclasses.fields(ContinuationOptions))
+
+
+def continuation_options(
+    options: ContinuationOptions | None = None, **settings: object
+) -> ContinuationOptions:
+    """``options`` (default :class:`ContinuationOptions()`) with ``settings`` replaced.
+
+    An unknown setting raises ``TypeError`` naming it.
+    """
+    unknown = sorted(set(settings) - _OPTION_NAMES)
+    if unknown:
+        raise TypeError(f"unknown continuation option(s) {unknown}; see ContinuationOptions")
+    base = options if options is not None else ContinuationOptions()
+    return replace(base, **settings) if settings else base
+
+
+class _Trace:
+    """The accepted points of a branch and its located events, turned into a :class:`Branch`."""
+
+    def __init__(self, model: _Model, has_stability: bool) -> None:
+        self.model = model
+        self.has_stability = has_stability
+        self.us: list[np.ndarray] = []
+        self.ps: list[float] = []  # exact parameter values (p0 and bounds are kept bit-exact)
+        self.ts: list[np.ndarray] = []
+        self.ss: list[float] = []
+        self.stabs: list[_Stab] = []
+        self.bifs: list[BifurcationPoint] = []
+        self.folds: list[BifurcationPoint] = []
+        self.n_rejected = 0
+        self.started = time.perf_counter()
+
+    def append(self, u: np.ndarray, p: float, t: np.ndarray, s: float, stab: _Stab | None) -> None:
+        self.us.append(u)
+        self.ps.append(p)
+        self.ts.append(t)
+        self.ss.append(s)
+        if stab is not None:
+            self.stabs.append(stab)
+
+    def point(self, index: int, kind: str, by: str, loc: _Located) -> BifurcationPoint:
+        """The located event ``loc`` between points ``index`` and ``index + 1``."""
+        model = self.model
+        x, p = model.unscale(loc.u)
+        stab = loc.stab
+        return BifurcationPoint(
+            kind=kind,
+            detected_by=by,
+            p=p,
+            X=x,
+            arclength=self.ss[index] + loc.sigma,
+            multipliers=stab.multipliers if stab is not None else np.zeros(0, dtype=complex),
+            spectral_radius=stab.rho if stab is not None else None,
+            index=index,
+            located=loc.located,
+            arclength_tolerance=loc.width,
+            tolerance=max(abs(model.unscale(e.u)[1] - p) for e in loc.ends),
+        )
+
+    def branch(self, status: str, message: str) -> Branch:
+        """The :class:`Branch`, ended with ``status`` ('failed', 'bound', 'max points')."""
+        model = self.model
+        n = model.n
+        m = len(self.us)
+        u_arr = np.array(self.us).reshape(m, n + 1)
+        stabs, has_stab = self.stabs, self.has_stability
         return Branch(
-            X=u_arr[:, :n] * sx[None, :],
-            p=np.array(ps, dtype=float),
-            arclength=np.array(ss, dtype=float),
-            dp_ds=np.array([t[n] * sp for t in ts], dtype=float),
+            X=u_arr[:, :n] * model.sx[None, :],
+            p=np.array(self.ps, dtype=float),
+            arclength=np.array(self.ss, dtype=float),
+            dp_ds=np.array([t[n] * model.sp for t in self.ts], dtype=float),
             stable=np.array([s.stable for s in stabs], dtype=bool) if has_stab else None,
             spectral_radius=np.array([s.rho for s in stabs], dtype=float) if has_stab else None,
             multipliers=(
@@ -580,93 +626,228 @@ def continue_branch(
                 if has_stab
                 else None
             ),
-            critical_type=tuple(s.critical for s in stabs) if has_stab else None,
-            bifurcations=tuple(bifs),
-            folds=tuple(folds),
-            success=success,
-            reason=reason,
-            n_evaluations=model.n_eval,
+            bifurcation=tuple(s.critical for s in stabs) if has_stab else None,
+            bifurcations=tuple(self.bifs),
+            folds=tuple(self.folds),
+            success=status != "failed",
+            status=status,
+            message=message,
+            nfev=model.n_eval,
             n_stability_evaluations=model.n_stab,
-            n_rejected_steps=n_rejected,
-            n_corrector_iterations=model.n_iter,
-            x_scale=sx,
-            p_scale=sp,
+            n_rejected_steps=self.n_rejected,
+            nit=model.n_iter,
+            x_scale=model.sx,
+            p_scale=model.sp,
+            wall_s=time.perf_counter() - self.started,
         )
 
-    def point(index: int, kind: str, by: str, loc: _Located) -> BifurcationPoint:
-        x, p = model.unscale(loc.u)
-        stab = loc.stab
-        return BifurcationPoint(
-            kind=kind,
-            detected_by=by,
-            p=p,
-            X=x,
-            arclength=ss[index] + loc.sigma,
-            multipliers=stab.multipliers if stab is not None else np.zeros(0, dtype=complex),
-            spectral_radius=stab.rho if stab is not None else None,
-            index=index,
-            located=loc.located,
-            arclength_tolerance=loc.width,
-            tolerance=max(abs(model.unscale(e.u)[1] - p) for e in loc.ends),
-        )
 
-    def locate_events(i: int, u_b: np.ndarray, t_b: np.ndarray, stab_b: _Stab | None) -> None:
-        """Folds and stability changes between accepted point ``i`` and ``(u_b, t_b)``."""
-        u_a, t_a = us[i], ts[i]
-        stab_a = stabs[i] if stabs else None
-        opts = (locate_tol, tol, max_corrector_iterations, max_locate_iterations)
-        if locate_folds and t_a[n] * t_b[n] < 0:
-            loc = _locate(
-                model,
-                _End(u_a, stab_a, float(t_a[n])),
-                t_a,
-                _End(u_b, stab_b, float(t_b[n])),
-                lambda t, s: float(t[n]),
-                False,
-                *opts,
-            )
-            if stability is not None:
-                # multipliers at the located turning point only (not at every trial)
-                try:
-                    loc = replace(loc, stab=model.stab(loc.u))
-                except _EvaluationFailure:
-                    pass
-            folds.append(point(i, "fold", "turning point", loc))
-        if stab_a is None or stab_b is None:
-            return
-        n_a, n_b = _n_outside(stab_a, crossing_tol), _n_outside(stab_b, crossing_tol)
-        if n_a != n_b:
-            # the multiplier of modulus rank min(n_a, n_b) crosses the unit circle
-            # (rank 0: the spectral radius; rank > 0: on an already unstable branch);
-            # root of |mu| - 1; of |mu| - 1 - crossing_tol / 2 when neutral multipliers
-            # (||mu| - 1| <= crossing_tol) at an end may take rank r and carry noise
-            rank = min(n_a, n_b)
-            # (then flat on one side: bisection)
-            neutral = any(_has_neutral(s, crossing_tol) for s in (stab_a, stab_b))
-            value = _modulus_minus_one(rank, 0.5 * crossing_tol if neutral else 0.0)
-        elif stab_a.stable != stab_b.stable:
-            rank, value, neutral = 0, _verdict, True
-        else:
-            return
-        end_a = _End(u_a, stab_a, value(t_a, stab_a))
-        end_b = _End(u_b, stab_b, value(t_b, stab_b))
-        loc = _locate(model, end_a, t_a, end_b, value, True, *opts, bisect=neutral)
-        # classify on the side of the final bracket with more multipliers outside
-        # (positive value; if the root was hit exactly, the larger value)
-        ends = [e for e in loc.ends if e.stab is not None]
-        unstable = max(ends, key=lambda e: e.f).stab
-        mu = unstable.multipliers
-        crit = mu[np.argsort(-np.abs(mu), kind="stable")[rank : rank + 1]] if mu.size else mu
-        kind = classify_crossing(crit) if crit.size else unstable.critical or "fold"
-        bifs.append(point(i, kind, "stability", loc))
+def _locate_events(
+    trace: _Trace,
+    opts: ContinuationOptions,
+    i: int,
+    u_b: np.ndarray,
+    t_b: np.ndarray,
+    stab_b: _Stab | None,
+) -> None:
+    """Event location: folds and stability changes between accepted point ``i`` and
+    ``(u_b, t_b)``, appended to ``trace``."""
+    model = trace.model
+    n = model.n
+    u_a, t_a = trace.us[i], trace.ts[i]
+    stab_a = trace.stabs[i] if trace.stabs else None
+    crossing_tol = opts.crossing_tol
+    tols = (opts.locate_tol, opts.tol, opts.max_corrector_iterations, opts.max_locate_iterations)
+    if opts.locate_folds and t_a[n] * t_b[n] < 0:
+        loc = _locate(
+            model,
+            _End(u_a, stab_a, float(t_a[n])),
+            t_a,
+            _End(u_b, stab_b, float(t_b[n])),
+            lambda t, s: float(t[n]),
+            False,
+            *tols,
+        )
+        if model.stability is not None:
+            # multipliers at the located turning point only (not at every trial)
+            try:
+                loc = replace(loc, stab=model.stab(loc.u))
+            except _EvaluationFailure:
+                pass
+        trace.folds.append(trace.point(i, "fold", "turning point", loc))
+    if stab_a is None or stab_b is None:
+        return
+    n_a, n_b = _n_outside(stab_a, crossing_tol), _n_outside(stab_b, crossing_tol)
+    if n_a != n_b:
+        # the multiplier of modulus rank min(n_a, n_b) crosses the unit circle
+        # (rank 0: the spectral radius; rank > 0: on an already unstable branch);
+        # root of |mu| - 1; of |mu| - 1 - crossing_tol / 2 when neutral multipliers
+        # (||mu| - 1| <= crossing_tol) at an end may take rank r and carry noise
+        rank = min(n_a, n_b)
+        # (then flat on one side: bisection)
+        neutral = any(_has_neutral(s, crossing_tol) for s in (stab_a, stab_b))
+        value = _modulus_minus_one(rank, 0.5 * crossing_tol if neutral else 0.0)
+    elif stab_a.stable != stab_b.stable:
+        rank, value, neutral = 0, _verdict, True
+    else:
+        return
+    end_a = _End(u_a, stab_a, value(t_a, stab_a))
+    end_b = _End(u_b, stab_b, value(t_b, stab_b))
+    loc = _locate(model, end_a, t_a, end_b, value, True, *tols, bisect=neutral)
+    # classify on the side of the final bracket with more multipliers outside
+    # (positive value; if the root was hit exactly, the larger value)
+    ends = [e for e in loc.ends if e.stab is not None]
+    unstable = max(ends, key=lambda e: e.f).stab
+    mu = unstable.multipliers
+    crit = mu[np.argsort(-np.abs(mu), kind="stable")[rank : rank + 1]] if mu.size else mu
+    kind = classify_crossing(crit) if crit.size else unstable.critical or "fold"
+    trace.bifs.append(trace.point(i, kind, "stability", loc))
+
+
+class _StepControl:
+    """Step-size control: halve on rejection, adapt to the corrector's iterations."""
+
+    def __init__(self, opts: ContinuationOptions) -> None:
+        self.opts = opts
+        self.step = opts.ds
+        self.grow = True
+
+    def reject(self) -> bool:
+        """Halve the step after a rejection; ``False`` when it is already ``ds_min``."""
+        if self.step <= self.opts.ds_min:
+            return False
+        self.step = max(0.5 * self.step, self.opts.ds_min)
+        self.grow = False
+        return True
+
+    def accept(self, iterations: int) -> None:
+        """``ds <- clip(ds * clip(target / iterations, 0.5, 2), ds_min, ds_max)``
+        (no growth right after a rejection)."""
+        opts = self.opts
+        factor = min(max(opts.target_iterations / max(iterations, 1), 0.5), 2.0)
+        if not self.grow:
+            factor = min(factor, 1.0)
+        self.step = min(max(self.step * factor, opts.ds_min), opts.ds_max)
+        self.grow = True
+
+
+def _predict(u: np.ndarray, t: np.ndarray, step: float) -> np.ndarray:
+    """Predictor: ``u + step t`` along the unit tangent."""
+    return u + step * t
+
+
+@dataclass(frozen=True, eq=False)
+class _Step:
+    """One predictor-corrector step: the corrected point and its tangent, or why not."""
+
+    corr: _Correction
+    tangent: np.ndarray | None
+    reason: str
+    bound: float = math.nan
+    landed: bool = False
+    at_bound: bool = False  # the previous point already lies on the bound: the branch ends
+
+
+def _advance(
+    model: _Model, opts: ContinuationOptions, u_i: np.ndarray, t_i: np.ndarray, step: float
+) -> _Step:
+    """Predict, correct on the pseudo-arclength hyperplane, check the turn of the tangent,
+    and land exactly on a parameter bound when the corrected point passes it."""
+    n, sp = model.n, model.sp
+    corr = _correct(
+        model,
+        _predict(u_i, t_i, step),
+        t_i,
+        float(t_i @ u_i) + step,
+        opts.tol,
+        opts.max_corrector_iterations,
+    )
+    if not corr.ok:
+        return _Step(corr, None, corr.reason)
+    t_new = _tangent(corr.jac, t_i)
+    p_new = corr.u[n] * sp
+    if t_new @ t_i < math.cos(opts.max_angle) and step > opts.ds_min:
+        reason = "tangent turned too fast"
+        return _Step(_Correction(False, corr.u, None, corr.iterations, reason), None, reason)
+    if not (p_new > opts.p_max or p_new < opts.p_min):
+        return _Step(corr, t_new, corr.reason)
+    bound = opts.p_max if p_new > opts.p_max else opts.p_min
+    lam = (bound / sp - u_i[n]) / (corr.u[n] - u_i[n])
+    if lam <= 1e-12:
+        return _Step(corr, None, "", bound, at_bound=True)
+    guess = u_i + lam * (corr.u - u_i)
+    e_p = np.zeros(n + 1)
+    e_p[n] = 1.0
+    corr = _correct(model, guess, e_p, bound / sp, opts.tol, opts.max_corrector_iterations)
+    reason = f"landing on p={bound:.10g} failed: {corr.reason}"
+    if not corr.ok:
+        return _Step(corr, None, reason, bound)
+    return _Step(corr, _tangent(corr.jac, t_i), reason, bound, landed=True)
+
+
+def continue_branch(
+    evaluate: Evaluate,
+    x0: np.ndarray,
+    p0: float,
+    *,
+    stability: StabilityFunction | None = None,
+    options: ContinuationOptions | None = None,
+    start_tangent: np.ndarray | None = None,
+    **settings: object,
+) -> Branch:
+    """Pseudo-arclength continuation of ``R(X, p) = 0`` from ``(x0, p0)``.
+
+    Parameters
+    ----------
+    evaluate : callable
+        ``evaluate(X, p) -> (R (n,), dR/dX (n, n), dR/dp (n,))``; may raise one of
+        ``options.errors`` (the step is then rejected).
+    x0 : ndarray, shape (n,)
+        Initial guess at ``p0`` (corrected at fixed ``p0`` first).
+    p0 : float
+        Initial parameter, within ``[p_min, p_max]``.
+    stability : callable, optional
+        ``stability(X, p) -> (multipliers (k,), spectral_radius, stable, critical_type)``
+        at every accepted point (e.g. :func:`hbm_floquet_stability`).
+    options : ContinuationOptions, optional
+        Steps, bounds, tolerances (default ``ContinuationOptions()``).
+    start_tangent : ndarray, shape (n+1,), optional
+        Branch switching: the direction ``(dX, dp)`` [units of X and p] in which the
+        branch leaves ``(x0, p0)``, e.g. ``(phi, 0)`` at a branch point where ``phi``
+        spans the new null direction (:mod:`texstab.hbm.branch_switch`). ``(x0, p0)``
+        must then already be a solution: it is kept as the first point without the
+        correction at fixed ``p0`` (the bordered matrix is singular at a branch
+        point), and ``direction`` is ignored.
+    **settings
+        Any field of :class:`ContinuationOptions` (``ds=0.01``, ``p_max=3000.0``, ...),
+        replacing the one of ``options``.
+
+    Returns
+    -------
+    Branch
+        Never raises on a failed evaluation or corrector; invalid input raises ``ValueError``
+        (an unknown setting ``TypeError``).
+    """
+    opts = continuation_options(options, **settings)
+    x0 = np.asarray(x0, dtype=float).ravel()
+    n = x0.size
+    if not np.all(np.isfinite(x0)) or not math.isfinite(p0):
+        raise ValueError("x0 and p0 must be finite")
+    if not opts.p_min <= p0 <= opts.p_max:
+        raise ValueError(f"p0={p0} outside [{opts.p_min}, {opts.p_max}]")
+    sx, sp = opts.scales(x0, p0)
+    model = _Model(evaluate, stability, sx, sp, opts.errors)
+    trace = _Trace(model, stability is not None)
 
     u0 = np.append(x0 / sx, p0 / sp)
     if start_tangent is None:
         # initial correction at fixed p0
-        corr = _correct(model, u0, e_p, p0 / sp, tol, max(max_corrector_iterations, 20))
+        e_p = np.zeros(n + 1)
+        e_p[n] = 1.0
+        corr = _correct(model, u0, e_p, p0 / sp, opts.tol, max(opts.max_corrector_iterations, 20))
         if not corr.ok:
-            return finish(False, f"initial point not converged: {corr.reason}")
-        t = _tangent(corr.jac, None, direction)
+            return trace.branch("failed", f"initial point not converged: {corr.reason}")
+        t = _tangent(corr.jac, None, opts.direction)
     else:
         t = np.asarray(start_tangent, dtype=float).ravel()
         if t.shape != (n + 1,) or not np.all(np.isfinite(t)) or not np.any(t):
@@ -677,71 +858,39 @@ def continue_branch(
     try:
         stab0 = model.stab(corr.u) if stability is not None else None
     except _EvaluationFailure as err:
-        return finish(False, str(err))
-    us.append(corr.u)
-    ps.append(float(p0))
-    ts.append(t)
-    ss.append(0.0)
-    if stab0 is not None:
-        stabs.append(stab0)
+        return trace.branch("failed", str(err))
+    trace.append(corr.u, float(p0), t, 0.0, stab0)
 
-    cos_max = math.cos(max_angle)
-    step = ds
-    grow = True
-    last_reason = ""
-    while len(us) < max_points:
-        u_i, t_i = us[-1], ts[-1]
-        corr = _correct(
-            model, u_i + step * t_i, t_i, float(t_i @ u_i) + step, tol, max_corrector_iterations
-        )
-        reason = corr.reason
-        t_new = None
-        landed = False
-        bound = math.nan
-        if corr.ok:
-            t_new = _tangent(corr.jac, t_i)
-            p_new = corr.u[n] * sp
-            if t_new @ t_i < cos_max and step > ds_min:
-                corr = _Correction(False, corr.u, None, corr.iterations, "tangent turned too fast")
-                reason = corr.reason
-            elif p_new > p_max or p_new < p_min:
-                bound = p_max if p_new > p_max else p_min
-                lam = (bound / sp - u_i[n]) / (corr.u[n] - u_i[n])
-                if lam <= 1e-12:
-                    return finish(True, f"reached parameter bound p={bound:.10g}")
-                guess = u_i + lam * (corr.u - u_i)
-                corr = _correct(model, guess, e_p, bound / sp, tol, max_corrector_iterations)
-                reason = f"landing on p={bound:.10g} failed: {corr.reason}"
-                if corr.ok:
-                    t_new = _tangent(corr.jac, t_i)
-                    landed = True
+    control = _StepControl(opts)
+    while len(trace.us) < opts.max_points:
+        u_i, t_i = trace.us[-1], trace.ts[-1]
+        step = _advance(model, opts, u_i, t_i, control.step)
+        if step.at_bound:
+            return trace.branch("bound", f"reached parameter bound p={step.bound:.10g}")
+        corr = step.corr
         if not corr.ok:
-            n_rejected += 1
-            last_reason = reason
-            if step <= ds_min:
-                return finish(False, f"step size at ds_min={ds_min:.3g}: {last_reason}")
-            step = max(0.5 * step, ds_min)
-            grow = False
+            trace.n_rejected += 1
+            if not control.reject():
+                return trace.branch(
+                    "failed", f"step size at ds_min={opts.ds_min:.3g}: {step.reason}"
+                )
             continue
         try:
             stab_new = model.stab(corr.u) if stability is not None else None
         except _EvaluationFailure as err:
-            return finish(False, str(err))
-        locate_events(len(us) - 1, corr.u, t_new, stab_new)
-        ss.append(ss[-1] + float(t_i @ (corr.u - u_i)))
-        us.append(corr.u)
-        ps.append(bound if landed else model.unscale(corr.u)[1])
-        ts.append(t_new)
-        if stab_new is not None:
-            stabs.append(stab_new)
-        if landed:
-            return finish(True, f"reached parameter bound p={bound:.10g}")
-        factor = min(max(target_iterations / max(corr.iterations, 1), 0.5), 2.0)
-        if not grow:
-            factor = min(factor, 1.0)
-        step = min(max(step * factor, ds_min), ds_max)
-        grow = True
-    return finish(True, f"reached max_points={max_points}")
+            return trace.branch("failed", str(err))
+        _locate_events(trace, opts, len(trace.us) - 1, corr.u, step.tangent, stab_new)
+        trace.append(
+            corr.u,
+            step.bound if step.landed else model.unscale(corr.u)[1],
+            step.tangent,
+            trace.ss[-1] + float(t_i @ (corr.u - u_i)),
+            stab_new,
+        )
+        if step.landed:
+            return trace.branch("bound", f"reached parameter bound p={step.bound:.10g}")
+        control.accept(corr.iterations)
+    return trace.branch("max points", f"reached max_points={opts.max_points}")
 
 
 def _n_outside(stab: _Stab, tol: float) -> int:

@@ -26,6 +26,8 @@ system has no trivial multiplier at +1.
 
 from __future__ import annotations
 
+import dataclasses
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -60,6 +62,8 @@ class FloquetResult:
         ``T`` [s].
     n_samples : int
         ``Nt`` exponentials in the product (samples of the Jacobians for Hill).
+    wall_s : float or None
+        Wall time of the analysis [s] (``None`` when the producer did not measure it).
     """
 
     multipliers: np.ndarray
@@ -69,6 +73,7 @@ class FloquetResult:
     monodromy: np.ndarray | None
     period: float
     n_samples: int
+    wall_s: float | None = None
 
 
 def classify_multipliers(
@@ -174,9 +179,10 @@ def floquet_from_jacobians(
     imag_tol: float = 1e-6,
 ) -> FloquetResult:
     """Floquet analysis from sampled force Jacobians (see :func:`monodromy_exponential`)."""
+    t0 = time.perf_counter()
     phi = monodromy_exponential(system, nl_dofs, jac_x, jac_v, period)
     return floquet_result(
-        np.linalg.eigvals(phi), phi, period, jac_x.shape[0], tol=tol, imag_tol=imag_tol
+        np.linalg.eigvals(phi), phi, period, jac_x.shape[0], tol=tol, imag_tol=imag_tol, started=t0
     )
 
 
@@ -188,9 +194,11 @@ def floquet_result(
     *,
     tol: float = 1e-6,
     imag_tol: float = 1e-6,
+    started: float | None = None,
 ) -> FloquetResult:
     """The :class:`FloquetResult` of ``multipliers`` (any order): sorted by decreasing
-    modulus, classified by :func:`classify_multipliers`."""
+    modulus, classified by :func:`classify_multipliers`; ``started`` is the
+    ``time.perf_counter()`` at the start of the analysis (its ``wall_s``)."""
     mu = np.asarray(multipliers)
     mu = mu[np.argsort(-np.abs(mu), kind="stable")]
     stable, bif = classify_multipliers(mu, tol, imag_tol)
@@ -202,6 +210,7 @@ def floquet_result(
         monodromy=monodromy,
         period=float(period),
         n_samples=int(n_samples),
+        wall_s=None if started is None else time.perf_counter() - started,
     )
 
 
@@ -239,6 +248,7 @@ def floquet_hbm(
     ForceEvaluationError
         If the force cannot be evaluated on the orbit.
     """
+    t0 = time.perf_counter()
     harmonics_nl = np.atleast_2d(np.asarray(harmonics_nl, dtype=float))
     nh = (harmonics_nl.shape[0] - 1) // 2
     e = synthesis_matrix(nh, sample_phases(n_samples))
@@ -246,6 +256,7 @@ def floquet_hbm(
     v = w * (e @ nabla_matrix(nh)) @ harmonics_nl
     f, jx, jv = nonlinear.evaluate(x, v)
     check_force_output(f, jx, jv, n_samples, harmonics_nl.shape[1])
-    return floquet_from_jacobians(
+    res = floquet_from_jacobians(
         system, nl_dofs, jx, jv, 2.0 * np.pi / w, tol=tol, imag_tol=imag_tol
     )
+    return dataclasses.replace(res, wall_s=time.perf_counter() - t0)

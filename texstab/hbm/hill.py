@@ -22,6 +22,8 @@ reduced ones), not the full rotor.
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import scipy.linalg as sla
 
@@ -148,6 +150,7 @@ def floquet_hill(
     FloquetResult
         With ``monodromy=None``.
     """
+    t0 = time.perf_counter()
     harmonics_nl = np.atleast_2d(np.asarray(harmonics_nl, dtype=float))
     nh_orbit = (harmonics_nl.shape[0] - 1) // 2
     padded = np.zeros((2 * max(nh_orbit, n_harmonics) + 1, harmonics_nl.shape[1]))
@@ -158,4 +161,6 @@ def floquet_hill(
     check_force_output(f, jx, jv, n_samples, harmonics_nl.shape[1])
     lam = hill_exponents(system, nl_dofs, jx, jv, w, n_harmonics)
     mu = np.exp(lam * (2.0 * np.pi / w))
-    return floquet_result(mu, None, 2.0 * np.pi / w, n_samples, tol=tol, imag_tol=imag_tol)
+    return floquet_result(
+        mu, None, 2.0 * np.pi / w, n_samples, tol=tol, imag_tol=imag_tol, started=t0
+    )

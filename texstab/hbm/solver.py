@@ -38,6 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg as sla
 
+from texstab._exports import deprecated_attributes
 from texstab.hbm.aft import aft
 from texstab.hbm.condensation import CondensedSystem, complex_to_real_blocks, condense
 from texstab.hbm.fourier import FourierBasis, from_complex
@@ -234,9 +235,14 @@ def linear_parameter_derivative(
     return d_lin.reshape(problem.shape) - from_complex(d_exc)
 
 
+@deprecated_attributes
 @dataclass(frozen=True, eq=False)
 class HBMResult:
-    """Outcome of :func:`solve_hbm` (scipy-style: check ``converged``, read ``message``).
+    """Outcome of :func:`solve_hbm` (scipy-style: check ``success``, read ``message``).
+
+    The field names are the result vocabulary of ``docs/results.md``; the old names
+    ``converged``, ``iterations``, ``n_force_evaluations``, ``time_total`` and
+    ``time_force`` are deprecated read-only aliases.
 
     Attributes
     ----------
@@ -248,12 +254,13 @@ class HBMResult:
     w : float
         Base angular frequency [rad/s].
     n_harmonics, n_samples : int
-    converged : bool
+    success : bool
+        The Newton iteration converged.
     message : str
         Why the iteration stopped.
-    iterations : int
+    nit : int
         Newton iterations done.
-    residual_norms : ndarray, shape (iterations + 1,)
+    residual_norms : ndarray, shape (nit + 1,)
         Relative scaled residual norm at each iterate (see module docstring).
     jacobian : ndarray or None, shape ((2Nh+1) nr, (2Nh+1) nr)
         ``dR/dX`` of the retained residual at the returned harmonics
@@ -262,9 +269,9 @@ class HBMResult:
         ``dR/dw`` at the returned harmonics.
     retained_dofs : ndarray of int, shape (nr,)
         DOFs that were unknowns (nonlinear DOFs if condensed, else all).
-    n_force_evaluations : int
+    nfev : int
         Calls of ``nonlinear.evaluate`` (each with ``Nt`` states).
-    time_total, time_force : float
+    wall_s, force_wall_s : float
         Wall time of the solve and of the AFT evaluations [s].
     """
 
@@ -274,16 +281,16 @@ class HBMResult:
     w: float
     n_harmonics: int
     n_samples: int
-    converged: bool
+    success: bool
     message: str
-    iterations: int
+    nit: int
     residual_norms: np.ndarray
     jacobian: np.ndarray | None
     d_residual_dw: np.ndarray | None
     retained_dofs: np.ndarray
-    n_force_evaluations: int
-    time_total: float
-    time_force: float
+    nfev: int
+    wall_s: float
+    force_wall_s: float
 
 
 def _initial_guess(problem: HBMProblem, x0: np.ndarray | None) -> np.ndarray:
@@ -403,16 +410,16 @@ def solve_hbm(
             w=problem.w,
             n_harmonics=n_harmonics,
             n_samples=n_samples,
-            converged=ok,
+            success=ok,
             message=msg,
-            iterations=it,
+            nit=it,
             residual_norms=np.asarray(norms),
             jacobian=None if res is None else res.jacobian,
             d_residual_dw=None if res is None else res.d_dw,
             retained_dofs=problem.condensed.retained,
-            n_force_evaluations=counters["n"],
-            time_total=time.perf_counter() - t_start,
-            time_force=counters["t"],
+            nfev=counters["n"],
+            wall_s=time.perf_counter() - t_start,
+            force_wall_s=counters["t"],
         )
 
     try:

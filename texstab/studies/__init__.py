@@ -2,8 +2,9 @@
 
 :func:`run_study_file` runs the ``study:`` section of a configuration file (what
 ``texstab sweep`` does) and :func:`run_study` a validated configuration; the rotor-level
-searches a study is made of are callable alone (:func:`threshold_search` for the
-minimum stable unbalance at one speed, :func:`continue_orbit` for a branch), and
+searches a study is made of are library functions of :mod:`texstab.system`
+(:func:`threshold_search` for the minimum stable unbalance at one speed,
+:func:`continue_orbit` for a branch; re-exported here), and
 :func:`run_tasks` runs any picklable function of a :class:`Task` on loky or Dask
 workers. Names are imported on first use (a worker imports only what its task needs).
 """
@@ -15,14 +16,14 @@ __getattr__, __dir__, __all__ = lazy_exports(
     {
         "BACKENDS": ".dispatch",
         "DEFAULT_BRACKET": ".points",
-        "BranchJob": ".branch",
+        "BranchJob": "texstab.system.continuation",
         "OperatingPointJob": ".points",
         "RunStats": ".dispatch",
         "StudyInterrupted": ".study_file",
         "StudyProgress": ".progress",
         "Task": ".dispatch",
-        "ThresholdJob": ".points",
-        "continue_orbit": ".branch",
+        "ThresholdJob": "texstab.system.threshold",
+        "continue_orbit": "texstab.system.continuation",
         "run_chains": ".dispatch",
         "run_study": ".runner",
         "run_study_file": ".study_file",
@@ -30,7 +31,7 @@ __getattr__, __dir__, __all__ = lazy_exports(
         "run_tasks": ".dispatch",
         "study_text": ".study_file",
         "texture_variants": ".runner",
-        "threshold_search": ".points",
+        "threshold_search": "texstab.system.threshold",
         "with_texture": ".runner",
     },
 )

@@ -1,12 +1,10 @@
-"""Continuation studies: the synchronous orbit followed in speed, unbalance or texture amplitude.
+"""Continuation studies: the tasks and the stored record of a branch per texture.
 
-For each texture of the study, the branch starts from the harmonic-balance
-solution at ``start`` and is continued by pseudo-arclength
-(:func:`texstab.hbm.continuation.continue_branch`) to ``stop``, with Floquet
-multipliers at every point (Craig-Bampton model, as for single points) and
-every change of stability located and classified (paper Fig. 4).  ``dR/dp``
-comes from central differences of the residual in the parameter (exact
-derivatives are used for the harmonics).
+For each texture of the study, the orbit is continued in speed, unbalance or
+texture amplitude by :func:`texstab.system.continuation.continue_orbit` (the
+rotor-level continuation, a library function; re-exported here with
+``BranchJob`` and ``period_doublings``) and stored with its located
+bifurcations and, at each flip, the period-doubled branch (paper Fig. 4).
 """
 
 from __future__ import annotations
@@ -16,169 +14,32 @@ import dataclasses
 import numpy as np
 
 from texstab.config import Config
-from texstab.hbm.branch_switch import PeriodDoubling, period_doubled_branch
-from texstab.hbm.continuation import (
-    BifurcationPoint,
-    Branch,
-    continue_branch,
-    hbm_parameter_evaluator,
-)
-from texstab.hbm.solver import build_problem
+from texstab.hbm.branch_switch import PeriodDoubling
 from texstab.store import PointRecord, point_key
 from texstab.studies.dispatch import Task
+from texstab.system.continuation import (
+    BranchJob,
+    _OrbitModel,
+    continue_orbit,
+    orbit_radii,
+    period_doublings,
+)
 from texstab.system.model import RotorBearingSystem
-from texstab.system.operating_point import floquet_system, orbit_floquet, solve_operating_point
 
+#: The former private name (kept importable for code written against it).
+_orbit = orbit_radii
 
-@dataclasses.dataclass(frozen=True)
-class BranchJob:
-    """Continue ``config``'s orbit in ``parameter`` from ``start`` to ``stop``."""
-
-    config: Config
-    parameter: str
-    start: float
-    stop: float
-    step: float
-    max_step: float
-    max_points: int
-    speed: float
-    unbalance: float | None
-    period_doubling: bool = True
-
-
-def _with_amplitude(cfg: Config, amplitude: float) -> Config:
-    bearings = tuple(
-        dataclasses.replace(b, texture=dataclasses.replace(b.texture, amplitude=amplitude))
-        for b in cfg.bearings
-    )
-    return dataclasses.replace(cfg, bearings=bearings)
-
-
-class _OrbitModel:
-    """Residual and Floquet stability of the orbit at base frequency Omega / subharmonic."""
-
-    def __init__(self, job: BranchJob) -> None:
-        self.job = job
-        self.base = RotorBearingSystem.from_config(job.config)
-        self.forces = self.base.forces(job.speed)
-        self.systems: dict[float, RotorBearingSystem] = {}
-
-    def state(self, p: float) -> tuple[RotorBearingSystem, float, float | None]:
-        job = self.job
-        if job.parameter == "speed":
-            return self.base, p, job.unbalance
-        if job.parameter == "unbalance":
-            return self.base, job.speed, p
-        if p not in self.systems:
-            if len(self.systems) > 8:
-                self.systems.clear()
-            self.systems[p] = RotorBearingSystem.from_config(_with_amplitude(job.config, p))
-        return self.systems[p], job.speed, job.unbalance
-
-    def _forces(self, system: RotorBearingSystem, speed: float):
-        f = self.forces if system is self.base else system.forces(speed)
-        f.speed = speed
-        return f
-
-    def evaluate(self, subharmonic: int = 1):
-        settings = self.job.config.solver
-        nh, nt = subharmonic * settings.harmonics, subharmonic * settings.samples
-
-        def problem_at(p: float):
-            system, speed, unbalance = self.state(p)
-            return build_problem(
-                system.linear(speed),
-                system.excitation(speed, unbalance, subharmonic),
-                self._forces(system, speed),
-                speed / subharmonic,
-                nh,
-                nt,
-                nl_dofs=system.nl_dofs,
-            )
-
-        return hbm_parameter_evaluator(problem_at)
-
-    def stability(self, subharmonic: int = 1):
-        settings = self.job.config.solver
-        nh = subharmonic * settings.harmonics
-        n_floquet = subharmonic * (settings.floquet_samples or settings.samples)
-
-        def stability(x: np.ndarray, p: float):
-            system, speed, _ = self.state(p)
-            model, dofs = floquet_system(system, system.linear(speed), settings.floquet_modes)
-            res = orbit_floquet(
-                model,
-                self._forces(system, speed),
-                dofs,
-                x.reshape(2 * nh + 1, -1),
-                speed / subharmonic,
-                n_floquet,
-                settings.stability_tolerance,
-            )
-            return res.multipliers, res.spectral_radius, res.stable, res.bifurcation
-
-        return stability
-
-    def options(self) -> dict:
-        """Step, bounds and tolerance of the continuation (scaled by the parameter range)."""
-        job = self.job
-        p_scale = abs(job.stop - job.start)
-        return dict(
-            ds=job.step / p_scale,
-            ds_max=job.max_step / p_scale,
-            ds_min=1e-6,
-            p_min=min(job.start, job.stop),
-            p_max=max(job.start, job.stop),
-            max_points=job.max_points,
-            p_scale=p_scale,
-            tol=1e-9,
-        )
-
-
-def continue_orbit(job: BranchJob) -> Branch:
-    """The continued branch (harmonics of the bearing DOFs, condensed layout)."""
-    model = _OrbitModel(job)
-    system0, speed0, unbalance0 = model.state(job.start)
-    first = solve_operating_point(system0, speed0, unbalance0, job.config.solver, stability=False)
-    if not first.ok:
-        raise RuntimeError(f"no orbit at the start of the branch: {first.failure}")
-    x0 = first.harmonics[:, system0.nl_dofs].ravel()
-    return continue_branch(
-        model.evaluate(),
-        x0,
-        job.start,
-        stability=model.stability(),
-        direction=1.0 if job.stop > job.start else -1.0,
-        **model.options(),
-    )
-
-
-def period_doublings(
-    job: BranchJob, primary: Branch, flips: list[BifurcationPoint] | None = None
-) -> list[PeriodDoubling]:
-    """The period-doubled branch (base Omega/2) born at each located flip of ``primary``
-    (or at ``flips``).
-
-    Each is continued within the study's parameter range and point budget, with
-    its own Floquet multipliers and bifurcations; its direction and stability give
-    the flip's criticality (:mod:`texstab.hbm.branch_switch`).
-    """
-    model = _OrbitModel(job)
-    out = []
-    for flip in primary.bifurcations if flips is None else flips:
-        if flip.kind != "flip":
-            continue
-        out.append(
-            period_doubled_branch(
-                primary,
-                flip,
-                model.evaluate(2),
-                job.config.solver.harmonics,
-                stability=model.stability(2),
-                **model.options(),
-            )
-        )
-    return out
+#: Re-exported: the rotor-level continuation lives in :mod:`texstab.system.continuation`.
+__all__ = [
+    "BranchJob",
+    "_OrbitModel",
+    "_orbit",
+    "branch_record",
+    "branch_tasks",
+    "continue_orbit",
+    "orbit_radii",
+    "period_doublings",
+]
 
 
 def branch_tasks(cfg: Config) -> list[Task]:
@@ -209,30 +70,11 @@ def branch_tasks(cfg: Config) -> list[Task]:
     return tasks
 
 
-def _orbit(harmonics: np.ndarray, clear: np.ndarray, samples: int = 128) -> np.ndarray:
-    """Vibration about the mean, max over ``samples`` phases of ``|u - u0|`` per bearing, / C.
-
-    ``harmonics`` (m, 2Nh+1, 4 nb) on the bearing DOFs; returns (m, nb).
-    """
-    nh = (harmonics.shape[1] - 1) // 2
-    phases = np.linspace(0, 2 * np.pi, samples + 1)[:-1]
-    k = np.arange(1, nh + 1)
-    cos, sin = np.cos(np.outer(phases, k)), np.sin(np.outer(phases, k))
-    orbit = np.zeros((harmonics.shape[0], clear.size))
-    for b in range(clear.size):
-        pair = slice(4 * b, 4 * b + 2)
-        u = np.einsum("tk,mka->mta", cos, harmonics[:, 1::2, pair]) + np.einsum(
-            "tk,mka->mta", sin, harmonics[:, 2::2, pair]
-        )
-        orbit[:, b] = np.hypot(u[..., 0], u[..., 1]).max(axis=1) / clear[b]
-    return orbit
-
-
 def _doubling_data(j: int, pd: PeriodDoubling, nh: int, clear: np.ndarray):
     """Arrays, strings and scalars of the ``j``-th period-doubled branch."""
     d = pd.branch
     harm = d.X.reshape(d.n_points, 2 * (2 * nh) + 1, -1)
-    orbit = _orbit(harm, clear, 256)  # the same sampling in time: twice the period
+    orbit = orbit_radii(harm, clear, 256)  # the same sampling in time: twice the period
     pre = f"doubled_{j}_"
     arrays = {
         pre + "parameter": d.p,
@@ -247,7 +89,7 @@ def _doubling_data(j: int, pd: PeriodDoubling, nh: int, clear: np.ndarray):
             pre + "spectral_radius": np.asarray(d.spectral_radius, dtype=float),
         }
     strings = {
-        pre + "reason": d.reason,
+        pre + "reason": d.message,
         pre + "bifurcation_kinds": ",".join(b.kind for b in d.bifurcations),
         pre + "criticality": pd.criticality,
     }
@@ -283,7 +125,7 @@ def branch_record(task: Task) -> PointRecord:
     nh = job.config.solver.harmonics
     harm = branch.X.reshape(branch.n_points, 2 * nh + 1, -1)
     clear = np.array([f.clearance for f in system.films])
-    orbit = _orbit(harm, clear)
+    orbit = orbit_radii(harm, clear)
     arrays = {
         "parameter": branch.p,
         "harmonics": branch.X,
@@ -304,13 +146,13 @@ def branch_record(task: Task) -> PointRecord:
         arrays["bifurcation_multipliers"] = np.array([b.multipliers for b in bif], dtype=complex)
     strings = {
         "parameter": job.parameter,
-        "reason": branch.reason,
+        "reason": branch.message,  # the stored keys keep their names
         "bifurcation_kinds": ",".join(b.kind for b in bif),
         "fold_parameters": ",".join(repr(f.p) for f in branch.folds),
     }
     scalars = {
         "n_points": float(branch.n_points),
-        "n_evaluations": float(branch.n_evaluations),
+        "n_evaluations": float(branch.nfev),
         "speed_rad_s": job.speed,
     }
     if job.period_doubling and any(b.kind == "flip" for b in bif):
@@ -334,7 +176,7 @@ def branch_record(task: Task) -> PointRecord:
         index=task.index,
         params=dict(task.params),
         status=status,
-        reason="" if branch.success else f"branch ended early: {branch.reason}",
+        reason="" if branch.success else f"branch ended early: {branch.message}",
         scalars=scalars,
         strings=strings,
         arrays=arrays,

@@ -10,16 +10,28 @@ are records with a reason, never exceptions.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
 from texstab.config import Config
-from texstab.hbm.threshold import Outcome, ThresholdResult, find_threshold
 from texstab.store import PointRecord
 from texstab.studies.dispatch import Task
 from texstab.system.model import RotorBearingSystem
 from texstab.system.operating_point import OperatingPoint, solve_operating_point
+from texstab.system.threshold import ThresholdJob, threshold_search
+
+#: Re-exported: the rotor-level search lives in :mod:`texstab.system.threshold`.
+__all__ = [
+    "DEFAULT_BRACKET",
+    "OperatingPointJob",
+    "ThresholdJob",
+    "operating_point_record",
+    "point_arrays",
+    "point_scalars",
+    "point_strings",
+    "threshold_record",
+    "threshold_search",
+]
 
 #: Default first bracket of a threshold search (kg m): 0.1 to 2 g mm.
 DEFAULT_BRACKET = (1.0e-7, 2.0e-6)
@@ -37,10 +49,11 @@ def point_arrays(op: OperatingPoint, prefix: str = "") -> dict[str, np.ndarray]:
 
 def point_scalars(op: OperatingPoint, prefix: str = "") -> dict[str, float]:
     """Scalars of an operating point: amplitudes, spectral radius, cost (no NaN)."""
-    out = {f"{prefix}{k}": float(v) for k, v in op.amplitudes.items()}
-    out[f"{prefix}iterations"] = float(op.iterations)
+    flat = op.amplitudes.flat() if op.amplitudes is not None else {}
+    out = {f"{prefix}{k}": float(v) for k, v in flat.items()}
+    out[f"{prefix}iterations"] = float(op.nit)  # the stored key keeps its name
     out[f"{prefix}n_film_solves"] = float(op.n_film_solves)
-    if op.ok and op.stable is not None:
+    if op.success and op.stable is not None:
         out[f"{prefix}spectral_radius"] = float(op.spectral_radius)
     return out
 
@@ -48,7 +61,7 @@ def point_scalars(op: OperatingPoint, prefix: str = "") -> dict[str, float]:
 def point_strings(op: OperatingPoint, prefix: str = "") -> dict[str, str]:
     return {
         f"{prefix}stable": {True: "stable", False: "unstable", None: "unknown"}[op.stable],
-        f"{prefix}critical_type": op.critical_type or "",
+        f"{prefix}critical_type": op.bifurcation or "",  # the stored key keeps its name
     }
 
 
@@ -68,13 +81,13 @@ def operating_point_record(task: Task) -> PointRecord:
     scalars = point_scalars(op) | {"speed_rad_s": job.speed}
     if job.unbalance is not None:
         scalars["unbalance_kg_m"] = job.unbalance
-    if not op.ok:
+    if not op.success:
         return PointRecord(
             key=task.key,
             index=task.index,
             params=dict(task.params),
             status="failed",
-            reason=op.failure,
+            reason=op.message,
             scalars=scalars,
             arrays=point_arrays(op),
             wall_s=op.wall_s,
@@ -90,50 +103,6 @@ def operating_point_record(task: Task) -> PointRecord:
     )
 
 
-@dataclass(frozen=True)
-class ThresholdJob:
-    """Minimum unbalance for a stable orbit of ``config`` at ``speed``.
-
-    ``bracket`` (kg m) starts the search (expanded if needed); ``warm`` are the
-    bearing-DOF harmonics of a neighbouring boundary orbit to start Newton from.
-    """
-
-    config: Config
-    speed: float
-    bracket: tuple[float, float]
-    tolerance: float
-    method: str
-    warm: np.ndarray | None = None
-
-
-def threshold_search(job: ThresholdJob) -> tuple[ThresholdResult, dict[float, OperatingPoint]]:
-    """Run the search; also return every operating point evaluated (by unbalance)."""
-    system = RotorBearingSystem.from_config(job.config)
-    solved: dict[float, OperatingPoint] = {}
-
-    def evaluate(u: float, warm: Any) -> Outcome:
-        op = solve_operating_point(system, job.speed, u, initial=warm)
-        if not op.ok and warm is not None:  # a poor warm start: retry from the centred journal
-            op = solve_operating_point(system, job.speed, u)
-        solved[u] = op
-        if not op.ok:
-            return Outcome(spectral_radius=None, ok=False, reason=op.failure)
-        return Outcome(
-            spectral_radius=op.spectral_radius, ok=True, payload=op.harmonics[:, system.nl_dofs]
-        )
-
-    method = {"dichotomy": "bisection", "illinois": "illinois"}[job.method]
-    result = find_threshold(
-        evaluate,
-        bracket=job.bracket,
-        warm_payload=job.warm,
-        method=method,
-        rtol=job.tolerance,
-        stability_tol=job.config.solver.stability_tolerance,
-    )
-    return result, solved
-
-
 def threshold_record(task: Task) -> PointRecord:
     job: ThresholdJob = task.payload
     result, solved = threshold_search(job)
@@ -144,22 +113,22 @@ def threshold_record(task: Task) -> PointRecord:
     arrays = {
         "evaluated_unbalance": u,
         "evaluated_spectral_radius": rho,
-        "evaluated_ok": np.array([e.ok for e in result.evaluations]),
+        "evaluated_ok": np.array([e.success for e in result.evaluations]),
     }
-    scalars = {"speed_rad_s": job.speed, "n_solves": float(result.n_evaluations)}
+    scalars = {"speed_rad_s": job.speed, "n_solves": float(result.nfev)}
     strings = {
         "search_status": result.status,
         "method": job.method,
         "non_monotone": "yes" if result.non_monotone else "no",
     }
     params = dict(task.params)
-    if not result.converged or result.threshold is None:
+    if not result.success or result.threshold is None:
         return PointRecord(
             key=task.key,
             index=task.index,
             params=params,
             status="failed",
-            reason=f"no threshold: {result.status}: {result.reason}",
+            reason=f"no threshold: {result.status}: {result.message}",
             scalars=scalars,
             strings=strings,
             arrays=arrays,
@@ -168,9 +137,9 @@ def threshold_record(task: Task) -> PointRecord:
     boundary, below = solved[hi], solved[lo]
     scalars |= {"threshold_kg_m": hi, "lower_bound_kg_m": lo}
     scalars |= point_scalars(boundary, "boundary_")
-    if below.ok and below.stable is False:
+    if below.success and below.stable is False:
         scalars["below_spectral_radius"] = float(below.spectral_radius)
-    strings["bifurcation"] = below.critical_type or ""
+    strings["bifurcation"] = below.bifurcation or ""
     arrays |= point_arrays(boundary, "boundary_")
     if below.multipliers.size:
         arrays["below_multipliers"] = np.asarray(below.multipliers, dtype=complex)

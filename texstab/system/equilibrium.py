@@ -89,7 +89,7 @@ def static_equilibrium(
         tol=tol,
         max_iter=max_iter,
     )
-    if not r.converged:
+    if not r.success:
         raise EquilibriumError(f"no static equilibrium at {speed:g} rad/s: {r.message}")
     x = r.harmonics[0]
     journal = r.harmonics_nl[0].reshape(-1, 4)

@@ -230,8 +230,8 @@ def threshold_speed(
 
     def margin(speed: float) -> float:
         op = solve_operating_point(system, speed, unbalance, initial=guess[0])
-        if not op.ok:
-            raise RuntimeError(f"no synchronous orbit at {speed:.6g} rad/s: {op.failure}")
+        if not op.success:
+            raise RuntimeError(f"no synchronous orbit at {speed:.6g} rad/s: {op.message}")
         guess[0] = op.harmonics
         cache[speed] = op.harmonics
         return op.spectral_radius - 1.0

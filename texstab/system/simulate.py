@@ -34,6 +34,7 @@ from typing import Literal
 import numpy as np
 import scipy.linalg as sla
 
+from texstab._exports import deprecated_attributes
 from texstab.film.errors import FilmContactError
 from texstab.hbm.fourier import nabla_matrix, synthesis_matrix
 from texstab.system.equilibrium import EquilibriumError, static_equilibrium
@@ -43,9 +44,13 @@ from texstab.system.operating_point import solve_operating_point
 from texstab.system.profile import ConstantSpeed, SpeedRamp
 
 
+@deprecated_attributes
 @dataclass(frozen=True, eq=False)
 class Simulation:
     """A time history (SI units).
+
+    ``success``/``message`` as every result (docs/results.md); ``ok``/``failure`` are
+    deprecated read-only aliases.
 
     Attributes:
         speed, unbalance: operating point (rad/s, kg m).
@@ -53,7 +58,7 @@ class Simulation:
         bearings: (n, nb, 4) bearing DOFs ``(ux, uy, sx, sy)``.
         disks: (n, nd, 2) disk centre displacements ``(ux, uy)``.
         poincare: (r + 1, nb, 2) bearing ``(ux, uy)`` once per revolution (t = k T).
-        failure: '' if the run completed, else why and when it stopped.
+        message: '' if the run completed (``success``), else why and when it stopped.
         speeds, angles: (n,) spin speed (rad/s) and spin angle (rad) at ``t`` (a ramp
             has ``steps_per_revolution`` steps per revolution at its highest speed; the
             per-revolution methods below assume a constant speed).
@@ -68,7 +73,7 @@ class Simulation:
     bearings: np.ndarray
     disks: np.ndarray
     poincare: np.ndarray
-    failure: str
+    message: str
     newton_iterations: np.ndarray
     n_film_solves: int
     wall_s: float
@@ -79,9 +84,9 @@ class Simulation:
     final_state: tuple[np.ndarray, np.ndarray] | None = None
 
     @property
-    def ok(self) -> bool:
-        """The run completed all its revolutions (``failure`` is empty)."""
-        return not self.failure
+    def success(self) -> bool:
+        """The run completed all its revolutions (``message`` is empty)."""
+        return not self.message
 
     def last_revolution_amplitude(self, bearing: int = 0) -> float:
         """max |u - mean u| / C over the last revolution at a bearing (the HBM ``orbit_*``)."""
@@ -128,8 +133,8 @@ def initial_state(
     if start == "equilibrium":
         return static_equilibrium(system, speed).displacement.copy(), np.zeros(system.rotor.n_dof)
     op = solve_operating_point(system, speed, unbalance, stability=False)
-    if not op.ok:
-        raise EquilibriumError(f"cannot start from the HBM orbit: {op.failure}")
+    if not op.success:
+        raise EquilibriumError(f"cannot start from the HBM orbit: {op.message}")
     nh = (op.harmonics.shape[0] - 1) // 2
     e0 = synthesis_matrix(nh, np.zeros(1))
     x0 = (e0 @ op.harmonics)[0]
@@ -470,7 +475,7 @@ def simulate(
         bearings=hist_b,
         disks=hist_d,
         poincare=poincare,
-        failure=run.failure,
+        message=run.failure,
         newton_iterations=run.newton_iterations,
         n_film_solves=run.n_force_calls * nb,
         wall_s=time.perf_counter() - t0,
