@@ -8,7 +8,7 @@ built-in reference rotor (Rebufa et al. 2016), SI units throughout::
     texstab.configure_process()                       # optional: the command's speed settings
     system = texstab.RotorBearingSystem.from_config(texstab.load_config())
     op = texstab.solve_operating_point(system, speed=2500.0, unbalance=1e-6)  # rad/s, kg m
-    print(op.stable, op.spectral_radius, op.amplitudes)
+    print(op.success, op.stable, op.spectral_radius, op.amplitudes.orbit_max)
 
 Main entry points (each also in its sub-package; the full list with one line each is
 ``docs/api.md``):
@@ -26,6 +26,10 @@ Main entry points (each also in its sub-package; the full list with one line eac
 * figures (from plain arrays or a store; matplotlib figures returned, never shown):
   :func:`orbit_figure`, :func:`campbell_figure`, :func:`design_chart_figure`,
   :func:`threshold_figure`, :func:`plot_store`, ...
+
+Every result has ``success``, ``message`` and ``wall_s`` (and ``status``, ``nit``,
+``bifurcation`` where they apply; ``docs/results.md``): check ``success``, read
+``message``; a failed point is a result, never an exception.
 
 Importing texstab changes nothing in the process; :func:`configure_process` applies the
 single-threaded BLAS and heap settings the ``texstab`` command runs with. Names are
