@@ -11,12 +11,10 @@ from rich.table import Table
 
 from texstab.config import Config, ConfigError, build_config, load_source
 from texstab.config.source import apply_override
-from texstab.film.bearing import FilmBearing
-from texstab.film.characteristics import BearingCharacteristics, characteristics_at, equilibrium
+from texstab.film.characteristics import BearingCharacteristics
 from texstab.film.coefficients import coefficients_over_speed
 from texstab.film.errors import FilmContactError, FilmConvergenceError
-from texstab.film.jfo import solve_jfo
-from texstab.film.reynolds import min_plain_film
+from texstab.film.steady import bearing_characteristics, design_chart
 from texstab.plots.bearing import design_chart_figure, pressure_figure
 from texstab.plots.campbell import save
 from texstab.system.build import film_bearing
@@ -24,11 +22,6 @@ from texstab.system.build import film_bearing
 from .common import Quantity, config_label, console, emit_json, set_option
 
 COEFFICIENTS = ("Kxx", "Kxy", "Kyx", "Kyy", "Cxx", "Cxy", "Cyx", "Cyy")
-JFO_NO_DAMPING = (
-    "not available with jfo: the steady mass-conserving model has no squeeze term "
-    "(it needs the transient density equation)"
-)
-JFO_STIFFNESS = "jfo (central finite differences of the JFO force, step 1e-5 C)"
 
 HELP = """Steady characteristics of one journal bearing of the configuration.
 
@@ -136,123 +129,13 @@ def _load(
         raise
 
 
-def _position(eps_mid: float, angle: float, edges: tuple[float, float] | None, bearing) -> Any:
-    c = bearing.clearance
-    u = eps_mid * c * np.array([np.cos(angle), np.sin(angle)])
-    s = np.zeros(2)
-    if edges is not None:
-        s = (edges[1] - edges[0]) * c / bearing.length * np.array([np.cos(angle), np.sin(angle)])
-    return np.array([u[0], u[1], s[0], s[1]])
-
-
-def _jfo_force(bearing: FilmBearing, q: np.ndarray, omega: float, active=None):
-    sol = solve_jfo(bearing, q, omega, active)
-    if not sol.converged:
-        raise FilmConvergenceError(f"JFO film: {sol.message}")
-    return sol
-
-
-def _film_force(bearing, q, omega, model: str) -> np.ndarray:
-    if model == "jfo":
-        return _jfo_force(bearing, q, omega).force
-    return bearing.force(q, np.zeros(4), omega)
-
-
-def _attitude_deg(q: np.ndarray, force: np.ndarray, omega: float) -> float:
-    w = -force[:2]
-    att = np.sign(omega) * (np.arctan2(q[1], q[0]) - np.arctan2(w[1], w[0]))
-    return float(np.degrees((att + np.pi) % (2 * np.pi) - np.pi))
-
-
-def _vertical_angle(bearing, eps, edges, omega, model, tol=1e-7, max_iter=8) -> float:
-    """Line-of-centres angle (rad) at which the film load is vertical (along -y).
-
-    Starting at -90 deg, the journal is turned by the angle between the film load and the
-    vertical until they agree to ``tol`` rad (one solve per turn; the load direction
-    depends on the angle only through the grid, so two or three turns suffice).
-    """
-    angle = -0.5 * np.pi
-    for _ in range(max_iter):
-        f = _film_force(bearing, _position(eps, angle, edges, bearing), omega, model)
-        miss = (np.arctan2(-f[1], -f[0]) + 0.5 * np.pi + np.pi) % (2 * np.pi) - np.pi
-        angle -= miss
-        if abs(miss) < tol:
-            break
-    return float(angle)
-
-
-def _jfo_equilibrium(bearing, load, omega, q0, tol=1e-9, max_iter=40) -> np.ndarray:
-    """Newton on the JFO force with a forward-difference Jacobian (no exact one exists)."""
-    u = np.array(q0[:2], dtype=float)
-    w = float(np.hypot(*load))
-    h = 1e-6 * bearing.clearance
-    emax = 1.0 - bearing.texture.contact_gap
-    for _ in range(max_iter):
-        q = np.array([u[0], u[1], 0.0, 0.0])
-        sol = _jfo_force(bearing, q, omega)
-        r = sol.force[:2] + load
-        if np.hypot(*r) <= tol * w:
-            return q
-        J = np.empty((2, 2))
-        for j in range(2):
-            dq = q.copy()
-            dq[j] += h
-            J[:, j] = (_jfo_force(bearing, dq, omega, sol.active).force[:2] - sol.force[:2]) / h
-        du = np.linalg.solve(J, -r)
-        lam = 1.0
-        while np.hypot(*(u + lam * du)) / bearing.clearance >= 0.5 * (1.0 + emax) * emax:
-            lam *= 0.5
-            if lam < 1e-6:
-                raise FilmConvergenceError("JFO bearing equilibrium: the load is not carried")
-        u = u + lam * du
-    raise FilmConvergenceError(f"JFO bearing equilibrium not found in {max_iter} Newton steps")
-
-
-def _jfo_stiffness(bearing, q, omega, sol) -> np.ndarray:
-    """``-dF/dq`` (4, 4) of the JFO force by central differences."""
-    k = np.empty((4, 4))
-    scale = np.array([1.0, 1.0, 1.0 / bearing.length, 1.0 / bearing.length])
-    for j in range(4):
-        h = 1e-5 * bearing.clearance * scale[j]
-        dq = np.zeros(4)
-        dq[j] = h
-        fp = _jfo_force(bearing, q + dq, omega, sol.active).force
-        fm = _jfo_force(bearing, q - dq, omega, sol.active).force
-        k[:, j] = -(fp - fm) / (2 * h)
-    return k
-
-
 def _matrix(m: np.ndarray | None) -> Any:
     return None if m is None else np.asarray(m).tolist()
 
 
-def _dimensionless(k, d, bearing, omega, w) -> dict[str, Any]:
-    c = bearing.clearance
-    kd = np.asarray(k) * c / w
-    dd = None if d is None else np.asarray(d) * c * abs(omega) / w
-    names = dict(zip(COEFFICIENTS[:4], kd.ravel().tolist(), strict=True))
-    names.update(
-        dict(zip(COEFFICIENTS[4:], [None] * 4 if dd is None else dd.ravel().tolist(), strict=True))
-    )
-    return {
-        "stiffness_dimensionless": kd.tolist(),
-        "damping_dimensionless": _matrix(dd),
-        "coefficients_dimensionless": names,
-    }
-
-
-def _require_load(load: float, bearing: FilmBearing, omega: float) -> None:
-    """Per-load quantities (S, attitude, K C/W) need a load above round-off."""
-    if not load > 1e-9 * bearing.force_scale(omega):
-        raise FilmConvergenceError(
-            f"the film carries no load here ({load:.3g} N, below round-off of the force "
-            f"scale P R L = {bearing.force_scale(omega):.3g} N): the journal is centred"
-        )
-
-
-def _from_characteristics(ch: BearingCharacteristics, bearing, omega) -> dict[str, Any]:
-    _require_load(ch.load_magnitude, bearing, omega)
-    out = {
+def _point(ch: BearingCharacteristics) -> dict[str, Any]:
+    """The JSON object of one point (keys as in HELP)."""
+    out: dict[str, Any] = {
         "eccentricity": ch.eccentricity,
         "position_angle_deg": ch.position_angle_deg,
         "attitude_deg": ch.attitude_deg,
@@ -267,113 +150,28 @@ def _from_characteristics(ch: BearingCharacteristics, bearing, omega) -> dict[st
         "p_max_zeta": ch.p_max_zeta,
         "cavitated_fraction": ch.cavitated_fraction,
         "friction_torque_N_m": ch.friction_torque,
-        "petroff_torque_N_m": ch.petroff_torque,
-        "friction_coefficient": ch.friction_coefficient,
-        "side_flow_m3_s": ch.side_flow,
-        "stiffness_N_m": ch.stiffness.tolist(),
-        "damping_N_s_m": ch.damping.tolist(),
     }
-    out.update(_dimensionless(ch.stiffness, ch.damping, bearing, omega, ch.load_magnitude))
+    if ch.edge_eccentricities is None:
+        out["petroff_torque_N_m"] = ch.petroff_torque
+    out["friction_coefficient"] = ch.friction_coefficient
+    out["side_flow_m3_s"] = ch.side_flow
+    if ch.edge_eccentricities is not None:  # the tilted journal's keys, in their order
+        out["petroff_torque_N_m"] = ch.petroff_torque
+        out["edge_eccentricities"] = list(ch.edge_eccentricities)
+        out["moment_N_m"] = ch.moment.tolist()
+        out["stiffness_full_N_m"] = ch.stiffness_full.tolist()
+        out["damping_full"] = _matrix(ch.damping_full)
+    out["stiffness_N_m"] = ch.stiffness.tolist()
+    out["damping_N_s_m"] = _matrix(ch.damping)
+    kd, dd = ch.stiffness_dimensionless, ch.damping_dimensionless
+    names = dict(zip(COEFFICIENTS[:4], kd.ravel().tolist(), strict=True))
+    dvals = [None] * 4 if dd is None else dd.ravel().tolist()
+    names.update(dict(zip(COEFFICIENTS[4:], dvals, strict=True)))
+    out["stiffness_dimensionless"] = kd.tolist()
+    out["damping_dimensionless"] = _matrix(dd)
+    out["coefficients_dimensionless"] = names
+    out["sources"] = dict(ch.sources)
     return out
-
-
-def _field_outputs(bearing, q, omega, force, pressure, cavitated) -> dict[str, Any]:
-    """Outputs computed here from a film force and pressure (JFO or tilted journal)."""
-    m = bearing.mesh
-    w = -force[:2]
-    wmag = float(np.hypot(*w))
-    _require_load(wmag, bearing, omega)
-    r, length, c = bearing.radius, bearing.length, bearing.clearance
-    P = bearing.pressure_scale(omega)
-    kmax = np.unravel_index(int(np.argmax(pressure)), pressure.shape)
-    area = m.weights[1:-1]
-    e = bearing.eccentricity_state(q)
-    return {
-        "eccentricity": float(np.hypot(q[0], q[1]) / c),
-        "position_angle_deg": float(np.degrees(np.arctan2(q[1], q[0]))),
-        "attitude_deg": _attitude_deg(q, force, omega),
-        "load_N": wmag,
-        "load_vector_N": w.tolist(),
-        "sommerfeld": float(
-            bearing.viscosity * abs(omega) / (2 * np.pi) / (wmag / (2 * r * length)) * (r / c) ** 2
-        ),
-        "h_min": float(min_plain_film(e)),
-        "h_min_m": float(min_plain_film(e) * c),
-        "p_max_Pa": float(P * pressure[kmax]),
-        "p_max_gauge_Pa": float(P * pressure[kmax] + bearing.p_cavitation),
-        "p_max_theta_deg": float(np.degrees(m.theta[kmax[1]])),
-        "p_max_zeta": float(m.zeta[kmax[0]]),
-        "cavitated_fraction": float(np.sum(area * cavitated) / np.sum(m.weights)),
-    }
-
-
-def evaluate(
-    bearing: FilmBearing,
-    q: np.ndarray,
-    omega: float,
-    model: str,
-    edges: tuple[float, float] | None = None,
-) -> tuple[dict[str, Any], np.ndarray, np.ndarray]:
-    """All outputs at journal state ``q``, the pressure (M+1, N) in units of P and the
-    cavitated interior mask (M-1, N)."""
-    zero = np.zeros(4)
-    if model == "reynolds" and edges is None:
-        ch = characteristics_at(bearing, q, omega)
-        out = _from_characteristics(ch, bearing, omega)
-        out["sources"] = {"all": "reynolds (Swift-Stieber LCP); exact film Jacobian"}
-        return out, ch.solution.pressure, ~ch.solution.active
-    if model == "reynolds":
-        f, jq, jd, act = bearing.force_and_jacobian(q, zero, omega)
-        sol = bearing.solve(q, zero, omega, act)
-        k4, d4 = -jq, -jd
-        pressure, cav = sol.pressure, ~sol.active
-        sources = {"all but friction and side flow": "reynolds (Swift-Stieber LCP)"}
-    else:
-        sol = _jfo_force(bearing, q, omega)
-        f, pressure, cav = sol.force, sol.pressure, ~sol.active
-        k4, d4 = _jfo_stiffness(bearing, q, omega, sol), None
-        sources = {
-            "load, attitude, sommerfeld, pressure, cavitated_fraction": "jfo (mass-conserving)",
-            "stiffness": JFO_STIFFNESS,
-            "damping": JFO_NO_DAMPING,
-        }
-    out = _field_outputs(bearing, q, omega, f, pressure, cav)
-    if edges is None:  # aligned JFO journal: friction and side flow of the Reynolds film
-        ch = characteristics_at(bearing, q, omega)
-        for key, value in (
-            ("friction_torque_N_m", ch.friction_torque),
-            ("petroff_torque_N_m", ch.petroff_torque),
-            ("friction_coefficient", ch.friction_torque / (out["load_N"] * bearing.radius)),
-            ("side_flow_m3_s", ch.side_flow),
-        ):
-            out[key] = value
-        sources["friction_torque_N_m, side_flow_m3_s"] = (
-            "reynolds film at the same journal position (friction coefficient with the jfo load)"
-        )
-    else:
-        for key in ("friction_torque_N_m", "friction_coefficient", "side_flow_m3_s"):
-            out[key] = None
-        out["petroff_torque_N_m"] = (
-            2
-            * np.pi
-            * bearing.viscosity
-            * abs(omega)
-            * (bearing.radius**3 * bearing.length / bearing.clearance)
-        )
-        sources["friction_torque_N_m, friction_coefficient, side_flow_m3_s"] = (
-            "not available for a tilted journal (aligned characteristics only)"
-        )
-        out["edge_eccentricities"] = list(edges)
-        out["moment_N_m"] = f[2:].tolist()
-        out["stiffness_full_N_m"] = k4.tolist()
-        out["damping_full"] = _matrix(d4)
-    k2 = k4[:2, :2]
-    d2 = None if d4 is None else d4[:2, :2]
-    out["stiffness_N_m"] = k2.tolist()
-    out["damping_N_s_m"] = _matrix(d2)
-    out.update(_dimensionless(k2, d2, bearing, omega, out["load_N"]))
-    out["sources"] = sources
-    return out, pressure, cav
 
 
 def _check_finite(data: Any, what: str) -> None:
@@ -538,30 +336,22 @@ def bearing(
         )
         return
     option = chosen[0]
+    edges = _pair(tilt, "--tilt") if tilt is not None else None
+    if load is not None and not load > 0:
+        raise click.BadParameter("must be positive", param_hint="--load")
+    if eccentricity is not None and not 0.0 < eccentricity < 1.0:
+        raise click.BadParameter("must lie in (0, 1)", param_hint="--eccentricity")
     try:
-        edges = _pair(tilt, "--tilt") if tilt is not None else None
-        if load is not None:
-            if not load > 0:
-                raise click.BadParameter("must be positive", param_hint="--load")
-            w = np.array([0.0, -load])
-            q = equilibrium(film, w, omega)
-            if model == "jfo":
-                q = _jfo_equilibrium(film, w, omega, q)
-        else:
-            if eccentricity is not None and not 0.0 < eccentricity < 1.0:
-                raise click.BadParameter("must lie in (0, 1)", param_hint="--eccentricity")
-            eps = eccentricity if edges is None else 0.5 * (edges[0] + edges[1])
-            if attitude is not None:
-                angle = np.radians(attitude) - 0.5 * np.pi
-            else:
-                angle = _vertical_angle(film, eps, edges, omega, model)
-            q = _position(eps, angle, edges, film)
-        point, pressure, cav = evaluate(film, q, omega, model, edges)
+        ch = bearing_characteristics(
+            film, omega, eccentricity=eccentricity, load=load, tilt=edges,
+            attitude_deg=attitude, cavitation=model,
+        )
     except (FilmContactError, FilmConvergenceError) as err:
         raise _fail(option, err) from None
+    point = _point(ch)
     _check_finite(point, option)
     if plot:
-        _pressure_plot(film, pressure, cav, omega, label, plot)
+        _pressure_plot(film, ch.solution.pressure, ~ch.solution.active, omega, label, plot)
     if as_json:
         emit_json({**head, **point})
         return
@@ -660,15 +450,12 @@ def _pressure_plot(film, pressure, cav, omega, label, plot) -> None:
 
 
 def _sweep(film, values, omega, model, head, label, as_json, plot) -> None:
-    points = []
-    for eps in values:
-        try:
-            angle = _vertical_angle(film, float(eps), None, omega, model)
-            point, _, _ = evaluate(film, _position(float(eps), angle, None, film), omega, model)
-        except (FilmContactError, FilmConvergenceError) as err:
-            raise _fail("--sweep-eccentricity", f"at eccentricity {eps:.4g}: {err}") from None
+    try:
+        points = [_point(ch) for ch in design_chart(film, values, omega, model)]
+    except (FilmContactError, FilmConvergenceError) as err:
+        raise _fail("--sweep-eccentricity", err) from None
+    for eps, point in zip(values, points, strict=True):
         _check_finite(point, f"--sweep-eccentricity at {eps:.4g}")
-        points.append(point)
     if plot:
         damping = None if model == "jfo" else [p["damping_dimensionless"] for p in points]
         save(

@@ -13,7 +13,8 @@ film ``h0`` (the homogenized shear factors are not part of this module): an appr
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -21,7 +22,11 @@ from numpy.typing import ArrayLike, NDArray
 from texstab.film.bearing import FilmBearing, FilmSolution
 from texstab.film.errors import FilmContactError, FilmConvergenceError
 from texstab.film.flow_factors import flow_factors
-from texstab.film.reynolds import edge_outflow, face_flux, node_film
+from texstab.film.jfo import JfoSolution
+from texstab.film.reynolds import edge_outflow, face_flux, min_plain_film, node_film
+
+#: ``sources`` of the Reynolds characteristics of an aligned journal.
+REYNOLDS_SOURCES = {"all": "reynolds (Swift-Stieber LCP); exact film Jacobian"}
 
 
 @dataclass(frozen=True)
@@ -66,7 +71,23 @@ class BearingCharacteristics:
     stiffness_dimensionless, damping_dimensionless:
         ``K C / |W|`` and ``D C |Omega| / |W|``.
     solution:
-        The film solution.
+        The film solution (:class:`FilmSolution`, or :class:`~texstab.film.jfo.JfoSolution`
+        for the mass-conserving film): ``pressure`` (n_zeta+1, n_theta) in units of P,
+        ``active`` the pressurised interior nodes (n_zeta-1, n_theta).
+    cavitation:
+        ``"reynolds"`` or ``"jfo"``: the model of the load, pressure and stiffness.
+    sources:
+        Which model produced which outputs, and why an output is ``None``
+        (:func:`~texstab.film.steady.bearing_characteristics`).
+    edge_eccentricities:
+        Tilted journal: the eccentricity ratios at ``z = -L/2`` and ``+L/2``; ``None``
+        for an aligned journal.
+    moment:
+        Tilted journal: the film moments ``(M_sx, M_sy)`` (N m); ``None`` if aligned.
+
+    Outputs a model cannot give are ``None``: ``damping*`` with the steady JFO film (no
+    squeeze term), ``friction_torque``, ``friction_coefficient`` and ``side_flow`` for a
+    tilted journal. :func:`characteristics_at` (Reynolds, aligned) gives them all.
     """
 
     q: NDArray[np.float64]
@@ -84,17 +105,21 @@ class BearingCharacteristics:
     p_max_theta: float
     p_max_zeta: float
     cavitated_fraction: float
-    friction_torque: float
+    friction_torque: float | None
     petroff_torque: float
-    friction_coefficient: float
-    side_flow: float
+    friction_coefficient: float | None
+    side_flow: float | None
     stiffness: NDArray[np.float64]
-    damping: NDArray[np.float64]
+    damping: NDArray[np.float64] | None
     stiffness_full: NDArray[np.float64]
-    damping_full: NDArray[np.float64]
+    damping_full: NDArray[np.float64] | None
     stiffness_dimensionless: NDArray[np.float64]
-    damping_dimensionless: NDArray[np.float64]
-    solution: FilmSolution
+    damping_dimensionless: NDArray[np.float64] | None
+    solution: FilmSolution | JfoSolution
+    cavitation: str = "reynolds"
+    sources: Mapping[str, str] = field(default_factory=lambda: dict(REYNOLDS_SOURCES))
+    edge_eccentricities: tuple[float, float] | None = None
+    moment: NDArray[np.float64] | None = None
 
 
 def striated_fill_fraction(
@@ -146,26 +171,12 @@ def characteristics_at(bearing: FilmBearing, q: ArrayLike, omega: float) -> Bear
         raise ValueError("characteristics need an aligned journal q = (u_x, u_y, 0, 0)")
     om = float(omega)
     sol, jq, jd = bearing.linearised(q, np.zeros(4), om)
-    F = sol.force
     R, L, C, mu = bearing.radius, bearing.length, bearing.clearance, bearing.viscosity
     m = bearing.mesh
-    W = -F[:2]
-    wmag = float(np.hypot(*W))
-    eps = float(np.hypot(q[0], q[1]) / C)
-    pos = float(np.arctan2(q[1], q[0]))
     sgn = 1.0 if om > 0 else -1.0
-    att = sgn * (pos - np.arctan2(W[1], W[0]))
-    att = float(np.degrees((att + np.pi) % (2 * np.pi) - np.pi))
-    n_rev = abs(om) / (2 * np.pi)
-    pm = wmag / (2 * R * L)
-    somm = float(mu * n_rev / pm * (R / C) ** 2) if wmag > 0 else float("inf")
-    P = sol.pressure_scale
-    kmax = np.unravel_index(int(np.argmax(sol.pressure)), sol.pressure.shape)
-    p_max = float(P * sol.pressure[kmax])
-
-    # cavitated area (interior nodes carry the area of their control volume)
+    steady = film_outputs(bearing, q, om, sol.force, sol.pressure, sol.active)
+    wmag = steady["load_magnitude"]
     area = m.weights[1:-1]
-    cav = float(np.sum(area * ~sol.active) / np.sum(m.weights))
 
     # friction on the journal
     e = bearing.eccentricity_state(q)
@@ -183,7 +194,6 @@ def characteristics_at(bearing: FilmBearing, q: ArrayLike, omega: float) -> Bear
     )
     integral = float(np.sum(area * shear) + np.sum(m.weights[[0, -1]] / h_edges))
     torque = mu * abs(om) * R / C * R * R * L * integral
-    petroff = 2 * np.pi * mu * abs(om) * R**3 * L / C
     fcoef = torque / (wmag * R) if wmag > 0 else float("inf")
 
     # side flow: discrete flux through the first zeta face plus the Couette source of the
@@ -205,36 +215,97 @@ def characteristics_at(bearing: FilmBearing, q: ArrayLike, omega: float) -> Bear
 
     K4, D4 = -jq, -jd
     K, D = K4[:2, :2].copy(), D4[:2, :2].copy()
-    kd = K * C / wmag if wmag > 0 else np.full((2, 2), np.inf)
-    dd = D * C * abs(om) / wmag if wmag > 0 else np.full((2, 2), np.inf)
     return BearingCharacteristics(
-        q=q,
-        omega=om,
-        eccentricity=eps,
-        position_angle_deg=float(np.degrees(pos)),
-        load=W,
-        load_magnitude=wmag,
-        attitude_deg=att,
-        sommerfeld=somm,
-        h_min=C * (1 - eps),
-        h_min_ratio=1 - eps,
-        p_max=p_max,
-        p_max_absolute=p_max + bearing.p_cavitation,
-        p_max_theta=float(m.theta[kmax[1]]),
-        p_max_zeta=float(m.zeta[kmax[0]]),
-        cavitated_fraction=cav,
+        **steady,
         friction_torque=float(torque),
-        petroff_torque=float(petroff),
+        petroff_torque=petroff_torque(bearing, om),
         friction_coefficient=float(fcoef),
         side_flow=side,
         stiffness=K,
         damping=D,
         stiffness_full=K4,
         damping_full=D4,
-        stiffness_dimensionless=kd,
-        damping_dimensionless=dd,
+        stiffness_dimensionless=dimensionless_stiffness(K, bearing, wmag),
+        damping_dimensionless=dimensionless_damping(D, bearing, om, wmag),
         solution=sol,
     )
+
+
+def petroff_torque(bearing: FilmBearing, omega: float) -> float:
+    """Friction torque of the centred journal, ``2 pi mu |Omega| R^3 L / C`` (N m)
+    (Newtonian Couette shear ``mu Omega R / C`` over the journal surface, no cavitation)."""
+    r, length, c = bearing.radius, bearing.length, bearing.clearance
+    return float(2 * np.pi * bearing.viscosity * abs(omega) * r**3 * length / c)
+
+
+def dimensionless_stiffness(
+    stiffness: NDArray[np.float64], bearing: FilmBearing, load: float
+) -> NDArray[np.float64]:
+    """``K C / W`` for stiffness ``K`` (N/m, any shape) at load ``W`` (N); inf if W = 0."""
+    if not load > 0:
+        return np.full(np.shape(stiffness), np.inf)
+    return stiffness * bearing.clearance / load
+
+
+def dimensionless_damping(
+    damping: NDArray[np.float64], bearing: FilmBearing, omega: float, load: float
+) -> NDArray[np.float64]:
+    """``D C |Omega| / W`` for damping ``D`` (N s/m) at speed ``Omega`` (rad/s), load ``W``."""
+    if not load > 0:
+        return np.full(np.shape(damping), np.inf)
+    return damping * bearing.clearance * abs(omega) / load
+
+
+def film_outputs(
+    bearing: FilmBearing,
+    q: NDArray[np.float64],
+    omega: float,
+    force: NDArray[np.float64],
+    pressure: NDArray[np.float64],
+    active: NDArray[np.bool_],
+) -> dict:
+    """The characteristics read off a film of either model at journal state ``q`` (4,):
+    position, load and attitude from the force (4,) (N), Sommerfeld number, minimum film,
+    peak pressure from ``pressure`` (n_zeta+1, n_theta) (units of P) and the cavitated
+    area from ``active`` (n_zeta-1, n_theta); keyword arguments of
+    :class:`BearingCharacteristics`."""
+    R, L, C, mu = bearing.radius, bearing.length, bearing.clearance, bearing.viscosity
+    m = bearing.mesh
+    om = float(omega)
+    W = -np.asarray(force[:2], dtype=float)
+    wmag = float(np.hypot(*W))
+    eps = float(np.hypot(q[0], q[1]) / C)
+    pos = float(np.arctan2(q[1], q[0]))
+    sgn = 1.0 if om > 0 else -1.0
+    att = sgn * (pos - np.arctan2(W[1], W[0]))
+    att = float(np.degrees((att + np.pi) % (2 * np.pi) - np.pi))
+    n_rev = abs(om) / (2 * np.pi)
+    pm = wmag / (2 * R * L)
+    somm = float(mu * n_rev / pm * (R / C) ** 2) if wmag > 0 else float("inf")
+    P = bearing.pressure_scale(om)
+    kmax = np.unravel_index(int(np.argmax(pressure)), pressure.shape)
+    p_max = float(P * pressure[kmax])
+    # cavitated area (interior nodes carry the area of their control volume)
+    cav = float(np.sum(m.weights[1:-1] * ~active) / np.sum(m.weights))
+    aligned = q[2] == 0.0 and q[3] == 0.0
+    h_ratio = 1 - eps if aligned else float(min_plain_film(bearing.eccentricity_state(q)))
+    return {
+        "q": q,
+        "omega": om,
+        "eccentricity": eps,
+        "position_angle_deg": float(np.degrees(pos)),
+        "load": W,
+        "load_magnitude": wmag,
+        "attitude_deg": att,
+        "sommerfeld": somm,
+        "h_min": C * h_ratio,
+        "h_min_ratio": h_ratio,
+        "p_max": p_max,
+        "p_max_absolute": p_max + bearing.p_cavitation,
+        "p_max_theta": float(m.theta[kmax[1]]),
+        "p_max_zeta": float(m.zeta[kmax[0]]),
+        "cavitated_fraction": cav,
+    }
 
 
 def equilibrium(

@@ -3,7 +3,9 @@
 For other rotordynamics tools (e.g. a ROSS ``BearingElement``, whose coefficients
 are tables over ``frequency``): at each speed the aligned journal is placed either at
 the equilibrium under a given vertical load, or at a given eccentricity ratio on the
-line of centres where the film load is vertical, and the linearised film is read off
+line of centres where the film load is vertical (:func:`~texstab.film.steady.load_equilibrium`,
+:func:`~texstab.film.steady.vertical_load_angle`, as ``texstab bearing`` places it), and the
+linearised film is read off
 the exact Reynolds (Swift-Stieber) film Jacobians of
 :func:`~texstab.film.characteristics.characteristics_at`.
 
@@ -21,13 +23,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from texstab.film.bearing import FilmBearing
-from texstab.film.characteristics import (
-    BearingCharacteristics,
-    characteristics,
-    characteristics_at,
-    equilibrium,
-)
+from texstab.film.characteristics import BearingCharacteristics, characteristics, characteristics_at
 from texstab.film.errors import FilmConvergenceError
+from texstab.film.steady import load_equilibrium, vertical_load_angle
 
 #: Names of the eight coefficients, in the order of :meth:`CoefficientTable.columns`.
 COEFFICIENT_NAMES = ("kxx", "kxy", "kyx", "kyy", "cxx", "cxy", "cyx", "cyy")
@@ -63,32 +61,6 @@ class CoefficientTable:
         return {name: out[name] for name in COEFFICIENT_NAMES}
 
 
-def _vertical_position(
-    bearing: FilmBearing,
-    eccentricity: float,
-    omega: float,
-    angle: float,
-    tol: float = 1e-9,
-    max_iter: int = 20,
-) -> BearingCharacteristics:
-    """Characteristics at ``eccentricity`` on the line of centres where the load is along -y.
-
-    The journal is turned by the angle between the film's load and the vertical until
-    they agree to ``tol`` rad, starting from ``angle`` (rad from x towards y).
-    """
-    for _ in range(max_iter):
-        ch = characteristics(bearing, eccentricity, angle, omega)
-        w = ch.load
-        miss = (np.arctan2(w[1], w[0]) + 0.5 * np.pi + np.pi) % (2 * np.pi) - np.pi
-        if abs(miss) < tol:
-            return ch
-        angle -= miss
-    raise FilmConvergenceError(
-        f"no line of centres with a vertical load at eccentricity {eccentricity:g} and "
-        f"{omega:g} rad/s after {max_iter} turns (last miss {np.degrees(miss):.2g} deg)"
-    )
-
-
 def coefficients_over_speed(
     bearing: FilmBearing,
     speeds: ArrayLike,
@@ -122,11 +94,11 @@ def coefficients_over_speed(
     for omega in w:
         try:
             if load is not None:
-                q = equilibrium(bearing, np.array([0.0, -load]), omega, q0=q)
+                q = load_equilibrium(bearing, np.array([0.0, -load]), omega, q0=q)
                 ch = characteristics_at(bearing, q, omega)
             else:
-                ch = _vertical_position(bearing, eccentricity, omega, angle)
-                angle = np.radians(ch.position_angle_deg)
+                angle = vertical_load_angle(bearing, eccentricity, omega, start=angle)
+                ch = characteristics(bearing, eccentricity, angle, omega)
         except FilmConvergenceError as err:
             raise FilmConvergenceError(f"at {omega:g} rad/s: {err}") from None
         rows.append(ch)
