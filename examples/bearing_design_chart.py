@@ -1,12 +1,16 @@
-"""Design chart of bearing A of the reference rotor with a transverse texture.
+"""Design chart of bearing A of the reference rotor with a transverse texture, with both
+cavitation models.
 
     python examples/bearing_design_chart.py [OUTPUT_DIR]
 
-For a range of vertical loads the journal equilibrium is found on the film
-(Newton with the exact film Jacobian), and the steady characteristics there are
-printed: eccentricity, Sommerfeld number, attitude angle, minimum film, friction
-and the dimensionless stiffness. Writes ``design-chart.png`` (as ``texstab bearing
---sweep-eccentricity ... --plot``).
+Over a range of eccentricity ratios the journal is placed where the film load is
+vertical, and the steady characteristics there are printed for the Reynolds
+(Swift-Stieber) film and the mass-conserving JFO film: Sommerfeld number, attitude
+angle, friction coefficient and the dimensionless cross-coupled stiffness (the JFO
+stiffness by finite differences; the steady JFO film has no damping). Then one load is
+carried by each film. Writes ``design-chart-reynolds.png`` and ``design-chart-jfo.png``
+(as ``texstab bearing --texture transverse:0.5 --sweep-eccentricity 0.1:0.4:4
+[--cavitation jfo] --plot ...``).
 """
 
 import sys
@@ -15,7 +19,6 @@ from pathlib import Path
 import numpy as np
 
 import texstab
-from texstab.film import characteristics_at, equilibrium
 
 texstab.configure_process()
 
@@ -23,25 +26,26 @@ out = Path(sys.argv[1] if len(sys.argv) > 1 else ".")
 cfg = texstab.load_config(overrides=["bearings[*].texture={kind: transverse, amplitude: 0.5}"])
 bearing = texstab.film_bearing(cfg, 0)  # bearing A as configured: mesh, texture, fluid
 speed = 2500.0  # rad/s
+eccentricities = np.linspace(0.1, 0.4, 4)  # contact at e/C = 1 - hr/C = 0.5
 
-points = []
-for load in np.geomspace(0.5, 6.0, 6):  # N, along -y (gravity)
-    q = equilibrium(bearing, np.array([0.0, -load]), speed)
-    points.append(characteristics_at(bearing, q, speed))
+print("model     e/C        S  attitude [deg]       f    Kxy C/W")
+for model in ("reynolds", "jfo"):
+    chart = texstab.design_chart(bearing, eccentricities, speed, cavitation=model)
+    for p in chart:
+        print(f"{model:8s}  {p.eccentricity:.3f}  {p.sommerfeld:7.4f}  {p.attitude_deg:14.2f}"
+              f"  {p.friction_coefficient:.4f}  {p.stiffness_dimensionless[0, 1]:8.3f}")
+    fig = texstab.design_chart_figure(
+        [p.eccentricity for p in chart],
+        [p.sommerfeld for p in chart],
+        [p.attitude_deg for p in chart],
+        [p.stiffness_dimensionless for p in chart],
+        None if model == "jfo" else [p.damping_dimensionless for p in chart],
+        title=f"bearing A, transverse texture hr/C = 0.5, {speed:g} rad/s, {model}",
+    )
+    fig.savefig(out / f"design-chart-{model}.png", dpi=100)
+    print(f"wrote {out / f'design-chart-{model}.png'}")
 
-print(" W [N]    e/C      S   attitude [deg]  h_min/C      f    Kxy C/W")
-for p in points:
-    print(f"{p.load_magnitude:6.3f}  {p.eccentricity:.3f}  {p.sommerfeld:7.3f}  "
-          f"{p.attitude_deg:14.2f}  {p.h_min_ratio:7.3f}  {p.friction_coefficient:.4f}  "
-          f"{p.stiffness_dimensionless[0, 1]:8.3f}")
-
-fig = texstab.design_chart_figure(
-    [p.eccentricity for p in points],
-    [p.sommerfeld for p in points],
-    [p.attitude_deg for p in points],
-    [p.stiffness_dimensionless for p in points],
-    [p.damping_dimensionless for p in points],
-    title="bearing A, transverse texture hr/C = 0.5, 2500 rad/s",
-)
-fig.savefig(out / "design-chart.png", dpi=120)
-print(f"wrote {out / 'design-chart.png'}")
+for model in ("reynolds", "jfo"):  # a vertical load of 5 N carried by each film
+    p = texstab.bearing_characteristics(bearing, speed, load=5.0, cavitation=model)
+    print(f"load 5 N, {model}: e/C {p.eccentricity:.4f}, attitude {p.attitude_deg:.2f} deg, "
+          f"cavitated {p.cavitated_fraction:.3f}")

@@ -42,17 +42,25 @@ def test_operating_point_in_five_lines(page: str) -> None:
     assert float(ecc) == pytest.approx(0.2068, abs=1e-4)
 
 
-def test_bearing_example_jfo_agrees_with_reynolds_where_nothing_cavitates() -> None:
-    """At the reference load the film does not cavitate: the mass-conserving (JFO) film
-    and the Reynolds LCP solve the same problem by different algorithms; and the
-    equilibrium carries the load asked for."""
+def test_bearing_example_models_and_placements() -> None:
+    """The load asked for is carried; the JFO point's load is that of an independent
+    solve_jfo at its journal position, and vertical; the tilted journal carries moments;
+    at the light reference load nothing cavitates, so the mass-conserving film and the
+    Reynolds LCP (different algorithms) place the journal alike."""
+    from texstab.film import bearing_characteristics, solve_jfo
+
     page = ROOT / "docs" / "api.md"
-    _, ns = run_block(_block(page, "characteristics_at"), page)
-    ch, jfo = ns["ch"], ns["jfo"]
+    _, ns = run_block(_block(page, "bearing_characteristics"), page)
+    bearing, ch, jfo, tilted = ns["bearing"], ns["ch"], ns["jfo"], ns["tilted"]
     assert ch.cavitated_fraction == 0.0
     np.testing.assert_allclose(ch.load, [0.0, -0.108], atol=1e-12)
-    np.testing.assert_allclose(jfo.force[:2], -ch.load, rtol=1e-9, atol=1e-12)
-    assert ns["k"].shape == (4, 4) and abs(ns["force"][3]) > 0  # the tilt gives a moment
+    np.testing.assert_allclose(solve_jfo(bearing, jfo.q, 2500.0).force[:2], -jfo.load,
+                               rtol=1e-12)
+    assert jfo.damping is None and abs(jfo.load[0]) < 1e-9 * jfo.load_magnitude
+    light = bearing_characteristics(bearing, 2500.0, load=0.108, cavitation="jfo")
+    np.testing.assert_allclose(light.q, ch.q, rtol=1e-6, atol=1e-6 * bearing.clearance)
+    assert tilted.moment.shape == (2,) and np.abs(tilted.moment).max() > 0
+    assert len(ns["chart"]) == 3 and ns["table"].stiffness.shape == (3, 2, 2)
 
 
 def test_process_settings_block_runs() -> None:

@@ -8,6 +8,7 @@ a threshold found by a different algorithm.
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import subprocess
@@ -66,15 +67,31 @@ def test_campbell_on_films(tmp_path: Path) -> None:
 
 
 def test_bearing_design_chart(tmp_path: Path) -> None:
-    """The equilibria carry the loads asked for; heavier load, smaller Sommerfeld number."""
+    """Both models' charts are the numbers `texstab bearing --sweep-eccentricity ...
+    --json` prints (a separate process reading the same configuration); heavier load,
+    smaller Sommerfeld number; the mass-conserving film ruptures more than Swift-Stieber's
+    under the same load."""
     out = run_example("bearing_design_chart.py", tmp_path, tmp_path)
-    rows = np.array(
-        [[float(v) for v in line.split()] for line in out.splitlines() if re.match(r"\s*\d", line)]
-    )
-    np.testing.assert_allclose(rows[:, 0], np.geomspace(0.5, 6.0, 6), rtol=1e-3)  # W [N]
-    assert np.all(np.diff(rows[:, 1]) > 0) and np.all(np.diff(rows[:, 2]) < 0)  # e/C, S
-    np.testing.assert_allclose(rows[:, 4], 1.0 - rows[:, 1], atol=1e-3)  # h_min/C = 1 - e/C
-    assert (tmp_path / "design-chart.png").stat().st_size > 10_000
+    rows = [line.split() for line in out.splitlines() if re.match(r"(reynolds|jfo) ", line)]
+    assert len(rows) == 8
+    for model in ("reynolds", "jfo"):
+        mine = np.array([[float(v) for v in r[1:]] for r in rows if r[0] == model])
+        np.testing.assert_allclose(mine[:, 0], [0.1, 0.2, 0.3, 0.4])
+        assert np.all(np.diff(mine[:, 1]) < 0)  # S falls as e/C grows
+        proc = subprocess.run(
+            [sys.executable, "-m", "texstab.cli.main", "bearing", "--texture", "transverse:0.5",
+             "--sweep-eccentricity", "0.1:0.4:4", "--cavitation", model, "--json"],
+            capture_output=True, text=True, check=True, cwd=tmp_path,
+        )
+        points = json.loads(proc.stdout)["points"]
+        np.testing.assert_allclose(mine[:, 1], [p["sommerfeld"] for p in points], atol=1e-4)
+        np.testing.assert_allclose(mine[:, 2], [p["attitude_deg"] for p in points], atol=0.01)
+        np.testing.assert_allclose(
+            mine[:, 4], [p["coefficients_dimensionless"]["Kxy"] for p in points], atol=1e-3
+        )
+        assert (tmp_path / f"design-chart-{model}.png").stat().st_size > 10_000
+    cav = dict(re.findall(r"load 5 N, (\w+): .* cavitated ([0-9.]+)", out))
+    assert float(cav["jfo"]) > float(cav["reynolds"]) > 0
 
 
 def test_fig5_curve_matches_the_sweep_command(tmp_path: Path) -> None:

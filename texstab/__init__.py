@@ -19,7 +19,9 @@ Main entry points (each also in its sub-package; the full list with one line eac
   :func:`simulate`, :func:`static_equilibrium`, :func:`film_campbell`;
 * stability boundaries: :func:`threshold_search` (minimum unbalance, paper Fig. 5),
   :func:`continue_orbit` (a branch with its bifurcations, Fig. 4);
-* bearings: :class:`FilmBearing`, :func:`characteristics_at`, :func:`solve_jfo`, and
+* bearings: :class:`FilmBearing`, :func:`bearing_characteristics` (Reynolds or JFO,
+  aligned or tilted, at an eccentricity or a load), :func:`design_chart`,
+  :func:`coefficients_over_speed`, :func:`characteristics_at`, :func:`solve_jfo`, and
   :mod:`texstab.film`;
 * studies: :func:`run_study_file` into an HDF5 :class:`ResultStore`, read back with
   :meth:`ResultStore.open_read`;
@@ -77,12 +79,17 @@ _EXPORTS = {
     "threshold_search": "texstab.studies.points",
     # bearings
     "BearingCharacteristics": "texstab.film",
+    "CoefficientTable": "texstab.film",
     "FilmBearing": "texstab.film",
     "FilmMesh": "texstab.film",
     "FlowFactors": "texstab.film",
     "JfoSolution": "texstab.film",
     "Texture": "texstab.film",
+    "bearing_characteristics": "texstab.film",
     "characteristics_at": "texstab.film",
+    "coefficients_over_speed": "texstab.film",
+    "design_chart": "texstab.film",
+    "load_equilibrium": "texstab.film",
     "solve_jfo": "texstab.film",
     # studies and their store
     "PointRecord": "texstab.store",

@@ -13,6 +13,7 @@ from texstab.cli.main import main
 from texstab.config import load_config
 from texstab.film.characteristics import characteristics_at, equilibrium
 from texstab.film.jfo import solve_jfo
+from texstab.film.steady import bearing_characteristics
 from texstab.plots.bearing import design_chart_figure, flow_factor_figure, pressure_figure
 from texstab.system import build
 
@@ -286,3 +287,30 @@ def test_bearing_choice_and_configured_cavitation(run) -> None:
     forced = run_json(run, "bearing", "--eccentricity", "0.4", "--cavitation", "reynolds",
                       "--set", "bearings[0].cavitation=jfo")
     assert forced["cavitation"] == "reynolds" and forced["damping_N_s_m"] is not None
+
+
+@pytest.mark.parametrize(
+    ("args", "kwargs"),
+    [
+        (("--eccentricity", "0.6", "--cavitation", "jfo"),
+         {"eccentricity": 0.6, "cavitation": "jfo"}),
+        (("--load", "8", "--cavitation", "jfo"), {"load": 8.0, "cavitation": "jfo"}),
+        (("--tilt", "0.4:0.1", "--attitude", "30"), {"tilt": (0.4, 0.1), "attitude_deg": 30.0}),
+        (("--tilt", "0.4:0.1", "--cavitation", "jfo"), {"tilt": (0.4, 0.1), "cavitation": "jfo"}),
+    ],
+)
+def test_the_command_prints_the_library_characteristics(run, args, kwargs) -> None:
+    """Every mode's JSON is texstab.film.bearing_characteristics' result, to the bit."""
+    data = run_json(run, "bearing", *args)
+    ch = bearing_characteristics(film(), SPEED, **kwargs)
+    assert data["load_vector_N"] == ch.load.tolist()
+    assert data["position_angle_deg"] == ch.position_angle_deg
+    assert (data["sommerfeld"], data["h_min"]) == (ch.sommerfeld, ch.h_min_ratio)
+    assert data["p_max_Pa"] == ch.p_max and data["cavitated_fraction"] == ch.cavitated_fraction
+    assert data["stiffness_N_m"] == ch.stiffness.tolist()
+    assert data["damping_N_s_m"] == (None if ch.damping is None else ch.damping.tolist())
+    assert data["friction_torque_N_m"] == ch.friction_torque
+    assert data["sources"] == dict(ch.sources)
+    if "tilt" in kwargs:
+        assert data["moment_N_m"] == ch.moment.tolist()
+        assert data["stiffness_full_N_m"] == ch.stiffness_full.tolist()

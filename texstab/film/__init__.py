@@ -6,7 +6,10 @@ on a banded Cholesky factorisation, generalised forces on the journal (two force
 moments) with exact Jacobians, steady bearing characteristics, numerical cell problems
 for arbitrary periodic textures (``cell``), mass-conserving JFO cavitation, steady
 (``jfo``) and transient (``transient``), and the periodic film along a prescribed
-journal motion with either model (``periodic``). The discrete operator is defined once,
+journal motion with either model (``periodic``). Bearing characteristics with either
+cavitation model, aligned or tilted, at an eccentricity or under a load
+(``bearing_characteristics``, ``design_chart``: ``steady``), and the eight coefficients
+versus speed (``coefficients_over_speed``: ``coefficients``). The discrete operator is defined once,
 in ``reynolds``.
 
 Submodules ``flow_factors`` and ``characteristics`` hold the functions of the same
@@ -16,16 +19,25 @@ imports neither :mod:`texstab.rotor` nor :mod:`texstab.config`.
 
 from texstab.film.bearing import BatchResult, FilmBearing, FilmSolution
 from texstab.film.characteristics import BearingCharacteristics, characteristics_at, equilibrium
+from texstab.film.coefficients import CoefficientTable, coefficients_over_speed
 from texstab.film.errors import FilmContactError, FilmConvergenceError
 from texstab.film.flow_factors import FlowFactors, Texture
 from texstab.film.jfo import JfoSolution, solve_jfo
 from texstab.film.mesh import FilmMesh
 from texstab.film.periodic import PeriodicFilm, periodic_film
+from texstab.film.steady import (
+    bearing_characteristics,
+    design_chart,
+    jfo_stiffness,
+    load_equilibrium,
+    vertical_load_angle,
+)
 from texstab.film.transient import JfoStep, jfo_step
 
 __all__ = [
     "BatchResult",
     "BearingCharacteristics",
+    "CoefficientTable",
     "FilmBearing",
     "FilmContactError",
     "FilmConvergenceError",
@@ -36,9 +48,15 @@ __all__ = [
     "JfoStep",
     "PeriodicFilm",
     "Texture",
+    "bearing_characteristics",
     "characteristics_at",
+    "coefficients_over_speed",
+    "design_chart",
     "equilibrium",
     "jfo_step",
+    "jfo_stiffness",
+    "load_equilibrium",
     "periodic_film",
     "solve_jfo",
+    "vertical_load_angle",
 ]

@@ -1,7 +1,10 @@
 """Steady bearing characteristics: load, attitude, Sommerfeld number, film extremes,
 cavitated area, friction, side flow and the eight Lund stiffness/damping coefficients.
 
-All evaluated for an aligned journal (no tilt) at steady state (``qdot = 0``). Friction
+:func:`characteristics_at` evaluates them all for an aligned journal (no tilt) at steady
+state (``qdot = 0``) on the Reynolds film; :func:`film_outputs` the part read off the
+force and pressure of either model (used by :mod:`~texstab.film.steady` for the JFO film
+and the tilted journal, whose placement and characteristics live there). Friction
 is the shear on the (smooth, rotating) journal surface,
 ``tau = mu U phi / H + (H / 2) dp/dx`` with ``U = Omega R``: in the pressurised region the
 film fraction ``phi = 1``; in the cavitated region of the Reynolds (Swift-Stieber) model
@@ -31,12 +34,12 @@ REYNOLDS_SOURCES = {"all": "reynolds (Swift-Stieber LCP); exact film Jacobian"}
 
 @dataclass(frozen=True)
 class BearingCharacteristics:
-    """Steady characteristics of an aligned journal.
+    """Steady characteristics of one bearing at one journal state, either cavitation model.
 
     Attributes (SI units unless stated)
     -----------------------------------
     q:
-        Journal state (4,) (m, m, rad, rad); tilt is zero.
+        Journal state (4,) (m, m, rad, rad); the tilt is zero for an aligned journal.
     omega:
         Speed (rad/s).
     eccentricity:
