@@ -14,12 +14,12 @@ from texstab.config.source import apply_override
 from texstab.film.characteristics import BearingCharacteristics
 from texstab.film.coefficients import coefficients_over_speed
 from texstab.film.errors import FilmContactError, FilmConvergenceError
-from texstab.film.steady import bearing_characteristics, design_chart
+from texstab.film.steady import CAVITATION_MODELS, bearing_characteristics, design_chart
 from texstab.plots.bearing import design_chart_figure, pressure_figure
 from texstab.plots.campbell import save
 from texstab.system.build import film_bearing
 
-from .common import Quantity, config_label, console, emit_json, set_option
+from .common import Quantity, config_label, console, emit_json, range_option, set_option
 
 COEFFICIENTS = ("Kxx", "Kxy", "Kyx", "Kyy", "Cxx", "Cxy", "Cyx", "Cyy")
 
@@ -199,12 +199,11 @@ def _fail(option: str, err: Exception) -> click.UsageError:
 @click.command(help=HELP)
 @click.argument("config", required=False, type=click.Path(dir_okay=False))
 @set_option
-@click.option("--bearing", "name", default=None, help="Bearing name (default: the first one).")
-@click.option("--eccentricity", type=float, default=None, help="Eccentricity ratio e/C in (0, 1).")
+@click.option("--bearing", "name", help="Bearing name (default: the first one).")
+@click.option("--eccentricity", type=float, help="Eccentricity ratio e/C in (0, 1).")
 @click.option(
     "--attitude",
     type=float,
-    default=None,
     metavar="DEG",
     help="With --eccentricity or --tilt: line of centres at DEG from the downward vertical, "
     "in the direction of rotation (default: where the film load is vertical).",
@@ -212,41 +211,30 @@ def _fail(option: str, err: Exception) -> click.UsageError:
 @click.option(
     "--load",
     type=Quantity("force", "N"),
-    default=None,
     help="Vertical load on the journal along -y, in N (or with a unit).",
 )
-@click.option("--tilt", default=None, metavar="E1:E2", help="Edge eccentricity ratios.")
-@click.option(
-    "--sweep-eccentricity",
-    "sweep",
-    default=None,
-    metavar="A:B:N",
-    help="Design chart over N eccentricity ratios from A to B.",
-)
+@click.option("--tilt", metavar="E1:E2", help="Edge eccentricity ratios.")
+@range_option("--sweep-eccentricity", "Design chart over N eccentricity ratios from A to B.",
+              "sweep")
 @click.option(
     "--speed",
     type=Quantity("angular_speed", "rad/s"),
-    default=None,
     help="Shaft speed in rad/s (or with a unit, e.g. 24000rpm); default: config speed.",
 )
-@click.option(
+@range_option(
     "--speeds",
-    default=None,
-    metavar="A:B:N",
-    help="With --load or --eccentricity: the eight stiffness and damping coefficients at "
+    "With --load or --eccentricity: the eight stiffness and damping coefficients at "
     "N speeds from A to B rad/s, as a table (--json, --csv); see docs/commands.md.",
 )
 @click.option("--csv", "as_csv", is_flag=True, help="With --speeds: print the table as CSV.")
 @click.option(
     "--cavitation",
-    type=click.Choice(("reynolds", "jfo")),
-    default=None,
+    type=click.Choice(CAVITATION_MODELS),
     help="Cavitation model (default: the bearing's `cavitation`). jfo: mass-conserving "
     "steady film; its stiffness by finite differences, no damping.",
 )
 @click.option(
     "--texture",
-    default=None,
     metavar="KIND[:AMPLITUDE]",
     help="Replace the bearing's texture kind and amplitude hr/C, e.g. transverse:0.5 "
     "(applied after --set, so --set can give the texture's other parameters).",
@@ -255,7 +243,6 @@ def _fail(option: str, err: Exception) -> click.UsageError:
 @click.option(
     "--plot",
     type=click.Path(dir_okay=False),
-    default=None,
     help="Write the pressure field (or, with a sweep, the design chart) to this file.",
 )
 def bearing(

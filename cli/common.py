@@ -34,6 +34,12 @@ set_option = click.option(
 )
 
 
+def range_option(name: str, help: str, dest: str | None = None) -> Callable[..., Any]:
+    """An ``A:B:N`` option (N values from A to B), passed as text: the command parses it,
+    since the range it may take depends on the option."""
+    return click.option(name, *((dest,) if dest else ()), metavar="A:B:N", help=help)
+
+
 def config_options(func: Callable[..., Any]) -> Callable[..., Any]:
     """Add ``[CONFIG]`` and repeatable ``--set PATH=VALUE``; pass a loaded ``cfg``."""
 

@@ -20,7 +20,7 @@ from texstab.plots.bearing import flow_factor_figure
 from texstab.plots.campbell import save
 from texstab.system.build import cell_texture_params, texture_cache_dir
 
-from .common import console, emit_json
+from .common import console, emit_json, range_option
 
 NAMES = ("a11", "a22", "b1")
 #: Cell shape solved numerically for each closed-form texture, and the closed form of each
@@ -104,35 +104,25 @@ def _rel(a: np.ndarray, ref: np.ndarray) -> float:
 @click.option(
     "--amplitude",
     type=float,
-    default=None,
     metavar="HR",
     help="Amplitude hr/C (sinusoid amplitude, dimple or groove depth); 0 for smooth.",
 )
-@click.option("--dimple-radius", type=float, default=None, help="dimples: radius / cell side.")
-@click.option("--groove-width", type=float, default=None, help="grooves: width / period.")
+@click.option("--dimple-radius", type=float, help="dimples: radius / cell side.")
+@click.option("--groove-width", type=float, help="grooves: width / period.")
 @click.option(
     "--groove-direction",
     type=click.Choice(GROOVE_DIRECTIONS),
-    default=None,
     help="grooves: transverse (default) or longitudinal.",
 )
-@click.option(
-    "--cell-resolution",
-    type=int,
-    default=None,
-    help="Finite volumes per side of the unit cell (default 64).",
-)
-@click.option(
+@click.option("--cell-resolution", type=int, help="Finite volumes per side of the unit cell "
+              "(default 64).")
+@range_option(
     "--h-range",
-    default=None,
-    metavar="A:B:N",
-    help="Plain films h0/C: N values from A to B (default: from the first table node, just "
+    "Plain films h0/C: N values from A to B (default: from the first table node, just "
     "above contact, to 2, 25 values).",
 )
 @click.option("--json", "as_json", is_flag=True, help="Print the results as JSON.")
-@click.option(
-    "--plot", type=click.Path(dir_okay=False), default=None, help="Write the figure to this file."
-)
+@click.option("--plot", type=click.Path(dir_okay=False), help="Write the figure to this file.")
 def flow_factors_command(
     kind: str,
     amplitude: float | None,

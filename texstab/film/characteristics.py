@@ -216,21 +216,44 @@ def characteristics_at(bearing: FilmBearing, q: ArrayLike, omega: float) -> Bear
     phi_out = np.sum(np.where(sol.active[[0, -1]], out, 0.0))
     side = float(C * abs(om) * R * L * phi_out)
 
-    K4, D4 = -jq, -jd
-    K, D = K4[:2, :2].copy(), D4[:2, :2].copy()
+    return assemble(bearing, om, steady, -jq, -jd, sol, torque=float(torque),
+                    friction_coefficient=float(fcoef), side_flow=side)
+
+
+def assemble(
+    bearing: FilmBearing,
+    omega: float,
+    steady: dict,
+    stiffness_full: NDArray[np.float64],
+    damping_full: NDArray[np.float64] | None,
+    solution: FilmSolution | JfoSolution,
+    *,
+    torque: float | None,
+    friction_coefficient: float | None,
+    side_flow: float | None,
+    **extra,
+) -> BearingCharacteristics:
+    """:class:`BearingCharacteristics` from the film outputs ``steady``
+    (:func:`film_outputs`), the 4 x 4 ``stiffness_full`` ``-dF/dq`` and ``damping_full``
+    ``-dF/dqdot`` (or ``None``), friction and side flow; ``extra`` the remaining fields."""
+    wmag = steady["load_magnitude"]
+    k2 = stiffness_full[:2, :2].copy()
+    d2 = None if damping_full is None else damping_full[:2, :2].copy()
     return BearingCharacteristics(
         **steady,
-        friction_torque=float(torque),
-        petroff_torque=petroff_torque(bearing, om),
-        friction_coefficient=float(fcoef),
-        side_flow=side,
-        stiffness=K,
-        damping=D,
-        stiffness_full=K4,
-        damping_full=D4,
-        stiffness_dimensionless=dimensionless_stiffness(K, bearing, wmag),
-        damping_dimensionless=dimensionless_damping(D, bearing, om, wmag),
-        solution=sol,
+        friction_torque=torque,
+        petroff_torque=petroff_torque(bearing, omega),
+        friction_coefficient=friction_coefficient,
+        side_flow=side_flow,
+        stiffness=k2,
+        damping=d2,
+        stiffness_full=stiffness_full,
+        damping_full=damping_full,
+        stiffness_dimensionless=dimensionless_stiffness(k2, bearing, wmag),
+        damping_dimensionless=None if d2 is None else dimensionless_damping(d2, bearing, omega,
+                                                                            wmag),
+        solution=solution,
+        **extra,
     )
 
 

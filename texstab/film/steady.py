@@ -38,12 +38,10 @@ from numpy.typing import ArrayLike, NDArray
 from texstab.film.bearing import FilmBearing
 from texstab.film.characteristics import (
     BearingCharacteristics,
+    assemble,
     characteristics_at,
-    dimensionless_damping,
-    dimensionless_stiffness,
     equilibrium,
     film_outputs,
-    petroff_torque,
 )
 from texstab.film.errors import FilmContactError, FilmConvergenceError
 from texstab.film.jfo import JfoSolution, solve_jfo
@@ -237,10 +235,7 @@ def _require_load(load: float, bearing: FilmBearing, omega: float) -> None:
 
 
 def characteristics_of_state(
-    bearing: FilmBearing,
-    q: ArrayLike,
-    omega: float,
-    cavitation: str = "reynolds",
+    bearing: FilmBearing, q: ArrayLike, omega: float, cavitation: str = "reynolds",
     tilt: tuple[float, float] | None = None,
 ) -> BearingCharacteristics:
     """Characteristics at the journal state ``q`` (4,) with either model; ``tilt`` the
@@ -283,24 +278,9 @@ def characteristics_of_state(
         sources["friction_torque_N_m, friction_coefficient, side_flow_m3_s"] = (
             "not available for a tilted journal (aligned characteristics only)"
         )
-    k2 = k4[:2, :2].copy()
-    d2 = None if d4 is None else d4[:2, :2].copy()
-    return BearingCharacteristics(
-        **steady,
-        friction_torque=torque,
-        petroff_torque=petroff_torque(bearing, om),
-        friction_coefficient=fcoef,
-        side_flow=side,
-        stiffness=k2,
-        damping=d2,
-        stiffness_full=k4,
-        damping_full=d4,
-        stiffness_dimensionless=dimensionless_stiffness(k2, bearing, wmag),
-        damping_dimensionless=None if d2 is None else dimensionless_damping(d2, bearing, om,
-                                                                            wmag),
-        solution=sol,
-        cavitation=cavitation,
-        sources=sources,
+    return assemble(
+        bearing, om, steady, k4, d4, sol, torque=torque, friction_coefficient=fcoef,
+        side_flow=side, cavitation=cavitation, sources=sources,
         edge_eccentricities=None if tilt is None else (float(tilt[0]), float(tilt[1])),
         moment=None if tilt is None else np.asarray(f[2:], dtype=float).copy(),
     )
