@@ -13,24 +13,14 @@ from texstab.config import ConfigError, TextureConfig
 from texstab.config.build import build_dataclass
 from texstab.config.schema import CELL_TEXTURES, GROOVE_DIRECTIONS, TEXTURE_KINDS
 from texstab.config.source import Source
-from texstab.film.cell import CellGrid, solve_cell, tabulated_texture, texture_shape
 from texstab.film.errors import FilmContactError
-from texstab.film.flow_factors import Texture, flow_factors
+from texstab.film.factor_check import FACTOR_NAMES, FactorSources
 from texstab.plots.bearing import flow_factor_figure
 from texstab.plots.campbell import save
 from texstab.system.build import cell_texture_params, texture_cache_dir
 
 from .common import console, emit_json, range_option
 
-NAMES = ("a11", "a22", "b1")
-#: Cell shape solved numerically for each closed-form texture, and the closed form of each
-#: sinusoidal cell shape.
-CELL_OF_CLOSED = {
-    "smooth": "sinusoid_transverse",
-    "transverse": "sinusoid_transverse",
-    "longitudinal": "sinusoid_longitudinal",
-}
-CLOSED_OF_CELL = {"sinusoid_transverse": "transverse", "sinusoid_longitudinal": "longitudinal"}
 OPTION_OF_KEY = {
     "amplitude": "--amplitude",
     "dimple_radius": "--dimple-radius",
@@ -68,9 +58,10 @@ def _texture_config(raw: dict[str, Any]) -> TextureConfig:
     return tc
 
 
-def _h_range(text: str | None, lo: float, hi: float) -> np.ndarray:
+def _h_range(text: str | None, lo: float, hi: float) -> np.ndarray | None:
+    """``--h-range`` as plain films inside the table ``[lo, hi]``; ``None``: the default."""
     if text is None:
-        return np.linspace(lo, min(2.0, hi), 25)
+        return None
     try:
         a, b, n = text.split(":")
         h = np.linspace(float(a), float(b), int(n))
@@ -87,10 +78,6 @@ def _h_range(text: str | None, lo: float, hi: float) -> np.ndarray:
             param_hint="--h-range",
         )
     return h
-
-
-def _rel(a: np.ndarray, ref: np.ndarray) -> float:
-    return float(np.max(np.abs(a - ref) / np.maximum(np.abs(ref), np.finfo(float).tiny)))
 
 
 @click.command("flow-factors", help=HELP)
@@ -154,40 +141,19 @@ def flow_factors_command(
     # closed-form kinds are solved as cells too (for the comparison): they take a resolution
     if cell_resolution is not None and cell_resolution < 8:
         raise click.BadParameter("must be at least 8", param_hint="--cell-resolution")
-    shape_name = CELL_OF_CLOSED.get(kind, kind)
     params = cell_texture_params(tc) if kind in CELL_TEXTURES else {}
     n_cell = 64 if cell_resolution is None else cell_resolution
     try:
-        shape = texture_shape(shape_name, tc.amplitude, **params)
-        grid = CellGrid.build(shape, n_cell)
-        tab = tabulated_texture(
-            shape_name, tc.amplitude, cache_dir=texture_cache_dir(), n_cell=n_cell, **params
-        )
+        sources = FactorSources.build(kind, tc.amplitude, params, n_cell, texture_cache_dir())
     except ValueError as err:
         raise click.UsageError(f"--texture {kind}: {err}") from None
-    table = tab.table
-    h = _h_range(h_range, table.contact_gap, table.h_max)
+    table, grid = sources.table, sources.grid
     try:
-        cells = [solve_cell(grid, float(x)) for x in h]
+        cmp = sources.compare(_h_range(h_range, table.contact_gap, table.h_max))
     except FilmContactError as err:
         raise click.BadParameter(str(err), param_hint="--h-range") from None
-    cell = {n: np.array([c[n] for c in cells]) for n in NAMES}
-    ev = table.evaluate(h)
-    tabled = {"a11": ev.a11, "a22": ev.a22, "b1": ev.b1}
-    closed_kind = kind if kind in CELL_OF_CLOSED else CLOSED_OF_CELL.get(kind)
-    closed = None
-    if closed_kind is not None:
-        ff = flow_factors(h, Texture(closed_kind, tc.amplitude))
-        closed = {"a11": ff.a11, "a22": ff.a22, "b1": ff.b1}
-    errors: dict[str, Any] = {
-        "table_vs_cell": {n: _rel(tabled[n], cell[n]) for n in NAMES},
-        "cell_vs_closed_form": None
-        if closed is None
-        else {n: _rel(cell[n], closed[n]) for n in NAMES},
-        "table_vs_closed_form": None
-        if closed is None
-        else {n: _rel(tabled[n], closed[n]) for n in NAMES},
-    }
+    h = cmp.h0
+    cell, tabled, closed = cmp.cell, cmp.table, cmp.closed_form
     title = f"{kind}, hr/C = {tc.amplitude:g}" + (f" {params}" if params else "")
     if plot:
         save(
@@ -203,20 +169,20 @@ def flow_factors_command(
                 "amplitude": tc.amplitude,
                 "params": params,
                 "cell_resolution": n_cell,
-                "contact_gap": max(grid.contact_gap, 0.0),
+                "contact_gap": sources.contact_gap,
                 "table_range": [table.contact_gap, table.h_max],
                 "table_nodes": table.h0,
                 "h0": h,
                 "cell": cell,
                 "table": tabled,
                 "closed_form": closed,
-                "relative_error": errors,
+                "relative_error": cmp.errors,
             }
         )
         return
     console.print(
         f"[bold]flow factors[/bold]: {escape(title)}; contact at h0/C = "
-        f"{max(grid.contact_gap, 0.0):.4g}, table from {table.contact_gap:.4g} to "
+        f"{sources.contact_gap:.4g}, table from {table.contact_gap:.4g} to "
         f"{table.h_max:.4g} ({table.h0.size} nodes, {n_cell} x {n_cell} cell)"
     )
     t = Table()
@@ -226,10 +192,10 @@ def flow_factors_command(
     for c in cols:
         t.add_column(c, justify="right")
     for i, x in enumerate(h):
-        row = [f"{x:.4f}", *(f"{cell[n][i]:.6g}" for n in NAMES)]
-        row.append(f"{max(_rel(tabled[n][i : i + 1], cell[n][i : i + 1]) for n in NAMES):.2e}")
+        row = [f"{x:.4f}", *(f"{cell[n][i]:.6g}" for n in FACTOR_NAMES)]
+        row.append(f"{cmp.table_vs_cell[i]:.2e}")
         if closed is not None:
-            row.append(f"{max(_rel(cell[n][i : i + 1], closed[n][i : i + 1]) for n in NAMES):.2e}")
+            row.append(f"{cmp.cell_vs_closed_form[i]:.2e}")
         t.add_row(*row)
     console.print(t)
     console.print(

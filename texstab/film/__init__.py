@@ -9,8 +9,9 @@ for arbitrary periodic textures (``cell``), mass-conserving JFO cavitation, stea
 journal motion with either model (``periodic``). Bearing characteristics with either
 cavitation model, aligned or tilted, at an eccentricity or under a load
 (``bearing_characteristics``, ``design_chart``: ``steady``), and the eight coefficients
-versus speed (``coefficients_over_speed``: ``coefficients``). The discrete operator is defined once,
-in ``reynolds``.
+versus speed (``coefficients_over_speed``: ``coefficients``). A texture's factors from cell
+problems, table and closed form side by side: ``FactorSources`` (``factor_check``). The
+discrete operator is defined once, in ``reynolds``.
 
 Submodules ``flow_factors`` and ``characteristics`` hold the functions of the same
 name (not re-exported here, so that the module names stay importable). This package
@@ -21,6 +22,7 @@ from texstab.film.bearing import BatchResult, FilmBearing, FilmSolution
 from texstab.film.characteristics import BearingCharacteristics, characteristics_at, equilibrium
 from texstab.film.coefficients import CoefficientTable, coefficients_over_speed
 from texstab.film.errors import FilmContactError, FilmConvergenceError
+from texstab.film.factor_check import FactorComparison, FactorSources
 from texstab.film.flow_factors import FlowFactors, Texture
 from texstab.film.jfo import JfoSolution, solve_jfo
 from texstab.film.mesh import FilmMesh
@@ -38,6 +40,8 @@ __all__ = [
     "BatchResult",
     "BearingCharacteristics",
     "CoefficientTable",
+    "FactorComparison",
+    "FactorSources",
     "FilmBearing",
     "FilmContactError",
     "FilmConvergenceError",
