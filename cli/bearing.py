@@ -231,7 +231,7 @@ def _fail(option: str, err: Exception) -> click.UsageError:
     "--cavitation",
     type=click.Choice(CAVITATION_MODELS),
     help="Cavitation model (default: the bearing's `cavitation`). jfo: mass-conserving "
-    "steady film; its stiffness by finite differences, no damping.",
+    "steady film; its exact stiffness, no damping.",
 )
 @click.option(
     "--texture",

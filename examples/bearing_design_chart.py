@@ -7,7 +7,7 @@ Over a range of eccentricity ratios the journal is placed where the film load is
 vertical, and the steady characteristics there are printed for the Reynolds
 (Swift-Stieber) film and the mass-conserving JFO film: Sommerfeld number, attitude
 angle, friction coefficient and the dimensionless cross-coupled stiffness (the JFO
-stiffness by finite differences; the steady JFO film has no damping). Then one load is
+stiffness exact too; the steady JFO film has no damping). Then one load is
 carried by each film. Writes ``design-chart-reynolds.png`` and ``design-chart-jfo.png``
 (as ``texstab bearing --texture transverse:0.5 --sweep-eccentricity 0.1:0.4:4
 [--cavitation jfo] --plot ...``).

@@ -103,7 +103,7 @@ def test_jfo_outputs_and_their_sources(run) -> None:
     assert data["cavitation"] == "jfo"
     assert data["damping_N_s_m"] is None and data["coefficients_dimensionless"]["Cxx"] is None
     assert "not available with jfo" in data["sources"]["damping"]
-    assert "finite differences" in data["sources"]["stiffness"]
+    assert "exact" in data["sources"]["stiffness"]
     assert "reynolds" in data["sources"]["friction_torque_N_m, side_flow_m3_s"]
     sol = solve_jfo(film(), journal(data), SPEED)
     assert data["load_N"] == pytest.approx(float(np.hypot(*sol.force[:2])), rel=1e-9)

@@ -79,31 +79,35 @@ def test_friction_of_a_nearly_centred_journal_is_petroff(model: str) -> None:
 
 
 def test_jfo_stiffness_is_the_exact_reynolds_jacobian_in_full_film() -> None:
-    """No rupture (edge pressure 2 P): the JFO film is the Reynolds film, so the central
-    differences of the JFO force equal the exact adjoint Jacobian, tilt columns too."""
+    """No rupture (edge pressure 2 P): the JFO film is the Reynolds film, so the tangent
+    of the mixed problem equals the adjoint Jacobian of the LCP, tilt columns too."""
     b = bearing(0.5, p_edge=2.0)
     q = np.array([0.3 * C, -0.2 * C, 0.1 * C / b.length, 0.05 * C / b.length])
     assert solve_jfo(b, q, OM).active.all()
     _, jq, _, _ = b.force_and_jacobian(q, np.zeros(4), OM)
-    k = jfo_stiffness(b, q, OM)
-    np.testing.assert_allclose(k, -jq, rtol=1e-6, atol=1e-7 * np.abs(jq).max())
+    np.testing.assert_allclose(jfo_stiffness(b, q, OM), -jq, rtol=1e-9,
+                               atol=1e-12 * np.abs(jq).max())
 
 
-def test_jfo_stiffness_with_cavitation_matches_forward_differences() -> None:
-    """Ruptured film: the central differences against one-sided ones of independent JFO
-    solves (step 1e-7 C, each from the Reynolds partition)."""
+@pytest.mark.parametrize("tilted", [False, True])
+def test_jfo_stiffness_with_cavitation_is_minus_the_central_differences(tilted) -> None:
+    """Ruptured film: the exact tangent against central differences of independent JFO
+    solves (steps 1e-5 C and 1e-5 C/L, each warm-started from the partition at q)."""
     b = bearing(0.5, p_edge=SUPPLY)
-    q = journal_state(b, 0.6, -0.9)
+    tilt = (0.7, 0.4) if tilted else None
+    q = journal_state(b, 0.55, -0.9, tilt)
     sol = solve_jfo(b, q, OM)
     assert not sol.active.all()
-    f0 = sol.force
     k = jfo_stiffness(b, q, OM)
-    h = 1e-7 * C
-    for j in range(2):
+    fd = np.empty((4, 4))
+    for j, h in enumerate(1e-5 * C * np.array([1, 1, 1 / b.length, 1 / b.length])):
         dq = np.zeros(4)
         dq[j] = h
-        col = -(solve_jfo(b, q + dq, OM).force - f0) / h
-        np.testing.assert_allclose(k[:2, j], col[:2], atol=1e-3 * np.abs(k[:2, :2]).max())
+        fp = solve_jfo(b, q + dq, OM, sol.active).force
+        fm = solve_jfo(b, q - dq, OM, sol.active).force
+        fd[:, j] = -(fp - fm) / (2 * h)
+    scale = np.abs(fd).max(axis=0)  # per column: N/m, N/rad
+    np.testing.assert_allclose(k / scale, fd / scale, atol=5e-7)  # FD round-off ~1e-7
 
 
 def test_load_equilibrium_carries_the_load_with_either_model() -> None:
@@ -151,7 +155,7 @@ def test_tilted_journal_mirror_symmetry_and_aligned_limit(model: str) -> None:
     np.testing.assert_allclose(np.abs(even.moment), 0.0, atol=1e-9 * aligned.load_magnitude * R)
     if model == "jfo":
         assert aligned.damping is None and aligned.damping_dimensionless is None
-        assert "finite differences" in aligned.sources["stiffness"]
+        assert "exact" in aligned.sources["stiffness"]
     else:
         np.testing.assert_allclose(even.damping, aligned.damping, rtol=1e-9)
 

@@ -30,6 +30,7 @@ from texstab.film.periodic import PeriodicFilm, periodic_film
 from texstab.film.steady import (
     bearing_characteristics,
     design_chart,
+    jfo_jacobian,
     jfo_stiffness,
     load_equilibrium,
     vertical_load_angle,
@@ -57,6 +58,7 @@ __all__ = [
     "coefficients_over_speed",
     "design_chart",
     "equilibrium",
+    "jfo_jacobian",
     "jfo_step",
     "jfo_stiffness",
     "load_equilibrium",

@@ -20,12 +20,11 @@ over a range of eccentricities. What each model gives (also in the result's ``so
 * Reynolds film, tilted journal: load, moments, pressure, the 4 x 4 exact stiffness and
   damping; no friction or side flow (those are aligned-journal characteristics);
 * JFO (mass-conserving) steady film (:func:`~texstab.film.jfo.solve_jfo`): load, attitude,
-  pressure and cavitated area; the stiffness by central finite differences of the JFO force
-  (:func:`jfo_stiffness`: the steady JFO solver returns no derivatives; an exact one would
-  need the derivative of the mixed complementarity matrix with the journal state, which
-  only the transient step has); no damping (the steady model has no squeeze term: it needs
-  the transient density equation); friction torque and side flow of the Reynolds film at
-  the same journal position (aligned journal only).
+  pressure and cavitated area; the exact stiffness (:func:`jfo_stiffness`: the tangent of
+  the steady mixed complementarity problem with the cavitated zone held fixed); no damping
+  (the steady model has no squeeze term: it needs the transient density equation);
+  friction torque and side flow of the Reynolds film at the same journal position
+  (aligned journal only).
 """
 
 from __future__ import annotations
@@ -45,16 +44,15 @@ from texstab.film.characteristics import (
 )
 from texstab.film.errors import FilmContactError, FilmConvergenceError
 from texstab.film.jfo import JfoSolution, solve_jfo
+from texstab.film.transient import step, tangent
 
 #: The cavitation models of :func:`bearing_characteristics`.
 CAVITATION_MODELS = ("reynolds", "jfo")
-#: Relative central-difference step of :func:`jfo_stiffness` (units of C, C/L for tilts).
-JFO_STIFFNESS_STEP = 1e-5
 JFO_NO_DAMPING = (
     "not available with jfo: the steady mass-conserving model has no squeeze term "
     "(it needs the transient density equation)"
 )
-JFO_STIFFNESS = "jfo (central finite differences of the JFO force, step 1e-5 C)"
+JFO_STIFFNESS = "jfo (exact Jacobian of the steady JFO film, cavitated zone held fixed)"
 
 
 def _model(cavitation: str) -> str:
@@ -151,12 +149,10 @@ def _jfo_equilibrium(
     tol: float = 1e-9,
     max_iter: int = 40,
 ) -> NDArray[np.float64]:
-    """Newton on the JFO force with a forward-difference Jacobian (step 1e-6 C: the steady
-    JFO solver gives no derivatives), from ``q0``, the step halved to stay inside the
-    clearance."""
+    """Newton on the JFO force with its exact Jacobian (:func:`jfo_jacobian`), from
+    ``q0``, the step halved to stay inside the clearance."""
     u = np.array(q0[:2], dtype=float)
     w = float(np.hypot(*load))
-    h = 1e-6 * bearing.clearance
     emax = 1.0 - bearing.texture.contact_gap
     for _ in range(max_iter):
         q = np.array([u[0], u[1], 0.0, 0.0])
@@ -164,12 +160,7 @@ def _jfo_equilibrium(
         r = sol.force[:2] + load
         if np.hypot(*r) <= tol * w:
             return q
-        J = np.empty((2, 2))
-        for j in range(2):
-            dq = q.copy()
-            dq[j] += h
-            J[:, j] = (jfo_film(bearing, dq, omega, sol.active).force[:2] - sol.force[:2]) / h
-        du = np.linalg.solve(J, -r)
+        du = np.linalg.solve(jfo_jacobian(bearing, q, omega, sol)[:2, :2], -r)
         lam = 1.0
         while np.hypot(*(u + lam * du)) / bearing.clearance >= 0.5 * (1.0 + emax) * emax:
             lam *= 0.5
@@ -192,8 +183,8 @@ def load_equilibrium(
 
     Reynolds: damped Newton with the exact film Jacobian
     (:func:`~texstab.film.characteristics.equilibrium`, from ``q0``). JFO: that Reynolds
-    equilibrium, then Newton on the JFO force to ``1e-9 |load|`` with a forward-difference
-    Jacobian (the steady JFO solver gives no derivatives). Raises
+    equilibrium, then Newton on the JFO force to ``1e-9 |load|`` with its exact Jacobian
+    (:func:`jfo_jacobian`). Raises
     :class:`FilmConvergenceError` (or :class:`FilmContactError`) when the load is not
     carried.
     """
@@ -204,25 +195,37 @@ def load_equilibrium(
     return q
 
 
+def jfo_jacobian(
+    bearing: FilmBearing, q: ArrayLike, omega: float, sol: JfoSolution | None = None
+) -> NDArray[np.float64]:
+    """Exact ``dF/dq`` (4, 4) (N/m, N/rad, N m/m, N m/rad) of the steady JFO force at
+    ``q`` (4,), the partition of ``sol`` (the solution at ``q``, solved if not given) held
+    fixed.
+
+    The steady JFO films are the steady states of the transient step of
+    :mod:`~texstab.film.transient` (:func:`~texstab.film.transient.step` without void
+    storage solves exactly the mixed problem of :func:`~texstab.film.jfo.solve_jfo`), so
+    its tangent is the derivative of the steady film: one back-substitution per direction
+    on the LU factors of the final mixed matrix.
+    """
+    om = float(omega)
+    q = np.asarray(q, dtype=float)
+    if sol is None:
+        sol = jfo_film(bearing, q, om)
+    mesh = bearing.mesh
+    e = bearing.eccentricity_state(q)
+    steady = step(bearing, om, 1.0, (0.0, 0.0, 0.0), e, np.zeros(4),
+                  np.zeros(mesh.n_unknowns), None, mesh.to_vector(sol.active))
+    d_de, _ = tangent(bearing, steady, None, None, 4, de=np.eye(4))
+    return bearing.force_unit(om)[:, None] * d_de * bearing.state_scale[None, :]
+
+
 def jfo_stiffness(
     bearing: FilmBearing, q: ArrayLike, omega: float, sol: JfoSolution | None = None
 ) -> NDArray[np.float64]:
-    """``K = -dF/dq`` (4, 4) of the steady JFO force at ``q`` (4,) by central differences,
-    steps ``1e-5 C`` on the displacements and ``1e-5 C / L`` on the tilts, each perturbed
-    film warm-started from the partition of ``sol`` (the solution at ``q``)."""
-    q = np.asarray(q, dtype=float)
-    if sol is None:
-        sol = jfo_film(bearing, q, omega)
-    k = np.empty((4, 4))
-    scale = np.array([1.0, 1.0, 1.0 / bearing.length, 1.0 / bearing.length])
-    for j in range(4):
-        h = JFO_STIFFNESS_STEP * bearing.clearance * scale[j]
-        dq = np.zeros(4)
-        dq[j] = h
-        fp = jfo_film(bearing, q + dq, omega, sol.active).force
-        fm = jfo_film(bearing, q - dq, omega, sol.active).force
-        k[:, j] = -(fp - fm) / (2 * h)
-    return k
+    """``K = -dF/dq`` (4, 4) of the steady JFO film at ``q`` (4,), exact
+    (:func:`jfo_jacobian`)."""
+    return -jfo_jacobian(bearing, q, omega, sol)
 
 
 def _require_load(load: float, bearing: FilmBearing, omega: float) -> None:
