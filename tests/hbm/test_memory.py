@@ -27,7 +27,9 @@ from texstab.hbm.memory import (
     StepLinearization,
     aft_memory,
     floquet_memory,
+    harmonic_directions,
     monodromy_memory,
+    sample_directions,
 )
 from texstab.hbm.solver import solve_hbm
 from texstab.hbm.system import Excitation, LinearSystem
@@ -50,9 +52,11 @@ def test_dense_jacobian_and_frequency_derivative_match_finite_differences():
     rng = np.random.default_rng(0)
     nt, w = 12, 3.7
     x, v = rng.normal(size=(nt, 2)), rng.normal(size=(nt, 2))
-    out = lag.evaluate_periodic(x, v, w)
+    out = lag.evaluate_periodic(x, v, w, sample_directions(nt, 2))
+    dfdx = out.dfdd[:, :, : nt * 2].reshape(nt, 2, nt, 2)
+    assert np.all(out.dfdd[:, :, nt * 2 :] == 0.0)  # no dependence on v
     h = 1e-6
-    fd = np.empty_like(out.dfdx)
+    fd = np.empty_like(dfdx)
     for k in range(nt):
         for b in range(2):
             dx = np.zeros_like(x)
@@ -60,14 +64,34 @@ def test_dense_jacobian_and_frequency_derivative_match_finite_differences():
             plus = lag.evaluate_periodic(x + dx, v, w).force
             minus = lag.evaluate_periodic(x - dx, v, w).force
             fd[:, :, k, b] = (plus - minus) / (2 * h)
-    err_x = np.max(np.abs(fd - out.dfdx)) / np.max(np.abs(out.dfdx))
+    err_x = np.max(np.abs(fd - dfdx)) / np.max(np.abs(dfdx))
     fd_w = (lag.evaluate_periodic(x, v, w + h).force - lag.evaluate_periodic(x, v, w - h).force) / (
         2 * h
     )
     err_w = np.max(np.abs(fd_w - out.dfdw)) / np.max(np.abs(out.dfdw))
     assert err_x < 1e-8 and err_w < 1e-7
     # memory: the force at one sample depends on earlier samples
-    assert np.abs(out.dfdx[5, :, 2, :]).max() > 1e-3 * np.abs(out.dfdx[5, :, 5, :]).max()
+    assert np.abs(dfdx[5, :, 2, :]).max() > 1e-3 * np.abs(dfdx[5, :, 5, :]).max()
+
+
+def test_harmonic_directions_are_the_harmonic_motions():
+    """Each harmonic direction, synthesised, is the motion of a unit harmonic: its
+    displacement samples and (exactly) their time derivative; the last one is dv/dw."""
+    basis = FourierBasis(2, 8)
+    w = 1.7
+    harm = np.random.default_rng(1).normal(size=(5, 2))
+    dx, dv = harmonic_directions(basis, harm, w)
+    assert dx.shape == dv.shape == (8, 2, 11)
+    for g in range(5):
+        for b in range(2):
+            unit = np.zeros((5, 2))
+            unit[g, b] = 1.0
+            np.testing.assert_allclose(dx[:, :, 2 * g + b], basis.to_time(unit), atol=1e-14)
+            np.testing.assert_allclose(
+                dv[:, :, 2 * g + b], basis.to_time_derivative(unit, w), atol=1e-13
+            )
+    np.testing.assert_allclose(dx[:, :, -1], 0.0)
+    np.testing.assert_allclose(dv[:, :, -1], basis.to_time_derivative(harm, 1.0), atol=1e-13)
 
 
 def test_lag_harmonic_response_is_the_discrete_transfer_function():

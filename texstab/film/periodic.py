@@ -26,14 +26,22 @@ the surface speed and absorbed where the film reforms, so the memory is short un
 cavitation zone travels with the liquid (whirl at half the shaft speed).
 
 Exact Jacobian of the periodic film (tangent through the periodic problem): one
-tangent period from ``S*`` with the state directions and the ``8 Nt`` sample directions
-gives ``dS_end = M dS + Psi dx`` and the force tangents ``dF_k = A_k dS + B_k dx``; the
-periodic tangent is ``dS = (I - M)^-1 Psi dx`` and ``dF_k/dx = B_k + A_k (I - M)^-1 Psi``.
+tangent period from ``S*`` with the state directions and the motion directions ``dx``
+(the ``8 Nt`` sample directions for the dense Jacobian, or the ``K`` given
+``directions``, e.g. the ``4 (2 Nh + 1)`` harmonics of a harmonic balance, plus the
+time step) gives ``dS_end = M dS + Psi dx`` and the force tangents
+``dF_k = A_k dS + B_k dx``; the periodic tangent is ``dS = (I - M)^-1 Psi dx`` and
+``dF_k/dx = B_k + A_k (I - M)^-1 Psi``. The periodic state's tangent is kept
+(:class:`StateSensitivity`): started from this film, the periodic film of a nearby
+motion (the next Newton iterate) begins its march from the first-order prediction of
+its state, which is periodic to ``O(|change|^2)``, so the march usually ends after one
+or two periods instead of five to seven.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -41,6 +49,7 @@ from numpy.typing import ArrayLike, NDArray
 from texstab.film.bearing import FilmBearing
 from texstab.film.characteristics import striated_fill_fraction
 from texstab.film.errors import FilmConvergenceError
+from texstab.film.jfo import mixed_solve_again
 from texstab.film.reynolds import edge_outflow, face_flux, node_film
 from texstab.film.transient import SCHEMES, StepData, step, tangent
 
@@ -60,7 +69,7 @@ class PeriodicFilm:
     dF_dq, dF_dqdot:
         ``(Nt, 4, Nt, 4)``: ``[k, i, j, l] = dF_i(t_k) / dq_l(t_j)`` (and w.r.t. ``qdot``),
         exact; block-diagonal in time (``k = j`` only) for ``"reynolds"``. ``None`` when
-        not requested.
+        not requested, or (JFO) when ``directions`` were given.
     dF_dperiod:
         ``(Nt, 4)`` derivative of the forces w.r.t. the period at fixed samples (N/s, N m/s):
         the film's memory makes it depend on the time between samples (0 for
@@ -96,6 +105,14 @@ class PeriodicFilm:
         JFO only: the solved steps of the periodic period (band order, with their
         factorisations), for tangents through it (the Floquet analysis of
         :mod:`texstab.system.jfo`); ``None`` for Reynolds.
+    dF_ddirections:
+        ``(Nt, 4, K)``: the derivative of the sample forces along each of the ``K``
+        motion ``directions`` requested, ``sum_j dF(t_k)/dq_j dq_j + dF(t_k)/dqdot_j
+        dqdot_j``, exact (N, N m per unit of the direction); ``None`` without them.
+    sensitivity:
+        JFO with derivatives: the tangent of the periodic state along the directions
+        (:class:`StateSensitivity`); a later ``start=`` with this film predicts from
+        it the periodic state of the new motion.
     """
 
     cavitation: str
@@ -113,6 +130,8 @@ class PeriodicFilm:
     periodicity: float
     memory: float | None
     steps: tuple[StepData, ...] | None = None
+    dF_ddirections: NDArray[np.float64] | None = None
+    sensitivity: StateSensitivity | None = None
 
 
 def _check_samples(
@@ -144,6 +163,7 @@ def periodic_film(
     cavitation: str = "jfo",
     derivatives: bool = True,
     start: ArrayLike | PeriodicFilm | None = None,
+    directions: tuple[ArrayLike, ArrayLike] | None = None,
     max_periods: int = 30,
     tol: float = 1e-10,
 ) -> PeriodicFilm:
@@ -163,12 +183,20 @@ def periodic_film(
     cavitation:
         ``"reynolds"`` (Swift-Stieber) or ``"jfo"`` (mass-conserving).
     derivatives:
-        Whether to return the exact Jacobians ``dF_dq``, ``dF_dqdot``.
+        Whether to return the exact derivatives: the Jacobians ``dF_dq``, ``dF_dqdot``
+        dense in time, or, with ``directions``, only the derivatives along them
+        (``dF_ddirections``; far cheaper for the JFO film when ``K << 8 Nt``: the
+        tangent march carries ``K`` columns instead of ``8 Nt``); ``dF_dperiod`` either way.
     start:
         JFO only: the periodic film of a nearby orbit with the same samples (its state
-        and partitions start the march: a harmonic-balance Newton iterate), or a void
-        content ``(n_zeta-1, n_theta)`` (units of C) for the state before sample 0;
-        default a full film.
+        and partitions start the march: a harmonic-balance Newton iterate; with its
+        ``sensitivity`` the state is first moved to first order along the change of
+        motion), or a void content ``(n_zeta-1, n_theta)`` (units of C) for the state
+        before sample 0; default a full film.
+    directions:
+        ``(dQ, dQdot)``, each ``(Nt, 4, K)`` (m, rad; m/s, rad/s per unit): ``K``
+        perturbations of the sampled motion (e.g. one harmonic of one DOF with its
+        consistent rate) to differentiate along.
     max_periods:
         JFO only: budget of marched periods.
     tol:
@@ -180,9 +208,20 @@ def periodic_film(
     if cavitation not in CAVITATION_MODELS:
         raise ValueError(f"cavitation must be one of {CAVITATION_MODELS}, got {cavitation!r}")
     Qa, Qd = _check_samples(bearing, omega, period, Q, Qdot)
+    dirs = None
+    if directions is not None:
+        dirs = (np.asarray(directions[0], dtype=float), np.asarray(directions[1], dtype=float))
+        shape = dirs[0].shape
+        if len(shape) != 3 or shape[:2] != Qa.shape or dirs[1].shape != shape:
+            raise ValueError(
+                f"directions must be two arrays of shape (Nt, 4, K) = ({Qa.shape[0]}, 4, K), "
+                f"got {dirs[0].shape}, {dirs[1].shape}"
+            )
     if cavitation == "reynolds":
-        return _reynolds(bearing, float(omega), Qa, Qd, derivatives)
-    return _jfo(bearing, float(omega), float(period), Qa, Qd, derivatives, start, max_periods, tol)
+        return _reynolds(bearing, float(omega), Qa, Qd, derivatives, dirs)
+    return _jfo(
+        bearing, float(omega), float(period), Qa, Qd, derivatives, dirs, start, max_periods, tol
+    )
 
 
 def _cavitated(bearing: FilmBearing, active: NDArray[np.bool_]) -> NDArray[np.float64]:
@@ -191,7 +230,12 @@ def _cavitated(bearing: FilmBearing, active: NDArray[np.bool_]) -> NDArray[np.fl
 
 
 def _reynolds(
-    bearing: FilmBearing, om: float, Q: NDArray, Qd: NDArray, derivatives: bool
+    bearing: FilmBearing,
+    om: float,
+    Q: NDArray,
+    Qd: NDArray,
+    derivatives: bool,
+    directions: tuple[NDArray, NDArray] | None,
 ) -> PeriodicFilm:
     mesh, op = bearing.mesh, bearing.operator
     nt = Q.shape[0]
@@ -208,7 +252,11 @@ def _reynolds(
     coef = bearing.coefficients(e, Qd * bearing.state_scale / abs(om), om, derivatives=False)
     p = pressure[:, 1:-1].reshape(nt, -1)[:, mesh.perm]
     outflow[:] = edge_outflow(op, face_flux(op, coef, p)).sum(axis=(1, 2))
-    jq = jd = None
+    jq = jd = jdir = None
+    if derivatives and directions is not None:
+        jdir = np.einsum("jab,jbk->jak", r.dF_dq, directions[0]) + np.einsum(
+            "jab,jbk->jak", r.dF_dqdot, directions[1]
+        )
     if derivatives:
         jq = np.zeros((nt, 4, nt, 4))
         jd = np.zeros((nt, 4, nt, 4))
@@ -220,7 +268,7 @@ def _reynolds(
         r.force,
         jq,
         jd,
-        None if jq is None else np.zeros((nt, 4)),
+        np.zeros((nt, 4)) if derivatives else None,
         pressure,
         r.active,
         fill,
@@ -230,7 +278,17 @@ def _reynolds(
         0,
         0.0,
         0.0,
+        None,
+        jdir,
     )
+
+
+def _periodicity(state: tuple[NDArray, NDArray], end: tuple[NDArray, NDArray]) -> float:
+    """``max |end - state| / max |end|`` of the state pair ``(v^{-1}, v^{-2})``."""
+    scale = max(float(np.max(end[0])), float(np.max(end[1])), 1e-300)
+    return max(
+        float(np.max(np.abs(end[0] - state[0]))), float(np.max(np.abs(end[1] - state[1])))
+    ) / scale
 
 
 def _march(
@@ -262,32 +320,38 @@ def _state_tangent(
     bearing: FilmBearing,
     steps: list[StepData],
     support: tuple[NDArray[np.intp], NDArray[np.intp]],
-    sample_dirs: bool,
+    dirs: tuple[NDArray, NDArray] | None,
 ) -> tuple[NDArray, NDArray, list[NDArray]]:
     """Tangent march over one period (fixed partitions) with the columns: unit
     perturbations of ``v^{-1}`` on ``support[0]`` and of ``v^{-2}`` on ``support[1]``,
-    then (``sample_dirs``) ``e_j``, ``edot_j`` of every sample ``j`` (8 per sample) and
-    a unit change of the time step ``dtau`` (last column).
+    then (``dirs``) the ``K`` journal-motion directions ``dirs = (dE, dEdot)``
+    (Nt, 4, K) (dimensionless ``e`` and ``de/dtau`` at every sample) and a unit change
+    of the time step ``dtau`` (last column).
 
-    Returns the end-state tangents ``(dv^{Nt-1}, dv^{Nt-2})`` (n, K) each and the force
-    tangents of every step (4, K)."""
+    Returns the end-state tangents ``(dv^{Nt-1}, dv^{Nt-2})`` (n, K') each and the force
+    tangents of every step (4, K')."""
     op = bearing.operator
-    n, nt = op.n, len(steps)
+    n = op.n
     s1, s2 = support
     m = s1.size + s2.size
-    k_cols = m + (8 * nt + 1 if sample_dirs else 0)
-    ddtau = None
-    if sample_dirs:
+    k_dirs = 0 if dirs is None else dirs[0].shape[2]
+    k_cols = m + (k_dirs + 1 if dirs is not None else 0)
+    ddtau = de = dedot = None
+    if dirs is not None:
         ddtau = np.zeros(k_cols)
         ddtau[-1] = 1.0
+        de = np.zeros((4, k_cols))
+        dedot = np.zeros((4, k_cols))
     dv1 = np.zeros((n, k_cols))
     dv2 = np.zeros((n, k_cols))
     dv1[s1, np.arange(s1.size)] = 1.0
     dv2[s2, s1.size + np.arange(s2.size)] = 1.0
     dforces = []
     for k, st in enumerate(steps):
-        at = m + 8 * k if sample_dirs else None
-        df, dv = tangent(bearing, st, dv1, dv2, k_cols, at=at, ddtau=ddtau)
+        if dirs is not None:
+            de[:, m : m + k_dirs] = dirs[0][k]
+            dedot[:, m : m + k_dirs] = dirs[1][k]
+        df, dv = tangent(bearing, st, dv1, dv2, k_cols, de=de, dedot=dedot, ddtau=ddtau)
         dforces.append(df)
         dv2, dv1 = dv1, dv
     return dv1, dv2, dforces
@@ -300,28 +364,133 @@ def _restricted_map(
     return np.concatenate([dv1[support[0]], dv2[support[1]]])
 
 
+class _Closure(NamedTuple):
+    """The state part of a period's tangent map with fixed partitions: the end-state
+    rows ``M`` (m, m) on the ``support`` and the force tangents (Nt, 4, m) of the unit
+    state perturbations. Neither depends on the state (the step matrices depend on the
+    motion and the partitions only, the state enters the right-hand sides)."""
+
+    support: tuple[NDArray[np.intp], NDArray[np.intp]]
+    M: NDArray[np.float64]
+    forces: NDArray[np.float64]
+
+
+def _support(parts: NDArray[np.bool_]) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+    """Where the state ``(v^{-1}, v^{-2})`` entering a period can be nonzero: the nodes
+    ruptured at the last two steps of the (repeating) period."""
+    return np.flatnonzero(~parts[-1]), np.flatnonzero(~parts[-2])
+
+
+def _closure(bearing: FilmBearing, steps: list[StepData], parts: NDArray[np.bool_]) -> _Closure:
+    support = _support(parts)
+    dv1, dv2, dforces = _state_tangent(bearing, steps, support, None)
+    m = support[0].size + support[1].size
+    forces = np.array(dforces) if m else np.zeros((len(steps), 4, 0))
+    return _Closure(support, _restricted_map(dv1, dv2, support), forces)
+
+
 def _affine_fixed_point(
+    closure: _Closure, state: tuple[NDArray, NDArray], end: tuple[NDArray, NDArray]
+) -> tuple[NDArray, NDArray]:
+    """Fixed point ``S*`` of the affine period map of ``closure``, whose period took
+    ``state`` to ``end`` (both supported on ``closure.support``):
+    ``S* = S + (I - M)^-1 (end - S)``."""
+    s1, s2 = closure.support
+    m1 = s1.size
+    if m1 + s2.size == 0:
+        return end
+    b = np.concatenate([end[0][s1] - state[0][s1], end[1][s2] - state[1][s2]])
+    d = np.linalg.solve(np.eye(b.size) - closure.M, b)
+    new1, new2 = end[0].copy(), end[1].copy()
+    new1[s1] = state[0][s1] + d[:m1]
+    new2[s2] = state[1][s2] + d[m1:]
+    return new1, new2
+
+
+def _shifted_period(
     bearing: FilmBearing,
     steps: list[StepData],
-    parts: NDArray[np.bool_],
     state: tuple[NDArray, NDArray],
-    end: tuple[NDArray, NDArray],
+    new_state: tuple[NDArray, NDArray],
+) -> list[StepData] | None:
+    """The period of ``steps`` (from ``state``) marched instead from ``new_state`` with
+    the same partitions: exact by linearity (same step matrices, one back-substitution
+    per step on their LU factors), or ``None`` where the complementarity conditions of
+    :func:`~texstab.film.jfo.solve_mixed` fail (the partitions would change)."""
+    op = bearing.operator
+    a0, a1, a2 = steps[0].alpha
+    dtau = steps[0].dtau
+    vol = op.volume / dtau
+    d1, d2 = new_state[0] - state[0], new_state[1] - state[1]
+    v1, v2 = new_state
+    out = []
+    for st in steps:
+        dy = mixed_solve_again(op, st.solved, vol * (a1 * d1 + a2 * d2))
+        act = st.solved.active
+        p = np.where(act, st.solved.p + dy, 0.0)
+        r = np.where(act, 0.0, st.solved.r + dy)
+        tol = 1e-10 * max(float(np.max(np.abs(p), initial=0.0)), 1e-300)
+        if (act & (p < -tol)).any() or (~act & (r < -1e-10)).any() or (r > 1.0 + 1e-9).any():
+            return None
+        p, r = np.maximum(p, 0.0), np.clip(r, 0.0, None)
+        void = r * st.h
+        storage = a0 * void + a1 * v1 + a2 * v2
+        out.append(
+            st._replace(
+                solved=st.solved._replace(p=p, r=r),
+                void=void,
+                fint=op.forces @ p + st.coef.p_a * op.forces_edge,
+                dres_ddtau=(vol / dtau) * storage,
+            )
+        )
+        d2, d1 = d1, void - st.void
+        v2, v1 = v1, void
+    return out
+
+
+@dataclass(frozen=True, eq=False)
+class StateSensitivity:
+    """Tangent of a periodic JFO film's state w.r.t. the motion directions it was
+    differentiated along: what predicts the periodic state of a nearby motion.
+
+    ``e``, ``edot`` (Nt, 4): the dimensionless samples (``e``, ``de/dtau``); ``dtau``:
+    the time step; ``directions`` (8 Nt, K): the directions, rows ``[de; dedot]`` of
+    every sample; ``support``: the ruptured nodes of the last two steps (band order);
+    ``dstate`` (m, K + 1): the periodic state ``(v^{-1}, v^{-2})`` on the support per
+    unit of every direction, then per unit of ``dtau``.
+    """
+
+    omega: float
+    e: NDArray[np.float64]
+    edot: NDArray[np.float64]
+    dtau: float
+    directions: NDArray[np.float64]
+    support: tuple[NDArray[np.intp], NDArray[np.intp]]
+    dstate: NDArray[np.float64]
+
+
+def _predicted_state(
+    sens: StateSensitivity,
+    state: tuple[NDArray, NDArray],
+    om: float,
+    E: NDArray,
+    Ed: NDArray,
+    dtau: float,
 ) -> tuple[NDArray, NDArray]:
-    """Fixed point ``S*`` of the affine period map with the partitions ``parts`` of
-    ``steps``, which took ``state`` to ``end`` (both supported on the ruptured nodes of
-    the last two steps): ``S* = S + (I - M)^-1 (end - S)``."""
-    support = (np.flatnonzero(~parts[-1]), np.flatnonzero(~parts[-2]))
-    m1 = support[0].size
-    if m1 + support[1].size == 0:
-        return end
-    dv1, dv2, _ = _state_tangent(bearing, steps, support, False)
-    phi = _restricted_map(dv1, dv2, support)
-    b = np.concatenate([end[0][support[0]] - state[0][support[0]],
-                        end[1][support[1]] - state[1][support[1]]])
-    d = np.linalg.solve(np.eye(phi.shape[0]) - phi, b)
-    new1, new2 = end[0].copy(), end[1].copy()
-    new1[support[0]] = state[0][support[0]] + d[:m1]
-    new2[support[1]] = state[1][support[1]] + d[m1:]
+    """First-order prediction of the periodic state of the motion ``E, Ed`` at ``dtau``
+    from that of the sensitivity's motion (``state``): the change of motion in the span
+    of the directions (least squares), clipped to non-negative void contents. Only a
+    start for the march, which checks periodicity; the state itself when the speed or
+    the number of samples differ."""
+    if om != sens.omega or E.shape != sens.e.shape:
+        return state
+    change = np.concatenate([E - sens.e, Ed - sens.edot], axis=1).ravel()
+    coeff = np.linalg.lstsq(sens.directions, change, rcond=None)[0]
+    d = sens.dstate[:, :-1] @ coeff + sens.dstate[:, -1] * (dtau - sens.dtau)
+    s1, s2 = sens.support
+    new1, new2 = state[0].copy(), state[1].copy()
+    new1[s1] = np.maximum(new1[s1] + d[: s1.size], 0.0)
+    new2[s2] = np.maximum(new2[s2] + d[s1.size :], 0.0)
     return new1, new2
 
 
@@ -332,6 +501,7 @@ def _jfo(
     Q: NDArray,
     Qd: NDArray,
     derivatives: bool,
+    directions: tuple[NDArray, NDArray] | None,
     start: ArrayLike | PeriodicFilm | None,
     max_periods: int,
     tol: float,
@@ -351,6 +521,8 @@ def _jfo(
             )
         content = start.content.reshape(nt, -1)[:, mesh.perm]
         state = (content[-1], content[-2])
+        if start.sensitivity is not None:
+            state = _predicted_state(start.sensitivity, state, om, E, Ed, dtau)
         prev_parts = start.active.reshape(nt, -1)[:, mesh.perm]
         act = prev_parts[-1]
     else:
@@ -362,33 +534,37 @@ def _jfo(
                 raise ValueError("start must be a finite non-negative void content field")
         state = (v0, v0)
         act = v0 <= 0.0
-    prev_periodicity = np.inf
     memory: float | None = None
     periodicity = np.inf
     steps: list[StepData] = []
+    closure: _Closure | None = None  # of the final period, when its partitions were fixed
     periods = 0
     for periods in range(1, max_periods + 1):  # noqa: B007 (reported)
         steps = _march(bearing, om, dtau, E, Ed, state, act, prev_parts)
         parts = np.array([st.solved.active for st in steps])
         end = (steps[-1].void, steps[-2].void)
-        scale = max(float(np.max(end[0])), float(np.max(end[1])), 1e-300)
-        periodicity = max(
-            float(np.max(np.abs(end[0] - state[0]))), float(np.max(np.abs(end[1] - state[1])))
-        ) / scale
+        periodicity = _periodicity(state, end)
         same = prev_parts is not None and np.array_equal(parts, prev_parts)
-        if same and periodicity <= tol:
-            break
-        # with the partitions repeating the period map is affine and the state converges
-        # geometrically at the rate of the film's memory; when that would take more than
-        # a few periods (a marched period, warm-started, costs far less than the tangent
-        # map), jump to the fixed point of the affine map instead
-        ratio = periodicity / prev_periodicity
-        slow = ratio > 1e-3 and np.log(tol / periodicity) / np.log(min(ratio, 0.999)) > 6
-        if same and slow:
-            state = _affine_fixed_point(bearing, steps, parts, state, end)
+        if periodicity <= tol and (same or (parts.all() and not np.any(state))):
+            break  # (a full film without void is periodic after one period)
+        if same:
+            # with the partitions repeating the period map is affine: jump to its fixed
+            # point and check, by linearity, that the period from there keeps them (its
+            # tangent map is the one the exact derivatives need anyway)
+            closure = _closure(bearing, steps, parts)
+            fixed = _affine_fixed_point(closure, state, end)
+            shifted = _shifted_period(bearing, steps, state, fixed)
+            if shifted is not None:
+                end = (shifted[-1].void, shifted[-2].void)
+                periodicity = _periodicity(fixed, end)
+                if periodicity <= tol:
+                    steps = shifted
+                    break
+            closure = None
+            state = fixed
         else:
             state = end
-        prev_parts, prev_periodicity = parts, periodicity
+        prev_parts = parts
         act = parts[-1]
     else:
         raise FilmConvergenceError(
@@ -397,23 +573,43 @@ def _jfo(
         )
     unit = bearing.force_unit(om)
     force = np.array([st.fint for st in steps]) * unit
-    jq = jd = jt = None
+    jq = jd = jt = jdir = sens = None
     if derivatives:
-        parts = [st.solved.active for st in steps]
-        # the periodic state entering the final period: the end of the one before, on the
-        # nodes ruptured at the last two steps of the (repeating) period
-        support = (np.flatnonzero(~parts[-1]), np.flatnonzero(~parts[-2]))
-        m = support[0].size + support[1].size
-        dv1, dv2, dforces = _state_tangent(bearing, steps, support, True)
-        end = _restricted_map(dv1, dv2, support)
-        z = np.linalg.solve(np.eye(m) - end[:, :m], end[:, m:]) if m else np.zeros((0, 8 * nt + 1))
-        memory = float(np.max(np.abs(np.linalg.eigvals(end[:, :m])))) if m else 0.0
-        d = np.array([df[:, m:] + df[:, :m] @ z for df in dforces])  # (Nt, 4, 8 Nt + 1)
+        if directions is None:  # every sample state: 8 unit directions per sample
+            eye = np.eye(8 * nt).reshape(nt, 8, 8 * nt)
+            dirs = (eye[:, :4], eye[:, 4:])
+        else:
+            dirs = (directions[0] * sq[None, :, None],
+                    directions[1] * (sq / abs(om))[None, :, None])
+        k_dirs = dirs[0].shape[2]
+        if closure is None:  # one tangent period with the state and motion columns
+            support = _support(np.array([st.solved.active for st in steps]))
+            m = support[0].size + support[1].size
+            dv1, dv2, dforces = _state_tangent(bearing, steps, support, dirs)
+            tan = _restricted_map(dv1, dv2, support)
+            mm, psi = tan[:, :m], tan[:, m:]
+            a_state = np.array([df[:, :m] for df in dforces])
+            b_dirs = np.array([df[:, m:] for df in dforces])
+        else:  # the state part is the jump's: only the motion columns
+            support = closure.support
+            m = support[0].size + support[1].size
+            empty = (np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp))
+            dv1, dv2, dforces = _state_tangent(bearing, steps, empty, dirs)
+            mm, psi = closure.M, _restricted_map(dv1, dv2, support)
+            a_state, b_dirs = closure.forces, np.array(dforces)
+        z = np.linalg.solve(np.eye(m) - mm, psi) if m else np.zeros((0, k_dirs + 1))
+        memory = float(np.max(np.abs(np.linalg.eigvals(mm)))) if m else 0.0
+        d = b_dirs + a_state @ z  # (Nt, 4, K + 1)
         d *= unit[None, :, None]
         jt = d[:, :, -1] * (abs(om) / nt)  # dtau = |Omega| period / Nt
-        d = d[:, :, :-1].reshape(nt, 4, nt, 8)
-        jq = d[..., :4] * sq
-        jd = d[..., 4:] * (sq / abs(om))
+        if directions is None:
+            d = d[:, :, :-1].reshape(nt, 4, nt, 8)
+            jq = d[..., :4] * sq
+            jd = d[..., 4:] * (sq / abs(om))
+        else:
+            jdir = d[:, :, :-1]
+        rows = np.concatenate([dirs[0], dirs[1]], axis=1).reshape(8 * nt, k_dirs)
+        sens = StateSensitivity(om, E, Ed, dtau, rows, support, z)
     pressure = np.empty((nt, mesh.n_zeta + 1, mesh.n_theta))
     pressure[:, 0] = pressure[:, -1] = steps[0].coef.p_a
     pressure[:, 1:-1] = np.array([st.solved.p for st in steps])[:, mesh.pos]
@@ -442,4 +638,6 @@ def _jfo(
         periodicity,
         memory,
         tuple(steps),
+        jdir,
+        sens,
     )

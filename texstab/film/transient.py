@@ -129,13 +129,11 @@ def tangent(
     k: int,
     de: NDArray[np.float64] | None = None,
     dedot: NDArray[np.float64] | None = None,
-    at: int | None = None,
     ddtau: NDArray[np.float64] | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Tangents of one step for ``k`` directions: the previous void contents ``dv1``,
-    ``dv2`` (n, k) (``None`` = zero) and the journal state ``de``, ``dedot`` (4, k), or,
-    with ``at``, the unit directions of ``e`` in columns ``at .. at+3`` and of ``edot``
-    in columns ``at+4 .. at+7``; ``ddtau`` (k,) perturbs the time step. Returns the
+    ``dv2`` (n, k) (``None`` = zero) and the journal state ``de``, ``dedot`` (4, k);
+    ``ddtau`` (k,) perturbs the time step. Returns the
     tangents of the pressure integrals (4, k) and of the new void content (n, k)."""
     op = bearing.operator
     _, a1, a2 = st.alpha
@@ -143,13 +141,8 @@ def tangent(
     rhs = (vol * a1) * dv1 if dv1 is not None else np.zeros((op.n, k))
     if dv2 is not None and a2 != 0.0:
         rhs += (vol * a2) * dv2
-    if at is not None or de is not None:
-        dres_de = balance_sensitivity(bearing, st)
-    if at is not None:
-        rhs[:, at : at + 4] -= dres_de
-        rhs[:, at + 4 : at + 8] -= op.rate.T
     if de is not None:
-        rhs -= dres_de @ de
+        rhs -= balance_sensitivity(bearing, st) @ de
     if dedot is not None:
         rhs -= op.rate.T @ dedot
     if ddtau is not None:
@@ -159,8 +152,6 @@ def tangent(
     dfint = op.forces @ (dy * act[:, None])
     dv = dy * (st.h * ~act)[:, None]
     r_dh = st.solved.r[:, None] * op.dh_node.T  # (n, 4): r dh0/de
-    if at is not None:
-        dv[:, at : at + 4] += r_dh
     if de is not None:
         dv += r_dh @ de
     return dfint, dv

@@ -10,7 +10,10 @@ the periodic force is::
 so the force at sample ``j`` depends on the motion at *earlier* samples too: the
 Jacobian of the sampled forces with respect to the sampled motion is dense in
 time, ``dfdx[j, a, k, b] = d f_{j,a} / d x_{k,b}``.  The harmonic balance needs
-only that dense Jacobian (:func:`aft_memory`); the Floquet analysis needs the
+only its action on the harmonic motions (:func:`aft_memory`: ``(2Nh+1) n``
+directions, each a harmonic of one DOF with its consistent velocity, plus the
+frequency's, instead of the ``2 Nt n`` sample directions of the dense Jacobian:
+for a film, ``K`` tangent columns per step instead of ``8 Nt``); the Floquet analysis needs the
 per-step linearisation (:class:`StepLinearization`) to build the monodromy of the
 *hybrid* linearised system: the structure's state ``z = [dx, dx']`` evolves
 continuously, the force's state ``dy`` jumps at the samples
@@ -18,13 +21,19 @@ continuously, the force's state ``dy`` jumps at the samples
 
 Protocol (:class:`MemoryForce`)::
 
-    out = force.evaluate_periodic(x, v, w)   # x, v: (Nt, n); w: base frequency
+    out = force.evaluate_periodic(x, v, w, (dx, dv))
+                         # x, v: (Nt, n); w: base frequency; dx, dv: (Nt, n, K)
+                         # K directions of the sampled motion (or None)
     out.force            # (Nt, n)             f_j
-    out.dfdx, out.dfdv   # (Nt, n, Nt, n)      d f_j / d x_k, d f_j / d v_k
+    out.dfdd             # (Nt, n, K)          sum_k d f_j/d x_k dx_k + d f_j/d v_k dv_k
+                         #                     along each direction (None without them)
     out.dfdw             # (Nt, n) or None     d f_j / d w at fixed samples x, v
                          #                     (the step length is T / Nt); None
                          #                     if the force cannot give it
     out.steps            # StepLinearization   for Floquet
+
+With the identity directions (:func:`sample_directions`) ``dfdd`` is the dense
+Jacobian ``[dfdx | dfdv]``.
 
 This module is generic: it knows no bearing.  :class:`LinearLag` is the simplest
 force with memory (a first-order lag discretised by backward Euler at the samples);
@@ -107,10 +116,38 @@ class PeriodicEvaluation:
     """A force with memory evaluated on a periodic sampled motion (see module doc)."""
 
     force: np.ndarray
-    dfdx: np.ndarray
-    dfdv: np.ndarray
+    dfdd: np.ndarray | None
     dfdw: np.ndarray | None
     steps: StepLinearization
+
+
+def sample_directions(n_samples: int, n_dofs: int) -> tuple[np.ndarray, np.ndarray]:
+    """Identity directions ``(dx, dv)`` (Nt, n, 2 Nt n): the unit perturbations of every
+    sampled displacement (columns ``k n + b``), then of every sampled velocity
+    (``Nt n + k n + b``); ``dfdd`` along them is ``[dfdx | dfdv]`` flattened."""
+    m = n_samples * n_dofs
+    eye = np.eye(m).reshape(n_samples, n_dofs, m)
+    zero = np.zeros_like(eye)
+    return np.concatenate([eye, zero], axis=2), np.concatenate([zero, eye], axis=2)
+
+
+def harmonic_directions(
+    basis: FourierBasis, harmonics: np.ndarray, w: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Directions ``(dx, dv)`` (Nt, n, (2Nh+1) n + 1) of the harmonic balance: column
+    ``g n + b`` is harmonic ``g`` of DOF ``b`` (``dx = E[:, g]``, ``dv = w (E nabla)[:, g]``),
+    the last one the base frequency at fixed harmonics (``dv = dv/dw``)."""
+    nt, h = basis.synthesis.shape
+    n = harmonics.shape[1]
+    eye = np.eye(n)
+    dx = np.zeros((nt, n, h * n + 1))
+    dv = np.zeros((nt, n, h * n + 1))
+    dx[:, :, : h * n] = np.einsum("kg,bc->kbgc", basis.synthesis, eye).reshape(nt, n, h * n)
+    dv[:, :, : h * n] = np.einsum(
+        "kg,bc->kbgc", w * basis.synthesis_derivative, eye
+    ).reshape(nt, n, h * n)
+    dv[:, :, -1] = basis.to_time_derivative(harmonics, 1.0)
+    return dx, dv
 
 
 @runtime_checkable
@@ -120,8 +157,15 @@ class MemoryForce(Protocol):
     n_dofs: int
     n_states: int
 
-    def evaluate_periodic(self, x: np.ndarray, v: np.ndarray, w: float) -> PeriodicEvaluation:
-        """Periodic force at the samples ``x, v`` (Nt, n) of a motion of base frequency ``w``.
+    def evaluate_periodic(
+        self,
+        x: np.ndarray,
+        v: np.ndarray,
+        w: float,
+        directions: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> PeriodicEvaluation:
+        """Periodic force at the samples ``x, v`` (Nt, n) of a motion of base frequency
+        ``w``, with its exact derivatives along ``directions`` (``dfdd``) if given.
 
         Raises
         ------
@@ -131,15 +175,15 @@ class MemoryForce(Protocol):
         ...
 
 
-def check_periodic_output(out: PeriodicEvaluation, n_samples: int, n_dofs: int) -> None:
-    """Raise :class:`ForceEvaluationError` on wrong shapes or non-finite values."""
+def check_periodic_output(
+    out: PeriodicEvaluation, n_samples: int, n_dofs: int, n_directions: int | None = None
+) -> None:
+    """Raise :class:`ForceEvaluationError` on wrong shapes or non-finite values
+    (``dfdd`` is required with ``n_directions``)."""
     nt, n = n_samples, n_dofs
-    expected = {
-        "force": (nt, n),
-        "dfdx": (nt, n, nt, n),
-        "dfdv": (nt, n, nt, n),
-        "dfdw": (nt, n),
-    }
+    expected = {"force": (nt, n), "dfdw": (nt, n)}
+    if n_directions is not None:
+        expected["dfdd"] = (nt, n, n_directions)
     for name, shape in expected.items():
         arr = getattr(out, name)
         if arr is None and name == "dfdw":
@@ -150,25 +194,6 @@ def check_periodic_output(out: PeriodicEvaluation, n_samples: int, n_dofs: int) 
             )
         if not np.all(np.isfinite(arr)):
             raise ForceEvaluationError(f"memory force returned non-finite values in {name}")
-
-
-def coupled_jacobian_to_harmonic(
-    basis: FourierBasis, dfdx: np.ndarray, dfdv: np.ndarray, w: float
-) -> np.ndarray:
-    """Harmonic Jacobian from time-coupled sample Jacobians.
-
-    ``J[h, a, g, b] = sum_{j,k} A[h, j] (dfdx[j, a, k, b] E[k, g] + w dfdv[j, a, k, b]
-    (E nabla)[k, g])``, returned as ((2Nh+1) n, (2Nh+1) n), harmonic-major on both sides.
-    A block-diagonal ``dfdx[j, a, k, b] = delta_jk dfdx_j[a, b]`` gives the memoryless
-    result of :func:`texstab.hbm.aft.time_jacobian_to_harmonic`.
-    """
-    nt, n = dfdx.shape[:2]
-    h = basis.n_coefficients
-    e = basis.synthesis  # (Nt, H)
-    ed = basis.synthesis_derivative * w
-    inner = np.einsum("jakb,kg->jabg", dfdx, e) + np.einsum("jakb,kg->jabg", dfdv, ed)
-    jac = basis.analysis @ inner.reshape(nt, -1)  # (H, n*n*H): [h, a, b, g]
-    return jac.reshape(h, n, n, h).transpose(0, 1, 3, 2).reshape(h * n, h * n)
 
 
 def aft_memory(
@@ -186,14 +211,17 @@ def aft_memory(
     if force.n_dofs != n:
         raise ValueError(f"force acts on {force.n_dofs} DOFs, harmonics given for {n}")
     x, v = sample_states(basis, harmonics, w)
-    out = force.evaluate_periodic(x, v, w)
-    check_periodic_output(out, basis.n_samples, n)
-    jac = coupled_jacobian_to_harmonic(basis, out.dfdx, out.dfdv, w)
+    dirs = harmonic_directions(basis, harmonics, w)
+    out = force.evaluate_periodic(x, v, w, dirs)
+    k = dirs[0].shape[2]
+    check_periodic_output(out, basis.n_samples, n, k)
+    assert out.dfdd is not None
+    h = basis.n_coefficients
+    # rows (h, a) and columns (g, b), harmonic-major
+    jac = (basis.analysis @ out.dfdd[:, :, :-1].reshape(basis.n_samples, -1)).reshape(h * n, k - 1)
     d_force_dw = None
     if out.dfdw is not None:
-        dvdw = basis.to_time_derivative(harmonics, 1.0)
-        dfdw = np.einsum("jakb,kb->ja", out.dfdv, dvdw) + out.dfdw
-        d_force_dw = basis.to_harmonics(dfdw)
+        d_force_dw = basis.to_harmonics(out.dfdd[:, :, -1] + out.dfdw)
     return AFTResult(force=basis.to_harmonics(out.force), jacobian=jac, d_force_dw=d_force_dw)
 
 
@@ -394,7 +422,13 @@ class LinearLag:
         object.__setattr__(self, "n_dofs", a.size)
         object.__setattr__(self, "n_states", a.size)
 
-    def evaluate_periodic(self, x: np.ndarray, v: np.ndarray, w: float) -> PeriodicEvaluation:
+    def evaluate_periodic(
+        self,
+        x: np.ndarray,
+        v: np.ndarray,
+        w: float,
+        directions: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> PeriodicEvaluation:
         """See :class:`MemoryForce`."""
         nt, n = x.shape
         dt = 2.0 * np.pi / (w * nt)
@@ -408,7 +442,9 @@ class LinearLag:
         force = y @ self.c.T
         # d f_j / d x_k = c diag(gains[j, k]) dt b
         dfdx = dt * np.einsum("ai,jki,ib->jakb", self.c, gains, self.b)
-        dfdv = np.zeros_like(dfdx)
+        dfdd = None
+        if directions is not None:  # the force does not depend on v
+            dfdd = np.einsum("jakb,kbd->jad", dfdx, np.asarray(directions[0], dtype=float))
         # explicit dependence on w through dt (and d): by the exact derivative of the
         # recursion y_j = d (y_{j-1} + dt b x_j) with dt' = -dt / w, d' = -a d^2 dt'
         ddt = -dt / w
@@ -429,4 +465,4 @@ class LinearLag:
             yv=zeros.copy(),
             yy=(eye_n * d[None, None, :]).copy(),
         )
-        return PeriodicEvaluation(force=force, dfdx=dfdx, dfdv=dfdv, dfdw=dfdw, steps=steps)
+        return PeriodicEvaluation(force=force, dfdd=dfdd, dfdw=dfdw, steps=steps)

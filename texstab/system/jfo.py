@@ -70,22 +70,35 @@ class FilmSteps:
         # the new contents' response to the previous ones, from the last memory_force
         # call (advance at the same step and block reuses it: the step is linear)
         self._dv_memory: tuple[int, np.ndarray, dict[int, np.ndarray]] | None = None
-        eye = np.eye(4)
-        for i, (bearing, film) in enumerate(zip(self.bearings, self.films, strict=True)):
-            sl = slice(4 * i, 4 * i + 4)
+        # the JFO films' step derivatives are computed when first asked for (only the
+        # Floquet analysis needs them, not the harmonic balance's evaluations)
+        self._done = np.zeros(nt, dtype=bool)
+        for i, film in enumerate(self.films):
             if film.cavitation != "jfo":  # memoryless: the diagonal blocks of its Jacobian
+                sl = slice(4 * i, 4 * i + 4)
                 idx = np.arange(nt)
                 self._fx[:, sl, sl] = film.dF_dq[idx, :, idx, :]
                 self._fv[:, sl, sl] = film.dF_dqdot[idx, :, idx, :]
+
+    def _step_derivatives(self, j: int) -> None:
+        """Fill ``_fx[j]``, ``_fv[j]`` and ``_dv_motion[(i, j)]`` of the JFO films."""
+        if self._done[j]:
+            return
+        for i, (bearing, film) in enumerate(zip(self.bearings, self.films, strict=True)):
+            if film.cavitation != "jfo":
                 continue
+            sl = slice(4 * i, 4 * i + 4)
             unit, sq = self._units(bearing)
-            for j, st in enumerate(film.steps):
-                df_e, dv_e = tangent(bearing, st, None, None, 4, de=eye)
-                df_ed, dv_ed = tangent(bearing, st, None, None, 4, dedot=eye)
-                self._fx[j, sl, sl] = unit[:, None] * df_e * sq[None, :]
-                self._fv[j, sl, sl] = unit[:, None] * df_ed * (sq / abs(self.speed))[None, :]
-                # the new content's response to the motion, per SI unit of q and qdot
-                self._dv_motion[(i, j)] = (dv_e * sq[None, :], dv_ed * (sq / abs(self.speed)))
+            st = film.steps[j]
+            df, dv = tangent(
+                bearing, st, None, None, 8, de=np.eye(4, 8), dedot=np.eye(4, 8, 4)
+            )
+            rate = sq / abs(self.speed)
+            self._fx[j, sl, sl] = unit[:, None] * df[:, :4] * sq[None, :]
+            self._fv[j, sl, sl] = unit[:, None] * df[:, 4:] * rate[None, :]
+            # the new content's response to the motion, per SI unit of q and qdot
+            self._dv_motion[(i, j)] = (dv[:, :4] * sq[None, :], dv[:, 4:] * rate[None, :])
+        self._done[j] = True
 
     def support(self) -> np.ndarray:
         """State entries that can be nonzero entering the period: the void contents
@@ -104,6 +117,7 @@ class FilmSteps:
 
     def instantaneous(self, j: int) -> tuple[np.ndarray, np.ndarray]:
         """``dF_j/dq_j`` and ``dF_j/dqdot_j`` (4 nb, 4 nb) at fixed previous contents."""
+        self._step_derivatives(j)
         return self._fx[j], self._fv[j]
 
     def _split(self, bearing: FilmBearing, offset: int, dy: np.ndarray):
@@ -138,6 +152,7 @@ class FilmSteps:
                 continue
             dv1, _ = self._split(bearing, offset, dy)
             sl = slice(4 * i, 4 * i + 4)
+            self._step_derivatives(j)
             dv_q, dv_qdot = self._dv_motion[(i, j)]
             dv_new = cached[2][i] + dv_q @ dx[sl] + dv_qdot @ dv[sl]
             n = bearing.operator.n
@@ -190,33 +205,51 @@ class MemoryBearingForces:
         self._last: tuple[np.ndarray, np.ndarray, tuple[float, float], PeriodicEvaluation] | None
         self._last = None
 
-    def evaluate_periodic(self, x: np.ndarray, v: np.ndarray, w: float) -> PeriodicEvaluation:
+    def evaluate_periodic(
+        self,
+        x: np.ndarray,
+        v: np.ndarray,
+        w: float,
+        directions: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> PeriodicEvaluation:
+        """See :class:`texstab.hbm.memory.MemoryForce`; ``directions`` (Nt, 4 nb, K)."""
         # The Floquet analysis of a converged orbit asks again for the samples of the
-        # last Newton residual (resynthesised, so equal to round-off): answer from memory
-        # instead of solving the periodic films again.
+        # last Newton residual (resynthesised, so equal to round-off), without
+        # directions: answer from memory instead of solving the periodic films again.
         last = self._last
         if (
             last is not None
             and last[2] == (w, self.speed)
             and _same(last[0], x)
             and _same(last[1], v)
+            and directions is None
         ):
             return last[3]
-        out = self._evaluate_periodic(x, v, w)
+        out = self._evaluate_periodic(x, v, w, directions)
         self._last = (x.copy(), v.copy(), (w, self.speed), out)
         return out
 
-    def _evaluate_periodic(self, x: np.ndarray, v: np.ndarray, w: float) -> PeriodicEvaluation:
+    def _evaluate_periodic(
+        self, x: np.ndarray, v: np.ndarray, w: float, directions
+    ) -> PeriodicEvaluation:
         nt = x.shape[0]
         period = 2.0 * np.pi / w
         nd = self.n_dofs
+        k = 0 if directions is None else directions[0].shape[2]
         f = np.zeros((nt, nd))
-        jx = np.zeros((nt, nd, nt, nd))
-        jv = np.zeros((nt, nd, nt, nd))
+        jd = np.zeros((nt, nd, k))
         jp = np.zeros((nt, nd))
         films = []
         for i, (bearing, model) in enumerate(zip(self.bearings, self.cavitation, strict=True)):
             sl = slice(4 * i, 4 * i + 4)
+            # a bearing's film sees only the directions that move its journal
+            if directions is None:
+                cols = np.zeros(0, dtype=int)
+                dirs = (np.zeros((nt, 4, 0)), np.zeros((nt, 4, 0)))
+            else:
+                dq, dqd = directions[0][:, sl], directions[1][:, sl]
+                cols = np.flatnonzero(np.any(dq != 0, axis=(0, 1)) | np.any(dqd != 0, axis=(0, 1)))
+                dirs = (dq[:, :, cols], dqd[:, :, cols])
             try:
                 film = periodic_film(
                     bearing,
@@ -227,6 +260,7 @@ class MemoryBearingForces:
                     cavitation=model,
                     derivatives=True,
                     start=self._start.get((i, nt)),
+                    directions=dirs,
                 )
             except FilmContactError as err:
                 raise ForceEvaluationError(f"bearing {self.names[i]}: {err}") from err
@@ -238,15 +272,13 @@ class MemoryBearingForces:
                 self._start[(i, nt)] = film  # state and partitions start the next call
             self.n_film_solves += nt * max(film.periods, 1)
             f[:, sl] = film.force
-            jx[:, sl, :, sl] = film.dF_dq
-            jv[:, sl, :, sl] = film.dF_dqdot
+            jd[:, sl, cols] = film.dF_ddirections
             jp[:, sl] = film.dF_dperiod
             films.append(film)
         self.last = tuple(films)
         return PeriodicEvaluation(
             force=f,
-            dfdx=jx,
-            dfdv=jv,
+            dfdd=None if directions is None else jd,
             dfdw=jp * (-period / w),  # T = 2 pi / w
             steps=FilmSteps(self.bearings, films, self.speed),  # type: ignore[arg-type]
         )
