@@ -448,6 +448,46 @@ def _shifted_period(
     return out
 
 
+def _settle(
+    bearing: FilmBearing,
+    steps: list[StepData],
+    state: tuple[NDArray, NDArray],
+    end: tuple[NDArray, NDArray],
+    periodicity: float,
+    tol: float,
+) -> tuple[tuple[list[StepData], float] | None, tuple[NDArray, NDArray], _Closure | None]:
+    """Periodic state of a period whose partitions repeat (``steps`` took ``state`` to
+    ``end``): its map is affine, so the next periods follow by linearity
+    (:func:`_shifted_period`, one back-substitution per step instead of a marched
+    step); the fixed-point iteration converges at the rate of the film's memory
+    (~0.01), and when it is slow (above 0.3) the fixed point of the affine map is
+    solved for directly (its tangent map, also that of the exact derivatives).
+
+    Returns ``((final steps, periodicity), state, closure)`` when periodic to ``tol``
+    with unchanged partitions (``closure`` if it was formed), else ``(None, state to
+    march from, None)``."""
+    current, last = end, periodicity
+    for _ in range(50):
+        shifted = _shifted_period(bearing, steps, state, current)
+        if shifted is None:
+            return None, current, None
+        new_end = (shifted[-1].void, shifted[-2].void)
+        per = _periodicity(current, new_end)
+        if per <= tol:
+            return (shifted, per), current, None
+        if per > 0.3 * last:
+            break
+        current, last = new_end, per
+    closure = _closure(bearing, steps, np.array([st.solved.active for st in steps]))
+    fixed = _affine_fixed_point(closure, state, end)
+    shifted = _shifted_period(bearing, steps, state, fixed)
+    if shifted is not None:
+        per = _periodicity(fixed, (shifted[-1].void, shifted[-2].void))
+        if per <= tol:
+            return (shifted, per), fixed, closure
+    return None, fixed, None
+
+
 @dataclass(frozen=True, eq=False)
 class StateSensitivity:
     """Tangent of a periodic JFO film's state w.r.t. the motion directions it was
@@ -548,20 +588,10 @@ def _jfo(
         if periodicity <= tol and (same or (parts.all() and not np.any(state))):
             break  # (a full film without void is periodic after one period)
         if same:
-            # with the partitions repeating the period map is affine: jump to its fixed
-            # point and check, by linearity, that the period from there keeps them (its
-            # tangent map is the one the exact derivatives need anyway)
-            closure = _closure(bearing, steps, parts)
-            fixed = _affine_fixed_point(closure, state, end)
-            shifted = _shifted_period(bearing, steps, state, fixed)
-            if shifted is not None:
-                end = (shifted[-1].void, shifted[-2].void)
-                periodicity = _periodicity(fixed, end)
-                if periodicity <= tol:
-                    steps = shifted
-                    break
-            closure = None
-            state = fixed
+            settled, state, closure = _settle(bearing, steps, state, end, periodicity, tol)
+            if settled is not None:
+                steps, periodicity = settled
+                break
         else:
             state = end
         prev_parts = parts

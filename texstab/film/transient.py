@@ -138,22 +138,29 @@ def tangent(
     op = bearing.operator
     _, a1, a2 = st.alpha
     vol = op.volume / st.dtau
-    rhs = (vol * a1) * dv1 if dv1 is not None else np.zeros((op.n, k))
+    rhs = np.multiply(dv1, vol * a1) if dv1 is not None else np.zeros((op.n, k))
     if dv2 is not None and a2 != 0.0:
         rhs += (vol * a2) * dv2
+    # the motion and time-step directions in one product: [dres/de | dres/dedot |
+    # dres/ddtau] (n, <= 9) times the stacked directions
+    cols, rows = [], []
     if de is not None:
-        rhs -= balance_sensitivity(bearing, st) @ de
+        cols.append(balance_sensitivity(bearing, st))
+        rows.append(de)
     if dedot is not None:
-        rhs -= op.rate.T @ dedot
+        cols.append(op.rate.T)
+        rows.append(dedot)
     if ddtau is not None:
-        rhs -= st.dres_ddtau[:, None] * ddtau[None, :]
+        cols.append(st.dres_ddtau[:, None])
+        rows.append(ddtau[None, :])
+    if cols:
+        rhs -= np.hstack(cols) @ np.vstack(rows)
     dy = mixed_solve_again(op, st.solved, rhs)
     act = st.solved.active
-    dfint = op.forces @ (dy * act[:, None])
+    dfint = (op.forces * act) @ dy
     dv = dy * (st.h * ~act)[:, None]
-    r_dh = st.solved.r[:, None] * op.dh_node.T  # (n, 4): r dh0/de
     if de is not None:
-        dv += r_dh @ de
+        dv += (st.solved.r[:, None] * op.dh_node.T) @ de  # r dh0/de (n, 4)
     return dfint, dv
 
 
