@@ -456,16 +456,17 @@ def _settle(
     periodicity: float,
     tol: float,
 ) -> tuple[tuple[list[StepData], float] | None, tuple[NDArray, NDArray], _Closure | None]:
-    """Periodic state of a period whose partitions repeat (``steps`` took ``state`` to
-    ``end``): its map is affine, so the next periods follow by linearity
+    """Periodic state from a marched period (``steps`` took ``state`` to ``end``): the
+    period map with its partitions is affine, so the next periods follow by linearity
     (:func:`_shifted_period`, one back-substitution per step instead of a marched
     step); the fixed-point iteration converges at the rate of the film's memory
     (~0.01), and when it is slow (above 0.3) the fixed point of the affine map is
     solved for directly (its tangent map, also that of the exact derivatives).
 
     Returns ``((final steps, periodicity), state, closure)`` when periodic to ``tol``
-    with unchanged partitions (``closure`` if it was formed), else ``(None, state to
-    march from, None)``."""
+    with these partitions, every step's complementarity conditions checked
+    (``closure`` if it was formed), else ``(None, state to march from, None)`` (the
+    last state reached with these partitions)."""
     current, last = end, periodicity
     for _ in range(50):
         shifted = _shifted_period(bearing, steps, state, current)
@@ -584,16 +585,17 @@ def _jfo(
         parts = np.array([st.solved.active for st in steps])
         end = (steps[-1].void, steps[-2].void)
         periodicity = _periodicity(state, end)
-        same = prev_parts is not None and np.array_equal(parts, prev_parts)
-        if periodicity <= tol and (same or (parts.all() and not np.any(state))):
+        if periodicity <= tol and (
+            (prev_parts is not None and np.array_equal(parts, prev_parts))
+            or (parts.all() and not np.any(state))
+        ):
             break  # (a full film without void is periodic after one period)
-        if same:
-            settled, state, closure = _settle(bearing, steps, state, end, periodicity, tol)
-            if settled is not None:
-                steps, periodicity = settled
-                break
-        else:
-            state = end
+        # whether or not the partitions repeated, the next periods with this period's
+        # partitions follow by linearity; that checks the partitions exactly
+        settled, state, closure = _settle(bearing, steps, state, end, periodicity, tol)
+        if settled is not None:
+            steps, periodicity = settled
+            break
         prev_parts = parts
         act = parts[-1]
     else:
