@@ -41,6 +41,7 @@ or two periods instead of five to seven.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import NamedTuple
 
 import numpy as np
@@ -93,14 +94,15 @@ class PeriodicFilm:
         ``(Nt, n_zeta-1, n_theta)`` void content ``r h0`` (units of C) of the JFO film
         (zeros for Reynolds); the film state.
     periods:
-        Periods marched (JFO; 0 for Reynolds), including the checking one.
+        Periods marched (JFO; 0 for Reynolds); the last ones may follow from a marched
+        one by linearity (same partitions, :func:`_settle`) and are not counted.
     periodicity:
         ``max |Phi(S*) - S*| / max(|S*|, 1e-300)`` of the final period (JFO; 0 for
         Reynolds).
-    memory:
-        Spectral radius of the linearised one-period map of the JFO film state (0 for
-        Reynolds, or a film that never ruptures); ``None`` when not computed (JFO
-        without derivatives).
+    period_map:
+        The linearised one-period map of the JFO film state on its support (m, m)
+        (``(0, 0)`` for Reynolds or a film that never ruptures; ``None`` when not
+        computed: JFO without derivatives); its spectral radius is :attr:`memory`.
     steps:
         JFO only: the solved steps of the periodic period (band order, with their
         factorisations), for tangents through it (the Floquet analysis of
@@ -128,10 +130,21 @@ class PeriodicFilm:
     content: NDArray[np.float64]
     periods: int
     periodicity: float
-    memory: float | None
+    period_map: NDArray[np.float64] | None
     steps: tuple[StepData, ...] | None = None
     dF_ddirections: NDArray[np.float64] | None = None
     sensitivity: StateSensitivity | None = None
+
+    @cached_property
+    def memory(self) -> float | None:
+        """Spectral radius of the linearised one-period map of the JFO film state (0 for
+        Reynolds, or a film that never ruptures); ``None`` when not computed (JFO
+        without derivatives). Computed on first access."""
+        if self.period_map is None:
+            return None
+        if self.period_map.size == 0:
+            return 0.0
+        return float(np.max(np.abs(np.linalg.eigvals(self.period_map))))
 
 
 def _check_samples(
@@ -192,7 +205,8 @@ def periodic_film(
         and partitions start the march: a harmonic-balance Newton iterate; with its
         ``sensitivity`` the state is first moved to first order along the change of
         motion), or a void content ``(n_zeta-1, n_theta)`` (units of C) for the state
-        before sample 0; default a full film.
+        before sample 0; default a full film. Without a film that ruptured, the
+        partitions of the first period start from the Swift-Stieber sets.
     directions:
         ``(dQ, dQdot)``, each ``(Nt, 4, K)`` (m, rad; m/s, rad/s per unit): ``K``
         perturbations of the sampled motion (e.g. one harmonic of one DOF with its
@@ -277,7 +291,7 @@ def _reynolds(
         np.zeros_like(fill),
         0,
         0.0,
-        0.0,
+        np.zeros((0, 0)),
         None,
         jdir,
     )
@@ -554,6 +568,7 @@ def _jfo(
     Ed = Qd * sq / abs(om)
     dtau = abs(om) * period / nt
     prev_parts: NDArray[np.bool_] | None = None
+    guess: NDArray[np.bool_] | None = None  # starting partitions of the next period
     if isinstance(start, PeriodicFilm):
         if start.cavitation != "jfo" or start.content.shape != (nt, *mesh.pos.shape):
             raise ValueError(
@@ -565,7 +580,9 @@ def _jfo(
         if start.sensitivity is not None:
             state = _predicted_state(start.sensitivity, state, om, E, Ed, dtau)
         prev_parts = start.active.reshape(nt, -1)[:, mesh.perm]
-        act = prev_parts[-1]
+        act, guess = prev_parts[-1], prev_parts
+        if prev_parts.all():  # a full film starts this one no better than a cold start
+            guess = None
     else:
         if start is None:
             v0 = np.zeros(n)
@@ -575,13 +592,18 @@ def _jfo(
                 raise ValueError("start must be a finite non-negative void content field")
         state = (v0, v0)
         act = v0 <= 0.0
-    memory: float | None = None
+    if guess is None:
+        # the first period's steps start from the Swift-Stieber sets of their samples (a
+        # film that has not yet cavitated would otherwise grow its ruptured zone node by
+        # node from the previous step's, several factorisations a step)
+        guess = bearing.batch_full(Q, Qd, om).active.reshape(nt, -1)[:, mesh.perm]
+    mm: NDArray[np.float64] | None = None
     periodicity = np.inf
     steps: list[StepData] = []
     closure: _Closure | None = None  # of the final period, when its partitions were fixed
     periods = 0
     for periods in range(1, max_periods + 1):  # noqa: B007 (reported)
-        steps = _march(bearing, om, dtau, E, Ed, state, act, prev_parts)
+        steps = _march(bearing, om, dtau, E, Ed, state, act, guess)
         parts = np.array([st.solved.active for st in steps])
         end = (steps[-1].void, steps[-2].void)
         periodicity = _periodicity(state, end)
@@ -596,7 +618,7 @@ def _jfo(
         if settled is not None:
             steps, periodicity = settled
             break
-        prev_parts = parts
+        prev_parts = guess = parts
         act = parts[-1]
     else:
         raise FilmConvergenceError(
@@ -630,7 +652,6 @@ def _jfo(
             mm, psi = closure.M, _restricted_map(dv1, dv2, support)
             a_state, b_dirs = closure.forces, np.array(dforces)
         z = np.linalg.solve(np.eye(m) - mm, psi) if m else np.zeros((0, k_dirs + 1))
-        memory = float(np.max(np.abs(np.linalg.eigvals(mm)))) if m else 0.0
         d = b_dirs + a_state @ z  # (Nt, 4, K + 1)
         d *= unit[None, :, None]
         jt = d[:, :, -1] * (abs(om) / nt)  # dtau = |Omega| period / Nt
@@ -668,7 +689,7 @@ def _jfo(
         content,
         periods,
         periodicity,
-        memory,
+        mm,
         tuple(steps),
         jdir,
         sens,
