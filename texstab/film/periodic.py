@@ -13,17 +13,22 @@ with respect to every sample state, ``dF_k/dq_j`` and ``dF_k/dqdot_j``:
   one sample depends on the earlier ones, and the periodic film is the fixed point of the
   one-period map ``S -> Phi(S)`` of the film state ``S = (v^{-1}, v^{-2})``.
 
-Periodic JFO film. The period is marched from a start (a full film, or ``start``) until
-the partition of every step (pressurised / ruptured nodes) repeats from one period to the
-next; with the partitions fixed the period map is affine, ``Phi(S) = M S + c``, so the
-periodic state follows from one linear solve, ``S* = S + (I - M)^-1 (Phi(S) - S)``, and
-one more period from ``S*`` checks it (its partitions unchanged, ``Phi(S*) = S*`` to
-round-off; otherwise marching resumes). ``M`` is built by tangent marching on the
-support of the state (the nodes ruptured at the last two steps: a pressurised node has
-no void), reusing every step's LU factors. The spectral radius of ``M`` is the film's
-memory over one period (``memory``): liquid in a ruptured zone is carried at about half
-the surface speed and absorbed where the film reforms, so the memory is short unless the
-cavitation zone travels with the liquid (whirl at half the shaft speed).
+Periodic JFO film. One period is marched from a start (a full film, or ``start``); with
+the partitions (pressurised / ruptured nodes) of its steps fixed the period map is affine,
+``Phi(S) = M S + c``, and the step matrices do not depend on the state (it enters the
+right-hand sides only), so the following periods with the same partitions are exact
+*linear* updates of the marched one: one back-substitution per step on its LU factors
+instead of a marched step (an active-set solve). They are iterated to periodicity
+(``tol``), every step's complementarity conditions checked; where one fails the
+partitions change and marching resumes from the last state reached. The iteration
+converges at the rate of the film's memory, the spectral radius of ``M`` (``memory``):
+liquid in a ruptured zone is carried at about half the surface speed and absorbed where
+the film reforms, so the memory is short (~0.01) unless the cavitation zone travels with
+the liquid (whirl at half the shaft speed); when it is slow the fixed point
+``S* = S + (I - M)^-1 (Phi(S) - S)`` is solved for instead, ``M`` built by tangent
+marching on the support of the state (the nodes ruptured at the last two steps: a
+pressurised node has no void). The first period of a film started without a ruptured
+film starts its steps from the Swift-Stieber sets of the samples.
 
 Exact Jacobian of the periodic film (tangent through the periodic problem): one
 tangent period from ``S*`` with the state directions and the motion directions ``dx``
@@ -34,8 +39,8 @@ time step) gives ``dS_end = M dS + Psi dx`` and the force tangents
 ``dF_k/dx = B_k + A_k (I - M)^-1 Psi``. The periodic state's tangent is kept
 (:class:`StateSensitivity`): started from this film, the periodic film of a nearby
 motion (the next Newton iterate) begins its march from the first-order prediction of
-its state, which is periodic to ``O(|change|^2)``, so the march usually ends after one
-or two periods instead of five to seven.
+its state, which is periodic to ``O(|change|^2)``, and its partitions: one marched
+period and a few linear ones usually settle it (instead of four to seven marched periods).
 """
 
 from __future__ import annotations

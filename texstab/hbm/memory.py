@@ -277,7 +277,11 @@ class HybridMonodromy:
             a = a0.copy()
             a[self.n :, nl] += self._m_nl @ fx
             a[self.n :, self.n + nl] += self._m_nl @ fv
-            self._exps.append(_exp_and_integral(a, (0.5 * dt, dt)))
+            half = _exp_and_integral(a, (0.5 * dt,))[0]
+            # the full step is the half step twice: expm(a dt) = expm(a dt/2)^2 and
+            # int_0^dt = (I + expm(a dt/2)) int_0^dt/2
+            full = (half[0] @ half[0], half[1] + half[0] @ half[1])
+            self._exps.append((half, full))
 
     def apply(self, block: np.ndarray) -> np.ndarray:
         """Image of the columns of ``block`` (2N + m, k) after one period."""

@@ -141,7 +141,7 @@ class FilmSteps:
 
     def advance(self, j: int, dx: np.ndarray, dv: np.ndarray, dy: np.ndarray) -> np.ndarray:
         """New state (m, k) after step ``j`` from ``dq_j, dqdot_j`` (4 nb, k) and ``dy``."""
-        out = np.zeros_like(dy)
+        out = np.empty_like(dy)  # every row is a JFO bearing's, all set below
         cached = self._dv_memory
         if cached is None or cached[0] != j or cached[1] is not dy:
             self.memory_force(j, dy)
@@ -154,9 +154,10 @@ class FilmSteps:
             sl = slice(4 * i, 4 * i + 4)
             self._step_derivatives(j)
             dv_q, dv_qdot = self._dv_motion[(i, j)]
-            dv_new = cached[2][i] + dv_q @ dx[sl] + dv_qdot @ dv[sl]
             n = bearing.operator.n
-            out[offset : offset + n] = dv_new
+            new = out[offset : offset + n]
+            np.add(cached[2][i], dv_q @ dx[sl], out=new)
+            new += dv_qdot @ dv[sl]
             out[offset + n : offset + 2 * n] = dv1
         return out
 
