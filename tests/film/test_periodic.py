@@ -107,6 +107,35 @@ def test_periodic_jacobian_matches_finite_differences() -> None:
     record_validation(worst)
 
 
+def test_derivatives_along_directions_are_the_dense_jacobian_applied() -> None:
+    """Linear-algebra identity (not a regression): the derivatives along K directions
+    (the harmonic balance's path) equal the dense Jacobian contracted with them, and
+    dF_dperiod is the same, for both models; a film started from one with its state
+    sensitivity (a first-order predicted start) gives the cold-started periodic forces
+    and settles in fewer marched periods."""
+    b = bearing(24, 6)
+    Q, Qd, T = orbit(16, **ELLIPSE)
+    rng = np.random.default_rng(5)
+    dq = rng.normal(size=(16, 4, 5)) * SCALE[None, :, None]
+    dqd = rng.normal(size=(16, 4, 5)) * SCALE[None, :, None] * OM
+    dq[..., 4], dqd[..., 4] = Q, Qd  # the orbit's own scaling is one direction
+    for model in ("jfo", "reynolds"):
+        dense = periodic_film(b, OM, T, Q, Qd, model)
+        along = periodic_film(b, OM, T, Q, Qd, model, directions=(dq, dqd))
+        ref = np.einsum("kijl,jlm->kim", dense.dF_dq, dq) + np.einsum(
+            "kijl,jlm->kim", dense.dF_dqdot, dqd
+        )
+        assert np.abs(along.dF_ddirections - ref).max() < 1e-12 * np.abs(ref).max()
+        scale = max(np.abs(dense.dF_dperiod).max(), 1e-300)
+        assert np.abs(along.dF_dperiod - dense.dF_dperiod).max() <= 1e-12 * scale
+    near = periodic_film(b, OM, T, Q * 1.01, Qd * 1.01, "jfo", directions=(dq, dqd))
+    assert near.sensitivity is not None and near.dF_dq is None
+    warm = periodic_film(b, OM, T, Q, Qd, "jfo", derivatives=False, start=near, tol=1e-13)
+    cold = periodic_film(b, OM, T, Q, Qd, "jfo", derivatives=False, tol=1e-13)
+    assert np.abs(warm.force - cold.force).max() < 1e-10 * np.abs(cold.force).max()
+    assert warm.periods < cold.periods
+
+
 def test_mass_balance_over_one_period() -> None:
     """Over one period of a cavitating, tilted, off-centre orbit, what the JFO film takes
     in through the edges it gives back, to round-off; the Swift-Stieber film creates
