@@ -8,7 +8,9 @@ synchronous elliptic orbit offset from the centre (cavitating): the harmonic bal
   warm from the previous active sets as in a Newton loop) with block-diagonal Jacobians;
 * JFO: ``periodic_film(..., "jfo")`` from a full film (the first call of an orbit) and
   from the periodic film of an orbit 1 % larger (``start=``: a Newton iterate), with and
-  without the dense-in-time Jacobian.
+  without the dense-in-time Jacobian, and with the derivatives along the harmonic
+  directions a harmonic balance asks for (Nh = 5: 44 harmonics of the 4 DOFs and the
+  frequency), from that film with its state sensitivity (the predicted start).
 
     python benchmarks/film/jfo_periodic.py [--nt 32] [--repeats 5]
 """
@@ -22,6 +24,8 @@ from _bench import interleaved, machine_note, table, timing_rows
 from lcp_warm import OMEGA, reference_bearing
 
 from texstab.film import periodic_film
+from texstab.hbm.fourier import FourierBasis
+from texstab.hbm.memory import harmonic_directions
 
 
 def orbit(b, nt: int) -> tuple[np.ndarray, np.ndarray, float]:
@@ -45,6 +49,9 @@ def main() -> None:
     jfo = periodic_film(b, OMEGA, T, Q, Qd, "jfo")
     near = periodic_film(b, OMEGA, T, Q * 1.01, Qd * 1.01, "jfo")  # a previous iterate
     act = rey.active
+    basis = FourierBasis(5, args.nt)
+    dirs = harmonic_directions(basis, basis.to_harmonics(Q), 2 * np.pi / T)
+    near_h = periodic_film(b, OMEGA, T, Q * 1.01, Qd * 1.01, "jfo", directions=dirs)
 
     def reynolds_warm():
         return b.batch_full(Q, Qd, OMEGA, act)
@@ -62,6 +69,8 @@ def main() -> None:
         "JFO from a nearby periodic film, forces only": lambda: periodic_film(
             b, OMEGA, T, Q, Qd, "jfo", derivatives=False, start=near
         ),
+        "JFO from a nearby periodic film with its sensitivity, harmonic directions":
+            lambda: periodic_film(b, OMEGA, T, Q, Qd, "jfo", start=near_h, directions=dirs),
     }
     t = interleaved(funcs, 1, args.repeats)
     base = "Reynolds, warm (batch_full with the previous sets)"
