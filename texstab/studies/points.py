@@ -110,9 +110,11 @@ def threshold_search(job: ThresholdJob) -> tuple[ThresholdResult, dict[float, Op
     """Run the search; also return every operating point evaluated (by unbalance)."""
     system = RotorBearingSystem.from_config(job.config)
     solved: dict[float, OperatingPoint] = {}
+    # mass-conserving films start each point from the last one's periodic films
+    shared = system.forces(job.speed) if "jfo" in system.cavitation else None
 
     def evaluate(u: float, warm: Any) -> Outcome:
-        op = solve_operating_point(system, job.speed, u, initial=warm)
+        op = solve_operating_point(system, job.speed, u, initial=warm, forces=shared)
         if not op.ok and warm is not None:  # a poor warm start: retry from the centred journal
             op = solve_operating_point(system, job.speed, u)
         solved[u] = op

@@ -13,6 +13,7 @@ from __future__ import annotations
 import dataclasses
 import time
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -25,6 +26,10 @@ from texstab.hbm.reduction import craig_bampton
 from texstab.hbm.solver import HBMResult, solve_hbm
 from texstab.hbm.system import LinearSystem
 from texstab.system.model import RotorBearingSystem
+
+if TYPE_CHECKING:
+    from texstab.system.forces import BearingForces
+    from texstab.system.jfo import MemoryBearingForces
 
 #: Time samples per period used to measure orbit amplitudes from the harmonics.
 AMPLITUDE_SAMPLES = 256
@@ -175,6 +180,7 @@ def solve_operating_point(
     initial: np.ndarray | None = None,
     subharmonic: int = 1,
     stability: bool = True,
+    forces: BearingForces | MemoryBearingForces | None = None,
 ) -> OperatingPoint:
     """Synchronous (or period-``subharmonic``) unbalance response and its Floquet multipliers.
 
@@ -188,12 +194,19 @@ def solve_operating_point(
             default: the journals centred, no vibration.
         subharmonic: base frequency w = speed / subharmonic.
         stability: compute the Floquet multipliers.
+        forces: the film-force object to use, ``system.forces(speed)`` of an earlier
+            call at the same speed (its films warm-start this one's: mass-conserving
+            films start from their last periodic state); default a fresh one.
     """
     t0 = time.perf_counter()
     settings = solver if solver is not None else system.config.solver
     w = speed / subharmonic
     linear = system.linear(speed)
-    forces = system.forces(speed)
+    if forces is None:
+        forces = system.forces(speed)
+    elif forces.speed != speed:
+        raise ValueError(f"forces are at {forces.speed} rad/s, the point at {speed} rad/s")
+    n_solves = forces.n_film_solves  # of earlier calls
     nh = settings.harmonics
     x0 = initial if initial is not None else np.zeros((2 * nh + 1, system.nl_dofs.size))
     common = dict(speed=float(speed), unbalance=unbalance, subharmonic=subharmonic)
@@ -225,7 +238,7 @@ def solve_operating_point(
             common,
             f"harmonic balance did not converge: {hbm.message}",
             t0,
-            forces.n_film_solves,
+            forces.n_film_solves - n_solves,
             **{k: v for k, v in base.items() if k not in common},
         )
     amplitudes = orbit_amplitudes(system, hbm.harmonics, w)
@@ -239,7 +252,7 @@ def solve_operating_point(
             stable=None,
             critical_type=None,
             amplitudes=amplitudes,
-            n_film_solves=forces.n_film_solves,
+            n_film_solves=forces.n_film_solves - n_solves,
             wall_s=time.perf_counter() - t0,
         )
     model, dofs = floquet_system(system, linear, settings.floquet_modes)
@@ -263,7 +276,7 @@ def solve_operating_point(
             common,
             why,
             t0,
-            forces.n_film_solves,
+            forces.n_film_solves - n_solves,
             **{k: v for k, v in base.items() if k not in common},
         )
     return OperatingPoint(
@@ -275,7 +288,7 @@ def solve_operating_point(
         stable=fl.stable,
         critical_type=fl.bifurcation,
         amplitudes=amplitudes,
-        n_film_solves=forces.n_film_solves,
+        n_film_solves=forces.n_film_solves - n_solves,
         wall_s=time.perf_counter() - t0,
     )
 
