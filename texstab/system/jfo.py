@@ -5,9 +5,11 @@ forces of a periodic orbit are those of the *periodic* film along the orbit
 (:func:`texstab.film.periodic_film`), and they depend on the motion at earlier
 samples.  :class:`MemoryBearingForces` implements
 :class:`texstab.hbm.memory.MemoryForce` for the bearing DOFs ``(u_x, u_y, s_x, s_y)``
-of every bearing: the periodic forces, their exact Jacobian dense in time
-(``(Nt, 4 nb, Nt, 4 nb)``, block-diagonal across bearings, which do not share a
-film), and for the Floquet analysis the per-step linearisation of the films
+of every bearing: the periodic forces, their exact derivatives along the motion
+directions asked for (the harmonic balance's harmonics; each bearing's film is
+differentiated only along the directions that move its journal: bearings do not
+share a film, and a tangent column costs a back-substitution per step), and for
+the Floquet analysis the per-step linearisation of the films
 (:class:`FilmSteps`), matrix-free: the film state of a JFO bearing is its BDF2 pair
 of void contents ``(v^j, v^{j-1})`` (``2 n`` per bearing) and its tangents are
 back-substitutions on the factorised steps of the periodic film.
