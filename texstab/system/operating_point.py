@@ -14,6 +14,7 @@ import dataclasses
 import time
 import warnings
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -27,6 +28,10 @@ from texstab.hbm.reduction import craig_bampton
 from texstab.hbm.solver import HBMResult, solve_hbm
 from texstab.hbm.system import LinearSystem
 from texstab.system.model import RotorBearingSystem
+
+if TYPE_CHECKING:
+    from texstab.system.forces import BearingForces
+    from texstab.system.jfo import MemoryBearingForces
 
 #: Time samples per period used to measure orbit amplitudes from the harmonics.
 AMPLITUDE_SAMPLES = 256
@@ -349,6 +354,7 @@ def solve_operating_point(
     initial: np.ndarray | None = None,
     subharmonic: int = 1,
     stability: bool = True,
+    forces: BearingForces | MemoryBearingForces | None = None,
 ) -> OperatingPoint:
     """Synchronous (or period-``subharmonic``) unbalance response and its Floquet multipliers.
 
@@ -362,12 +368,19 @@ def solve_operating_point(
             default: the journals centred, no vibration.
         subharmonic: base frequency w = speed / subharmonic.
         stability: compute the Floquet multipliers.
+        forces: the film-force object to use, ``system.forces(speed)`` of an earlier
+            call at the same speed (its films warm-start this one's: mass-conserving
+            films start from their last periodic state); default a fresh one.
     """
     t0 = time.perf_counter()
     settings = solver if solver is not None else system.config.solver
     w = speed / subharmonic
     linear = system.linear(speed)
-    forces = system.forces(speed)
+    if forces is None:
+        forces = system.forces(speed)
+    elif forces.speed != speed:
+        raise ValueError(f"forces are at {forces.speed} rad/s, the point at {speed} rad/s")
+    n_solves = forces.n_film_solves  # of earlier calls
     nh = settings.harmonics
     x0 = initial if initial is not None else np.zeros((2 * nh + 1, system.nl_dofs.size))
     common = dict(speed=float(speed), unbalance=unbalance, subharmonic=subharmonic)
@@ -390,7 +403,7 @@ def solve_operating_point(
     solved = dict(harmonics=hbm.harmonics, nit=hbm.nit, residual_norms=hbm.residual_norms)
     if not hbm.success:
         why = f"harmonic balance did not converge: {hbm.message}"
-        return _failed(common, "not converged", why, t0, forces.n_film_solves, **solved)
+        return _failed(common, "not converged", why, t0, forces.n_film_solves - n_solves, **solved)
     amplitudes = orbit_amplitudes(system, hbm.harmonics, w)
     fl: FloquetResult | None = None
     if stability:
@@ -411,7 +424,8 @@ def solve_operating_point(
             finite = np.all(np.isfinite(fl.multipliers)) and np.isfinite(fl.spectral_radius)
             why = "" if finite else "Floquet analysis gave non-finite multipliers (overflow)"
         if why:
-            return _failed(common, "stability failed", why, t0, forces.n_film_solves, **solved)
+            n_film = forces.n_film_solves - n_solves
+            return _failed(common, "stability failed", why, t0, n_film, **solved)
     return OperatingPoint(
         **common,
         **solved,
@@ -423,7 +437,7 @@ def solve_operating_point(
         stable=fl.stable if fl is not None else None,
         bifurcation=fl.bifurcation if fl is not None else None,
         amplitudes=amplitudes,
-        n_film_solves=forces.n_film_solves,
+        n_film_solves=forces.n_film_solves - n_solves,
         wall_s=time.perf_counter() - t0,
     )
 

@@ -49,9 +49,11 @@ def threshold_search(job: ThresholdJob) -> tuple[ThresholdResult, dict[float, Op
     """
     system = RotorBearingSystem.from_config(job.config)
     solved: dict[float, OperatingPoint] = {}
+    # mass-conserving films start each point from the last one's periodic films
+    shared = system.forces(job.speed) if "jfo" in system.cavitation else None
 
     def evaluate(u: float, warm: Any) -> Outcome:
-        op = solve_operating_point(system, job.speed, u, initial=warm)
+        op = solve_operating_point(system, job.speed, u, initial=warm, forces=shared)
         if not op.success and warm is not None:  # a poor warm start: retry from the centre
             op = solve_operating_point(system, job.speed, u)
         solved[u] = op
