@@ -143,13 +143,18 @@ def test_band_solvers_equal_scipy():
     ref = sl.cholesky_banded(lower, lower=True)
     valid = np.arange(kd + 1)[None, :] < (n - np.arange(n))[:, None]
     close(fac[valid], ref.T[valid])
-    x = rng.normal(size=(n, 4))
+    x = rng.normal(size=(n, 6))
     y = x.copy()
-    kernels.band_solve4(fac, y)
-    close(y, np.linalg.solve(a, x), 1e-11)
-    rows = x.T.copy()  # Fortran (n, 4)
-    assert kernels.band_solve(fac, rows, 4, n, work) == 0
-    close(rows.T, np.linalg.solve(a, x), 1e-11)
+    kernels.band_sweep(fac, y, 1, 0)  # columns 1..4 in one sweep, the others untouched
+    close(y[:, 1:5], np.linalg.solve(a, x[:, 1:5]), 1e-11)
+    np.testing.assert_array_equal(y[:, [0, 5]], x[:, [0, 5]])
+    x[:17] = 0.0  # a sparse right-hand side: the forward sweep starts at its first nonzero
+    y = x.copy()
+    kernels.band_sweep(fac, y, 2, 17)
+    close(y[:, 2:], np.linalg.solve(a, x[:, 2:]), 1e-11)
+    y = x[:, 0].copy()
+    kernels.band_sweep1(fac, y)
+    close(y, np.linalg.solve(a, x[:, 0]), 1e-11)
     bad = ab.copy()
     bad[5, 0] = -1.0
     assert kernels.band_cholesky(bad, work) == 6  # LAPACK's info: the failing minor

@@ -45,13 +45,18 @@ def test_reversing_speed_mirrors_the_attitude(texture) -> None:
     assert fp[1] > 0  # force on the journal is ahead (towards +y) for e along +x
 
 
-@pytest.mark.parametrize("p_amb", [0.0, 1e5])
+@pytest.mark.parametrize("p_amb", [-1e5, 0.0, 1e5])
 def test_pure_tilt_gives_restoring_moment_and_no_force(p_amb) -> None:
+    """Edges at the cavitation pressure: the film cavitates and the moment has a direct
+    (restoring) part; edges 1 or 2 bar above it: a full film at this tilt, whose moment
+    is purely cross-coupled (its direct part is round-off, of either sign)."""
     b = FilmBearing(R, L, C, MU, p_amb, -1e5)
     sx = 0.6 * C / L  # edges at e = -+0.3
-    F = b.force(np.array([0, 0, sx, 0]), np.zeros(4), OM)
+    sol = b.solve(np.array([0, 0, sx, 0]), np.zeros(4), OM)
+    F = sol.force
+    assert sol.converged and sol.active.all() == (p_amb > -1e5)
     assert np.all(np.abs(F[:2]) < 1e-10 * np.abs(F[2:]).max() / L)
-    if p_amb == 0.0:  # cavitating film: direct (restoring) moment
+    if p_amb == -1e5:  # cavitating film: direct (restoring) moment
         assert F[2] * sx < 0
     else:  # full film: purely cross-coupled
         assert abs(F[2]) < 1e-8 * abs(F[3])

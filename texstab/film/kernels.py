@@ -133,7 +133,6 @@ def _lapack(name: str, n_args: int) -> types.ExternalFunction:
 
 
 _DPBTRF = _lapack("dpbtrf", 6)  # uplo, n, kd, ab, ldab, info
-_DPBTRS = _lapack("dpbtrs", 9)  # uplo, n, kd, nrhs, ab, ldab, b, ldb, info
 _LOWER = ord("L")
 
 
@@ -161,62 +160,64 @@ def band_cholesky(ab, work):
 
 
 @njit(cache=True)
-def band_solve(ab, x, n_rhs, ldx, work):
-    """LAPACK ``dpbtrs``: solve ``L L^T y = x`` in place with the factor of
-    :func:`band_cholesky` for ``n_rhs`` right-hand sides stored as rows of ``x``
-    (Fortran ``(ldx, n_rhs)``, ``ldx >= n``); returns ``info``."""
+def band_sweep(ab, x, c0, r0):
+    """Solve ``L L^T y = x`` in place for the four right-hand sides ``x[:, c0:c0+4]`` of
+    ``x`` (n, m) (C order: the values of a node side by side) with the factor of
+    :func:`band_cholesky`, in one sweep over the factor for all four (LAPACK's
+    ``dpbtrs`` makes eight). ``r0``: the first row where any of them is nonzero (the
+    forward sweep starts there)."""
     n, k1 = ab.shape
-    work[0] = n
-    work[1] = k1 - 1
-    work[2] = n_rhs
-    work[3] = k1
-    work[4] = ldx
-    work[5] = 0
-    _DPBTRS(work[7:].ctypes, work[0:].ctypes, work[1:].ctypes, work[2:].ctypes, ab.ctypes,
-            work[3:].ctypes, x.ctypes, work[4:].ctypes, work[5:].ctypes)  # fmt: skip
-    return work[5]
+    kd = k1 - 1
+    c1, c2, c3 = c0 + 1, c0 + 2, c0 + 3
+    for j in range(r0, n):
+        inv = 1.0 / ab[j, 0]
+        x0 = x[j, c0] * inv
+        x1 = x[j, c1] * inv
+        x2 = x[j, c2] * inv
+        x3 = x[j, c3] * inv
+        x[j, c0] = x0
+        x[j, c1] = x1
+        x[j, c2] = x2
+        x[j, c3] = x3
+        for i in range(1, min(kd, n - 1 - j) + 1):
+            a = ab[j, i]
+            x[j + i, c0] -= a * x0
+            x[j + i, c1] -= a * x1
+            x[j + i, c2] -= a * x2
+            x[j + i, c3] -= a * x3
+    for j in range(n - 1, -1, -1):
+        a0 = x[j, c0]
+        a1 = x[j, c1]
+        a2 = x[j, c2]
+        a3 = x[j, c3]
+        for i in range(1, min(kd, n - 1 - j) + 1):
+            a = ab[j, i]
+            a0 -= a * x[j + i, c0]
+            a1 -= a * x[j + i, c1]
+            a2 -= a * x[j + i, c2]
+            a3 -= a * x[j + i, c3]
+        inv = 1.0 / ab[j, 0]
+        x[j, c0] = a0 * inv
+        x[j, c1] = a1 * inv
+        x[j, c2] = a2 * inv
+        x[j, c3] = a3 * inv
 
 
 @njit(cache=True)
-def band_solve4(ab, x):
-    """Solve ``L L^T y = x`` in place for four right-hand sides ``x`` (n, 4) (C order:
-    the four values of a node side by side) with the factor of :func:`band_cholesky`.
-    Same operations as ``dpbtrs`` column by column, but one sweep over the factor for
-    all four (LAPACK's ``dpbtrs`` makes eight)."""
+def band_sweep1(ab, x):
+    """Solve ``L L^T y = x`` in place for one right-hand side ``x`` (n,)."""
     n, k1 = ab.shape
     kd = k1 - 1
     for j in range(n):
-        inv = 1.0 / ab[j, 0]
-        x0 = x[j, 0] * inv
-        x1 = x[j, 1] * inv
-        x2 = x[j, 2] * inv
-        x3 = x[j, 3] * inv
-        x[j, 0] = x0
-        x[j, 1] = x1
-        x[j, 2] = x2
-        x[j, 3] = x3
+        xj = x[j] / ab[j, 0]
+        x[j] = xj
         for i in range(1, min(kd, n - 1 - j) + 1):
-            a = ab[j, i]
-            x[j + i, 0] -= a * x0
-            x[j + i, 1] -= a * x1
-            x[j + i, 2] -= a * x2
-            x[j + i, 3] -= a * x3
+            x[j + i] -= ab[j, i] * xj
     for j in range(n - 1, -1, -1):
-        a0 = x[j, 0]
-        a1 = x[j, 1]
-        a2 = x[j, 2]
-        a3 = x[j, 3]
+        a0 = x[j]
         for i in range(1, min(kd, n - 1 - j) + 1):
-            a = ab[j, i]
-            a0 -= a * x[j + i, 0]
-            a1 -= a * x[j + i, 1]
-            a2 -= a * x[j + i, 2]
-            a3 -= a * x[j + i, 3]
-        inv = 1.0 / ab[j, 0]
-        x[j, 0] = a0 * inv
-        x[j, 1] = a1 * inv
-        x[j, 2] = a2 * inv
-        x[j, 3] = a3 * inv
+            a0 -= ab[j, i] * x[j + i]
+        x[j] = a0 / ab[j, 0]
 
 
 @njit(cache=True)
@@ -233,41 +234,247 @@ def _restricted_band(ab, t, s, diag, act, inner, inner_a, inner_b, band_idx):
 
 
 @njit(cache=True)
+def _factor_base(ab, f0, x0, t, s, diag, rhs, act, forces, derivatives,
+                 inner, inner_a, inner_b, band_idx, work):  # fmt: skip
+    """Factorise ``M(A)`` (:func:`_restricted_band`) of the set ``act`` into ``ab`` and
+    solve it for ``f0 = f_A`` and, with ``derivatives``, ``x0 = -G_A^T`` (n, 4) (the
+    adjoint right-hand sides, in one sweep); returns LAPACK's ``info``."""
+    n = ab.shape[0]
+    _restricted_band(ab, t, s, diag, act, inner, inner_a, inner_b, band_idx)
+    code = band_cholesky(ab, work)
+    if code != 0:
+        return code
+    for i in range(n):
+        if act[i]:
+            f0[i] = rhs[s, i]
+            for k in range(4):
+                x0[i, k] = -forces[k, i]
+        else:
+            f0[i] = 0.0
+            for k in range(4):
+                x0[i, k] = 0.0
+    band_sweep1(ab, f0)
+    if derivatives:
+        band_sweep(ab, x0, 0, 0)
+    return 0
+
+
+@njit(cache=True)
+def _lu(c, k, piv):
+    """LU factorisation with partial pivoting of ``c[:k, :k]`` in place; returns False
+    on an exactly zero pivot."""
+    for j in range(k):
+        m = j
+        for i in range(j + 1, k):
+            if abs(c[i, j]) > abs(c[m, j]):
+                m = i
+        piv[j] = m
+        if c[m, j] == 0.0:
+            return False
+        if m != j:
+            for q in range(k):
+                c[j, q], c[m, q] = c[m, q], c[j, q]
+        inv = 1.0 / c[j, j]
+        for i in range(j + 1, k):
+            c[i, j] *= inv
+            f = c[i, j]
+            if f != 0.0:
+                for q in range(j + 1, k):
+                    c[i, q] -= f * c[j, q]
+    return True
+
+
+@njit(cache=True)
+def _lu_solve(c, k, piv, r, n_rhs):
+    """Solve with :func:`_lu`'s factor for ``r[:k, :n_rhs]`` in place."""
+    for j in range(k):
+        m = piv[j]
+        if m != j:
+            for q in range(n_rhs):
+                r[j, q], r[m, q] = r[m, q], r[j, q]
+    for j in range(k):
+        for i in range(j + 1, k):
+            f = c[i, j]
+            for q in range(n_rhs):
+                r[i, q] -= f * r[j, q]
+    for j in range(k - 1, -1, -1):
+        inv = 1.0 / c[j, j]
+        for q in range(n_rhs):
+            r[j, q] *= inv
+        for i in range(j):
+            f = c[i, j]
+            for q in range(n_rhs):
+                r[i, q] -= f * r[j, q]
+
+
+@njit(cache=True)
+def _h_row(t, s, diag, node_faces, node_nbrs, i, y, c):
+    """``(H y)_i`` of the full-film matrix for the column ``y[:, c]`` (row ``n`` of ``y``
+    unused: the edge neighbours carry no unknown)."""
+    n = diag.shape[1]
+    v = diag[s, i] * y[i, c]
+    for q in range(4):
+        nb = node_nbrs[q, i]
+        if nb < n:
+            v -= t[s, node_faces[q, i]] * y[nb, c]
+    return v
+
+
+@njit(cache=True)
+def _h_row1(t, s, diag, node_faces, node_nbrs, i, y):
+    """``(H y)_i`` of the full-film matrix for a vector ``y`` (n,)."""
+    n = diag.shape[1]
+    v = diag[s, i] * y[i]
+    for q in range(4):
+        nb = node_nbrs[q, i]
+        if nb < n:
+            v -= t[s, node_faces[q, i]] * y[nb]
+    return v
+
+
+@njit(cache=True)
 def solve_lcp(
-    t, diag, rhs, active, tol, max_iter, kd,
+    t, diag, rhs, active, tol, max_iter, kd, kmax, forces, derivatives,
+    dt, db, p_a, face_a, face_b, n_tf, dh_face_t, rate_t,
     inner, inner_a, inner_b, band_idx, node_faces, node_nbrs,
 ):  # fmt: skip
     """Primal-dual active-set LCP of every state (the iteration of
-    :func:`texstab.film.lcp.active_set_lcp` on the restricted matrix of
-    :func:`texstab.film.reynolds_lcp.solve_states`), one state after the other.
+    :func:`texstab.film.lcp.active_set_lcp` on the restricted matrix ``M(A)`` of
+    :func:`texstab.film.reynolds_lcp.solve_states`) and, with ``derivatives``, the exact
+    adjoint Jacobians of its forces (:func:`texstab.film.reynolds_lcp.jacobians`), one
+    state after the other, with one Cholesky factorisation per state where the active set
+    moves little.
+
+    The matrix ``M0 = M(A0)`` of the starting set is factorised once; the solution for a
+    later set ``A`` (``K = A xor A0``, ``k = |K|``) is ``x = M0^-1 f_A0 + Z u`` with one
+    column of ``Z`` per node of ``K`` (``M0^-1 e_i`` for a node that left the set,
+    ``e_j - M0^-1 H_A0,j`` for one that joined it; each computed once, when the node first
+    differs from ``A0``) and ``u`` from the ``k x k`` capacitance system ``(H x)_j = f_j``
+    on the joined nodes, ``x_i = 0`` on the left ones: exact in exact arithmetic (the
+    bordered system of ``M(A)`` on ``M0``'s factor). When ``K`` would need more than
+    ``kmax`` columns, ``M(A)`` is factorised afresh and becomes ``M0``. The adjoint
+    ``lam = M(A)^-1 (-G_A^T)`` is the same correction of ``M0^-1 (-G_A0^T)``, which the
+    first sweep solves together with ``f_A0``, on the same capacitance factor.
 
     ``active`` (S, n) holds the starting sets and is overwritten with the final ones.
-    Returns ``p (S, n), iterations (S,), converged (S,), violation (S,), factors
-    (S, n, kd+1), info (S,)`` (``info`` nonzero where a Cholesky factorisation failed;
-    that state stops there).
+    Returns ``p (S, n), iterations (S,) (linear systems solved), factorisations (S,),
+    converged (S,), violation (S,), ds (S, 4, 4), dr (S, 4, 4), info (S,)`` (``ds``, ``dr``
+    the derivatives of the pressure integrals w.r.t. ``e`` and ``edot``, zero for
+    unconverged states and without ``derivatives``; ``info`` nonzero where a Cholesky
+    factorisation failed (LAPACK's info) or, -1, a capacitance matrix was singular: that
+    state stops there).
     """
     s_n, n = diag.shape
     p = np.zeros((s_n, n))
     iterations = np.zeros(s_n, dtype=np.intp)
+    factorisations = np.zeros(s_n, dtype=np.intp)
     converged = np.zeros(s_n, dtype=np.bool_)
     violation = np.zeros(s_n)
     info = np.zeros(s_n, dtype=np.intp)
-    factors = np.empty((s_n, n, kd + 1))
+    ds = np.zeros((s_n, 4, 4))
+    dr = np.zeros((s_n, 4, 4))
+    ab = np.empty((n, kd + 1))
+    f0 = np.empty(n)
+    x0 = np.empty((n, 4))
+    z = np.empty((n, kmax + 4))  # room for a last group of four
+    col_of = np.full(n, -1, dtype=np.intp)  # column of Z of each node, or -1
+    col_node = np.empty(max(kmax, 1), dtype=np.intp)
+    kset = np.empty(n, dtype=np.intp)
+    cmat = np.empty((max(kmax, 1), max(kmax, 1)))
+    piv = np.empty(max(kmax, 1), dtype=np.intp)
+    r = np.empty((max(kmax, 1), 5))
     x = np.empty(n)
+    lam = np.zeros((n + 1, 4))  # row n: the edge (lam = 0)
+    g = np.empty(4)
+    base = np.empty(n, dtype=np.bool_)
     work = _scratch()
     for s in range(s_n):
         act = active[s]
-        ab = factors[s]
+        ncol = 0
+        k = 0
+        code = 0
         for _ in range(max_iter):
-            _restricted_band(ab, t, s, diag, act, inner, inner_a, inner_b, band_idx)
+            # K = A xor A0 and the nodes of K without a column yet
+            k = 0
+            fresh = 0
+            if factorisations[s] > 0:
+                for i in range(n):
+                    if act[i] != base[i]:
+                        kset[k] = i
+                        k += 1
+                        if col_of[i] < 0:
+                            fresh += 1
+            if factorisations[s] == 0 or ncol + fresh > kmax:
+                for c in range(ncol):
+                    col_of[col_node[c]] = -1
+                ncol = 0
+                k = 0
+                fresh = 0
+                for i in range(n):
+                    base[i] = act[i]
+                code = _factor_base(ab, f0, x0, t, s, diag, rhs, base, forces, derivatives,
+                                    inner, inner_a, inner_b, band_idx, work)  # fmt: skip
+                factorisations[s] += 1
+                if code != 0:
+                    break
+            if fresh > 0:  # the new columns of Z, in one sweep
+                r0 = n
+                top = ncol + (fresh + 3) // 4 * 4
+                for c in range(ncol, top):
+                    for i in range(n):
+                        z[i, c] = 0.0
+                c = ncol
+                for q in range(k):
+                    i = kset[q]
+                    if col_of[i] >= 0:
+                        continue
+                    col_of[i] = c
+                    col_node[c] = i
+                    if base[i]:  # left the set: M0^-1 e_i
+                        z[i, c] = 1.0
+                        r0 = min(r0, i)
+                    else:  # joined: e_j - M0^-1 H_A0,j (H_nb,j = -t)
+                        for f in range(4):
+                            nb = node_nbrs[f, i]
+                            if nb < n and base[nb]:
+                                z[nb, c] = t[s, node_faces[f, i]]
+                                r0 = min(r0, nb)
+                    c += 1
+                for c in range(ncol, top, 4):
+                    band_sweep(ab, z, c, r0)
+                for c in range(ncol, ncol + fresh):
+                    j = col_node[c]
+                    if not base[j]:
+                        z[j, c] = 1.0
+                ncol += fresh
             for i in range(n):
-                x[i] = rhs[s, i] if act[i] else 0.0
-            code = band_cholesky(ab, work)
-            if code == 0:
-                code = band_solve(ab, x, 1, n, work)
-            if code != 0:
-                info[s] = code
-                break
+                x[i] = f0[i]
+            if k > 0:  # the capacitance system: rows scaled by H_ii
+                for a in range(k):
+                    i = kset[a]
+                    if base[i]:  # x_i = 0
+                        d = diag[s, i]
+                        for b in range(k):
+                            cmat[a, b] = d * z[i, col_of[kset[b]]]
+                        r[a, 0] = -d * f0[i]
+                    else:  # (H x)_i = f_i
+                        for b in range(k):
+                            cmat[a, b] = _h_row(t, s, diag, node_faces, node_nbrs, i, z,
+                                                col_of[kset[b]])  # fmt: skip
+                        r[a, 0] = rhs[s, i] - _h_row1(t, s, diag, node_faces, node_nbrs, i,
+                                                      f0)  # fmt: skip
+                if not _lu(cmat, k, piv):
+                    code = -1
+                    break
+                _lu_solve(cmat, k, piv, r, 1)
+                for b in range(k):
+                    c = col_of[kset[b]]
+                    u = r[b, 0]
+                    for i in range(n):
+                        x[i] += z[i, c] * u
+                for i in range(n):
+                    if not act[i]:
+                        x[i] = 0.0
             iterations[s] += 1
             pmax = x[0]
             for i in range(n):
@@ -296,43 +503,59 @@ def solve_lcp(
                 violation[s] = 0.0
                 break
             violation[s] = smin / thr * tol
+        if code != 0:
+            info[s] = code
         for i in range(n):
             p[s, i] = max(p[s, i], 0.0) if act[i] else 0.0
-    return p, iterations, converged, violation, factors, info
+        if derivatives and converged[s]:
+            # lam = M(A)^-1 (-G_A^T): x0 corrected on the capacitance factor
+            for i in range(n):
+                for q in range(4):
+                    lam[i, q] = x0[i, q]
+            if k > 0:
+                for a in range(k):
+                    i = kset[a]
+                    if base[i]:
+                        d = diag[s, i]
+                        for q in range(4):
+                            r[a, q] = -d * x0[i, q]
+                    else:
+                        for q in range(4):
+                            r[a, q] = -forces[q, i] - _h_row(t, s, diag, node_faces,
+                                                             node_nbrs, i, x0, q)  # fmt: skip
+                _lu_solve(cmat, k, piv, r, 4)
+                for b in range(k):
+                    c = col_of[kset[b]]
+                    for i in range(n):
+                        for q in range(4):
+                            lam[i, q] += z[i, c] * r[b, q]
+                for i in range(n):
+                    if not act[i]:
+                        for q in range(4):
+                            lam[i, q] = 0.0
+            _contract(lam, p[s], p_a, dt, db, s, face_a, face_b, n_tf, dh_face_t, rate_t,
+                      ds[s], dr[s], g)  # fmt: skip
+        for c in range(ncol):
+            col_of[col_node[c]] = -1
+    return p, iterations, factorisations, converged, violation, ds, dr, info
 
 
 @njit(cache=True)
-def adjoint_jacobians(
-    factors, active, p, p_a, dt, db, forces, face_a, face_b, n_tf, dh_face_t, rate_t,
-):  # fmt: skip
-    """:func:`texstab.film.reynolds_lcp.jacobians`: ``lam = H_AA^-1 G_A^T`` on the
-    factors, then ``ds = -dlam . (dq/dh0) dh0/de`` and ``dr = -lam^T rate``, each
-    (S, 4, 4). ``dh_face_t`` (F, 4) and ``rate_t`` (n, 4) are the transposed tables."""
-    s_n, n = p.shape
-    nf = face_a.size
-    ds = np.zeros((s_n, 4, 4))
-    dr = np.zeros((s_n, 4, 4))
-    lam = np.zeros((n + 1, 4))  # row n: the edge (lam = 0)
-    g = np.empty(4)
-    for s in range(s_n):
-        act = active[s]
-        for i in range(n):
-            for k in range(4):
-                lam[i, k] = -forces[k, i] if act[i] else 0.0
-        band_solve4(factors[s], lam[:n])
-        ps = p[s]
-        for f in range(nf):
-            a, b = face_a[f], face_b[f]
-            w = dt[s, f] * ((ps[a] if a < n else p_a) - (ps[b] if b < n else p_a))
-            if f < n_tf:
-                w += db[s, f]
-            for k in range(4):
-                g[k] = (lam[a, k] - lam[b, k]) * w
-            for k in range(4):
-                for c in range(4):
-                    ds[s, k, c] += g[k] * dh_face_t[f, c]
-        for i in range(n):
-            for k in range(4):
-                for c in range(4):
-                    dr[s, k, c] += lam[i, k] * rate_t[i, c]
-    return ds, dr
+def _contract(lam, ps, p_a, dt, db, s, face_a, face_b, n_tf, dh_face_t, rate_t, ds, dr, g):
+    """``ds = -dlam . (dq/dh0) dh0/de`` and ``dr = -lam^T rate`` (4, 4) of one state from
+    its adjoint ``lam`` (n+1, 4) (``lam`` already carries the minus sign of ``-G^T``)."""
+    n = ps.size
+    for f in range(face_a.size):
+        a, b = face_a[f], face_b[f]
+        w = dt[s, f] * ((ps[a] if a < n else p_a) - (ps[b] if b < n else p_a))
+        if f < n_tf:
+            w += db[s, f]
+        for k in range(4):
+            g[k] = (lam[a, k] - lam[b, k]) * w
+        for k in range(4):
+            for c in range(4):
+                ds[k, c] += g[k] * dh_face_t[f, c]
+    for i in range(n):
+        for k in range(4):
+            for c in range(4):
+                dr[k, c] += lam[i, k] * rate_t[i, c]

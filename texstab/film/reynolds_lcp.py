@@ -39,11 +39,22 @@ class FilmStates(NamedTuple):
 
     p: NDArray[np.float64]  # (S, n) interior pressure, >= 0
     active: NDArray[np.bool_]  # (S, n) pressurised nodes
-    iterations: NDArray[np.intp]  # (S,) linear solves
+    iterations: NDArray[np.intp]  # (S,) linear systems solved (LCP iterations)
     converged: NDArray[np.bool_]  # (S,)
     violation: NDArray[np.float64]  # (S,) complementarity violation / max p (unconverged)
-    factors: NDArray[np.float64]  # (S, n, kd+1) Cholesky factors of the final H_AA
+    factors: NDArray[np.float64] | None  # (S, n, kd+1) Cholesky factors of the final H_AA
     coef: FaceCoefficients
+    factorisations: NDArray[np.intp]  # (S,) Cholesky factorisations
+    d_de: NDArray[np.float64] | None = None  # (S, 4, 4) d int / de (compiled path)
+    d_dedot: NDArray[np.float64] | None = None  # (S, 4, 4) d int / dedot
+
+
+def capacitance_columns(kd: int) -> int:
+    """Most nodes by which the active set may differ from the factorised one before
+    :func:`solve_states` factorises afresh: each such node costs one solve on the factor
+    (about ``4 n kd`` flops, ``2 n kd`` for its sparse start) against ``n kd^2`` for a
+    factorisation (docs/performance.md: the measured choice)."""
+    return max(4, kd // 2)
 
 
 def solve_states(
@@ -52,41 +63,55 @@ def solve_states(
     active: NDArray[np.bool_],
     tol: float,
     max_iter: int,
+    columns: int | None = None,
 ) -> FilmStates:
-    """Reynolds LCP of every state from the starting sets ``active`` (S, n).
+    """Reynolds LCP of every state from the starting sets ``active`` (S, n), and with
+    ``derivatives=True`` coefficients the exact Jacobians of its forces (:func:`jacobians`).
 
     Each state runs the primal-dual active-set iteration of
-    :func:`~texstab.film.lcp.active_set_lcp` on its restricted band matrix (compiled:
+    :func:`~texstab.film.lcp.active_set_lcp` on its restricted band matrix, factorised
+    once for the starting set and corrected for the later sets by capacitance updates
+    while they differ from it by at most ``columns`` nodes (default
+    :func:`capacitance_columns`; 0 factorises every set) (compiled:
     :func:`texstab.film.kernels.solve_lcp`; reference: :func:`reference_solve_states`).
     Never raises on non-convergence: check ``converged``.
     """
     if max_iter < 1:
         raise ValueError(f"max_iter must be >= 1, got {max_iter}")
+    if columns is None:
+        columns = capacitance_columns(op.kd)
+    elif columns < 0:
+        raise ValueError(f"columns must be >= 0, got {columns}")
     act = np.array(active, dtype=np.bool_, order="C", copy=True)
-    p, its, conv, viol, factors, info = kernels.solve_lcp(
+    deriv = coef.dt is not None and coef.db is not None
+    empty = np.empty((0, 0))
+    p, its, nfac, conv, viol, ds, dr, info = kernels.solve_lcp(
         coef.t, coef.diag, coef.rhs, act, float(tol), int(max_iter), op.kd,
+        int(columns), op.forces, deriv,
+        coef.dt if deriv else empty, coef.db if deriv else empty, coef.p_a,
+        op.face_a, op.face_b, op.n_tf, op.dh_face.T, op.rate.T,
         op.inner, op.inner_a, op.inner_b, op.band_idx, op.node_faces, op.node_nbrs,
     )  # fmt: skip
     if info.any():
-        raise np.linalg.LinAlgError(
-            f"banded Cholesky failed (leading minor {int(info[info != 0][0])} not positive)"
-        )
-    return FilmStates(p, act, its, conv, viol, factors, coef)
+        code = int(info[info != 0][0])
+        if code < 0:
+            raise np.linalg.LinAlgError("singular capacitance matrix of an active-set update")
+        raise np.linalg.LinAlgError(f"banded Cholesky failed (leading minor {code} not positive)")
+    return FilmStates(p, act, its, conv, viol, None, coef, nfac,
+                      ds if deriv else None, dr if deriv else None)  # fmt: skip
 
 
 def jacobians(op: FaceOperator, states: FilmStates) -> tuple[NDArray, NDArray]:
     """Derivatives of the pressure integrals (:func:`forces`) w.r.t. ``e`` and ``edot``,
     each (S, 4, 4), exact for the discrete problem with the converged active sets held
-    fixed (requires ``derivatives=True`` coefficients): ``d int/de = -lam^T dr/de``
-    (compiled: :func:`texstab.film.kernels.adjoint_jacobians`; reference:
-    :func:`reference_jacobians`)."""
-    coef = states.coef
-    if coef.dt is None or coef.db is None:
+    fixed: ``d int/de = -lam^T dr/de`` with ``lam = H_AA^-1 G_A^T``. The compiled
+    :func:`solve_states` computes them with the solve (requires ``derivatives=True``
+    coefficients and converged states; reference: :func:`reference_jacobians`)."""
+    if states.d_de is None or states.d_dedot is None:
         raise ValueError("jacobians need coefficients assembled with derivatives=True")
-    return kernels.adjoint_jacobians(
-        states.factors, states.active, states.p, coef.p_a, coef.dt, coef.db, op.forces,
-        op.face_a, op.face_b, op.n_tf, op.dh_face.T, op.rate.T,
-    )  # fmt: skip
+    if not states.converged.all():
+        raise ValueError("jacobians need converged states")
+    return states.d_de.copy(), states.d_dedot.copy()
 
 
 def reference_solve_states(
@@ -128,7 +153,9 @@ def reference_solve_states(
         return residual(op, coef, p, rows)
 
     res = active_set_lcp(solve, slack, coef.diag, active, max_iter=max_iter, tol=tol)
-    return FilmStates(res.p, res.active, res.iterations, res.converged, res.violation, ab, coef)
+    return FilmStates(
+        res.p, res.active, res.iterations, res.converged, res.violation, ab, coef, res.iterations
+    )
 
 
 def forces(op: FaceOperator, states: FilmStates) -> NDArray[np.float64]:
