@@ -47,15 +47,16 @@ TARGETS = {(48, 12): 0.45, (96, 24): 0.2}
 REPEATS = {24: 7, 48: 7, 96: 3, 192: 1}
 
 
-def linear_solves(point) -> int:
-    """LCP linear solves (banded factorisations) of one call of ``point()``."""
-    count = 0
+def linear_solves(point) -> tuple[int, int]:
+    """LCP linear systems solved and banded Cholesky factorisations of one call of
+    ``point()``."""
+    count = [0, 0]
     solve = reynolds_lcp.solve_states
 
     def counting(*args, **kwargs):
-        nonlocal count
         st = solve(*args, **kwargs)
-        count += int(st.iterations.sum())
+        count[0] += int(st.iterations.sum())
+        count[1] += int(st.factorisations.sum())
         return st
 
     film_bearing.solve_states = counting
@@ -63,7 +64,7 @@ def linear_solves(point) -> int:
         point()
     finally:
         film_bearing.solve_states = solve
-    return count
+    return count[0], count[1]
 
 
 def measure(n_theta: int, n_zeta: int, repeats: int) -> dict:
@@ -101,7 +102,7 @@ def measure(n_theta: int, n_zeta: int, repeats: int) -> dict:
         ratio_cpu=med(x / y for x, y in zip(cpu["new"], cpu["today"], strict=True)),
         ratio_wall=med(x / y for x, y in zip(wall["new"], wall["today"], strict=True)),
         film_solves=a.n_film_solves,
-        factorisations=linear_solves(new),
+        solves=linear_solves(new),
         iterations=a.iterations,
         spectral_radius=a.spectral_radius,
     )
@@ -121,7 +122,8 @@ def main() -> None:
         rows.append(measure(nt, nz, REPEATS.get(nt, 3)))
         r = rows[-1]
         print(f"{nt} x {nz}: {r['cpu_new']:.3f} s vs {r['cpu_today']:.3f} s CPU", flush=True)
-    print("| mesh | Newton its / film solves / LCP factorisations | new CPU [s] | today CPU [s] "
+    print("| mesh | Newton its / film solves / LCP systems / factorisations | new CPU [s] "
+          "| today CPU [s] "
           "| ratio CPU | new wall [s] | today wall [s] | ratio wall | target |")
     print("|---|---|---|---|---|---|---|---|---|")
     for r in rows:
@@ -129,7 +131,7 @@ def main() -> None:
         verdict = "" if limit is None else (
             f"<= {limit}: {'met' if r['ratio_cpu'] <= limit else 'MISSED'}")
         print(f"| {r['mesh'][0]} x {r['mesh'][1]} | {r['iterations']} / {r['film_solves']} / "
-              f"{r['factorisations']} | {r['cpu_new']:.3f} | {r['cpu_today']:.3f} | "
+              f"{r['solves'][0]} / {r['solves'][1]} | {r['cpu_new']:.3f} | {r['cpu_today']:.3f} | "
               f"{r['ratio_cpu']:.2f} | {r['wall_new']:.3f} | {r['wall_today']:.3f} | "
               f"{r['ratio_wall']:.2f} | {verdict} |")
     if len(rows) > 2:

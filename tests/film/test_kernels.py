@@ -27,6 +27,7 @@ from texstab.film.reynolds import (
     reference_coefficients,
 )
 from texstab.film.reynolds_lcp import (
+    forces,
     jacobians,
     reference_jacobians,
     reference_solve_states,
@@ -110,6 +111,75 @@ def test_lcp_and_jacobians_equal_reference(operator, kind, start):
         close(a, b, 1e-10)
 
 
+def nearby_sets(operator, texture, e, edot, sign, rng, spread=0.04):
+    """Converged sets of states near ``e`` (the warm starts of a Newton iteration): the
+    LCP from them moves a few nodes."""
+    near = e + rng.normal(0.0, spread, e.shape) * [1, 1, 0.5, 0.5]
+    coef = reference_coefficients(operator, texture, near, edot, sign, 0.01, False)
+    full = np.ones((e.shape[0], operator.n), dtype=bool)
+    return reference_solve_states(operator, coef, full, 1e-10, 50).active
+
+
+@pytest.mark.parametrize("kind", [*TEXTURES, "tabulated"])
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+@pytest.mark.parametrize("columns", [0, 3, 8, 1000])
+def test_capacitance_updates_equal_reference(operator, tabulated, kind, sign, columns):
+    """The LCP with capacitance corrections of the first factor (at most ``columns``
+    nodes away from the factorised set; 0: a factorisation per iteration) gives the
+    reference iterates, pressures and adjoint Jacobians, from warm and full starts."""
+    texture = tabulated if kind == "tabulated" else TEXTURES[kind]
+    rng = np.random.default_rng(7)
+    e, edot = random_states(rng, 10)
+    act = nearby_sets(operator, texture, e, edot, sign, rng)
+    act[0] = True  # a full start: K = the whole cavitated set
+    coef = coefficients(operator, texture, e, edot, sign, 0.01, True)
+    ref_coef = reference_coefficients(operator, texture, e, edot, sign, 0.01, True)
+    got = solve_states(operator, coef, act, 1e-10, 50, columns=columns)
+    ref = reference_solve_states(operator, ref_coef, act, 1e-10, 50)
+    assert got.converged.all() and ref.converged.all()
+    np.testing.assert_array_equal(got.active, ref.active)
+    np.testing.assert_array_equal(got.iterations, ref.iterations)
+    assert (got.iterations > 1).sum() >= 5  # the sets do move
+    if columns == 0:
+        np.testing.assert_array_equal(got.factorisations, got.iterations)
+    if columns == 1000:
+        assert (got.factorisations == 1).all()
+    close(got.p, ref.p)
+    for a, b in zip(jacobians(operator, got), reference_jacobians(operator, ref), strict=True):
+        close(a, b, 1e-10)
+
+
+def test_capacitance_jacobians_match_finite_differences(operator):
+    """Jacobians of states whose final set is reached by capacitance corrections (one
+    factorisation, of a set several nodes away) against central differences of the
+    forces at that set (the steps keep it)."""
+    rng = np.random.default_rng(8)
+    texture = TEXTURES["transverse"]
+    e, edot = random_states(rng, 6)
+    act = nearby_sets(operator, texture, e, edot, 1.0, rng)
+    coef = coefficients(operator, texture, e, edot, 1.0, 0.01, True)
+    st = solve_states(operator, coef, act, 1e-10, 50, columns=1000)
+    assert st.converged.all() and (st.factorisations == 1).all()
+    assert ((st.active != act).sum(axis=1) >= 2).sum() >= 3
+    d_de, d_dedot = jacobians(operator, st)
+    h = 1e-6
+
+    def force(ee, dd):
+        c = coefficients(operator, texture, ee, dd, 1.0, 0.01, False)
+        out = solve_states(operator, c, st.active, 1e-10, 1)
+        assert out.converged.all()  # the same set: the differences are of one smooth map
+        return forces(operator, out)
+
+    for k in range(4):
+        step = np.zeros(4)
+        step[k] = h
+        fd_e = (force(e + step, edot) - force(e - step, edot)) / (2 * h)
+        fd_d = (force(e, edot + step) - force(e, edot - step)) / (2 * h)
+        np.testing.assert_allclose(d_de[:, :, k], fd_e, rtol=0, atol=1e-6 * np.abs(fd_e).max())
+        np.testing.assert_allclose(d_dedot[:, :, k], fd_d, rtol=0,
+                                   atol=1e-6 * np.abs(fd_d).max())  # fmt: skip
+
+
 def test_unconverged_lcp_reports_like_reference(operator):
     """A one-solve budget from a full film: same sets, iterations and violation."""
     e, edot = random_states(np.random.default_rng(3), 5)
@@ -143,17 +213,23 @@ def test_band_solvers_equal_scipy():
     ref = sl.cholesky_banded(lower, lower=True)
     valid = np.arange(kd + 1)[None, :] < (n - np.arange(n))[:, None]
     close(fac[valid], ref.T[valid])
+    chol = np.linalg.cholesky(a)
     x = rng.normal(size=(n, 6))
     y = x.copy()
-    kernels.band_sweep(fac, y, 1, 0)  # columns 1..4 in one sweep, the others untouched
-    close(y[:, 1:5], np.linalg.solve(a, x[:, 1:5]), 1e-11)
+    kernels.band_forward(fac, y, 1, 0)  # columns 1..4 in one sweep, the others untouched
+    close(y[:, 1:5], sl.solve_triangular(chol, x[:, 1:5], lower=True), 1e-11)
     np.testing.assert_array_equal(y[:, [0, 5]], x[:, [0, 5]])
+    kernels.band_backward(fac, y, 1)
+    close(y[:, 1:5], np.linalg.solve(a, x[:, 1:5]), 1e-11)
     x[:17] = 0.0  # a sparse right-hand side: the forward sweep starts at its first nonzero
     y = x.copy()
-    kernels.band_sweep(fac, y, 2, 17)
+    kernels.band_forward(fac, y, 2, 17)
+    kernels.band_backward(fac, y, 2)
     close(y[:, 2:], np.linalg.solve(a, x[:, 2:]), 1e-11)
     y = x[:, 0].copy()
-    kernels.band_sweep1(fac, y)
+    kernels.band_forward1(fac, y)
+    close(y, sl.solve_triangular(chol, x[:, 0], lower=True), 1e-11)
+    kernels.band_backward1(fac, y)
     close(y, np.linalg.solve(a, x[:, 0]), 1e-11)
     bad = ab.copy()
     bad[5, 0] = -1.0

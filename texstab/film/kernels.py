@@ -160,12 +160,11 @@ def band_cholesky(ab, work):
 
 
 @njit(cache=True)
-def band_sweep(ab, x, c0, r0):
-    """Solve ``L L^T y = x`` in place for the four right-hand sides ``x[:, c0:c0+4]`` of
-    ``x`` (n, m) (C order: the values of a node side by side) with the factor of
-    :func:`band_cholesky`, in one sweep over the factor for all four (LAPACK's
-    ``dpbtrs`` makes eight). ``r0``: the first row where any of them is nonzero (the
-    forward sweep starts there)."""
+def band_forward(ab, x, c0, r0):
+    """Solve ``L y = x`` in place for the four right-hand sides ``x[:, c0:c0+4]`` of ``x``
+    (n, m) (C order: the values of a node side by side) with the factor of
+    :func:`band_cholesky`, in one sweep over the factor for all four. ``r0``: the first
+    row where any of them is nonzero (the sweep starts there)."""
     n, k1 = ab.shape
     kd = k1 - 1
     c1, c2, c3 = c0 + 1, c0 + 2, c0 + 3
@@ -185,6 +184,14 @@ def band_sweep(ab, x, c0, r0):
             x[j + i, c1] -= a * x1
             x[j + i, c2] -= a * x2
             x[j + i, c3] -= a * x3
+
+
+@njit(cache=True)
+def band_backward(ab, x, c0):
+    """Solve ``L^T y = x`` in place for the four right-hand sides ``x[:, c0:c0+4]``."""
+    n, k1 = ab.shape
+    kd = k1 - 1
+    c1, c2, c3 = c0 + 1, c0 + 2, c0 + 3
     for j in range(n - 1, -1, -1):
         a0 = x[j, c0]
         a1 = x[j, c1]
@@ -204,8 +211,8 @@ def band_sweep(ab, x, c0, r0):
 
 
 @njit(cache=True)
-def band_sweep1(ab, x):
-    """Solve ``L L^T y = x`` in place for one right-hand side ``x`` (n,)."""
+def band_forward1(ab, x):
+    """Solve ``L y = x`` in place for one right-hand side ``x`` (n,)."""
     n, k1 = ab.shape
     kd = k1 - 1
     for j in range(n):
@@ -213,6 +220,13 @@ def band_sweep1(ab, x):
         x[j] = xj
         for i in range(1, min(kd, n - 1 - j) + 1):
             x[j + i] -= ab[j, i] * xj
+
+
+@njit(cache=True)
+def band_backward1(ab, x):
+    """Solve ``L^T y = x`` in place for one right-hand side ``x`` (n,)."""
+    n, k1 = ab.shape
+    kd = k1 - 1
     for j in range(n - 1, -1, -1):
         a0 = x[j]
         for i in range(1, min(kd, n - 1 - j) + 1):
@@ -236,9 +250,9 @@ def _restricted_band(ab, t, s, diag, act, inner, inner_a, inner_b, band_idx):
 @njit(cache=True)
 def _factor_base(ab, f0, x0, t, s, diag, rhs, act, forces, derivatives,
                  inner, inner_a, inner_b, band_idx, work):  # fmt: skip
-    """Factorise ``M(A)`` (:func:`_restricted_band`) of the set ``act`` into ``ab`` and
-    solve it for ``f0 = f_A`` and, with ``derivatives``, ``x0 = -G_A^T`` (n, 4) (the
-    adjoint right-hand sides, in one sweep); returns LAPACK's ``info``."""
+    """Factorise ``M(A) = L L^T`` (:func:`_restricted_band`) of the set ``act`` into ``ab``
+    and forward-solve ``f0 = L^-1 f_A`` and, with ``derivatives``, ``x0 = L^-1 (-G_A^T)``
+    (n, 4) (the adjoint right-hand sides, in one sweep); returns LAPACK's ``info``."""
     n = ab.shape[0]
     _restricted_band(ab, t, s, diag, act, inner, inner_a, inner_b, band_idx)
     code = band_cholesky(ab, work)
@@ -253,9 +267,9 @@ def _factor_base(ab, f0, x0, t, s, diag, rhs, act, forces, derivatives,
             f0[i] = 0.0
             for k in range(4):
                 x0[i, k] = 0.0
-    band_sweep1(ab, f0)
+    band_forward1(ab, f0)
     if derivatives:
-        band_sweep(ab, x0, 0, 0)
+        band_forward(ab, x0, 0, 0)
     return 0
 
 
@@ -308,28 +322,14 @@ def _lu_solve(c, k, piv, r, n_rhs):
 
 
 @njit(cache=True)
-def _h_row(t, s, diag, node_faces, node_nbrs, i, y, c):
-    """``(H y)_i`` of the full-film matrix for the column ``y[:, c]`` (row ``n`` of ``y``
-    unused: the edge neighbours carry no unknown)."""
-    n = diag.shape[1]
-    v = diag[s, i] * y[i, c]
+def _h_entry(t, s, diag, node_faces, node_nbrs, i, j):
+    """``H_ij`` of the full-film matrix."""
+    if i == j:
+        return diag[s, i]
     for q in range(4):
-        nb = node_nbrs[q, i]
-        if nb < n:
-            v -= t[s, node_faces[q, i]] * y[nb, c]
-    return v
-
-
-@njit(cache=True)
-def _h_row1(t, s, diag, node_faces, node_nbrs, i, y):
-    """``(H y)_i`` of the full-film matrix for a vector ``y`` (n,)."""
-    n = diag.shape[1]
-    v = diag[s, i] * y[i]
-    for q in range(4):
-        nb = node_nbrs[q, i]
-        if nb < n:
-            v -= t[s, node_faces[q, i]] * y[nb]
-    return v
+        if node_nbrs[q, i] == j:
+            return -t[s, node_faces[q, i]]
+    return 0.0
 
 
 @njit(cache=True)
@@ -345,16 +345,24 @@ def solve_lcp(
     state after the other, with one Cholesky factorisation per state where the active set
     moves little.
 
-    The matrix ``M0 = M(A0)`` of the starting set is factorised once; the solution for a
-    later set ``A`` (``K = A xor A0``, ``k = |K|``) is ``x = M0^-1 f_A0 + Z u`` with one
-    column of ``Z`` per node of ``K`` (``M0^-1 e_i`` for a node that left the set,
-    ``e_j - M0^-1 H_A0,j`` for one that joined it; each computed once, when the node first
-    differs from ``A0``) and ``u`` from the ``k x k`` capacitance system ``(H x)_j = f_j``
-    on the joined nodes, ``x_i = 0`` on the left ones: exact in exact arithmetic (the
-    bordered system of ``M(A)`` on ``M0``'s factor). When ``K`` would need more than
-    ``kmax`` columns, ``M(A)`` is factorised afresh and becomes ``M0``. The adjoint
-    ``lam = M(A)^-1 (-G_A^T)`` is the same correction of ``M0^-1 (-G_A0^T)``, which the
-    first sweep solves together with ``f_A0``, on the same capacitance factor.
+    ``M0 = M(A0) = L L^T`` of the starting set ``A0`` is factorised once. A later set
+    ``A`` differs from it on ``K = A xor A0``: nodes ``D`` that left it (``x_D = 0``) and
+    nodes ``N`` that joined it. Its solution is that of the bordered system on ``M0``::
+
+        [M0   B    E_D] [y  ]   [f_A0]
+        [B^T  H_NN  0 ] [x_N] = [f_N ]      B = H_A0,N,
+        [E_D^T 0    0 ] [mu ]   [0   ]
+
+    i.e. with ``W = L^-1 [B, E_D diag(H_DD)]`` (one forward solve per node of ``K``, done
+    when the node first differs from ``A0``; the ``D`` columns scaled so that every block
+    is of the size of ``H``) and the Gram matrix ``W^T W`` (kept as columns are added),
+    the capacitance system ``(blockdiag(H_NN, 0) - W^T W) u = [f_N; 0] - W^T L^-1 f_A0``
+    (``k x k``, LU with partial pivoting), then ``y = L^-T (L^-1 f_A0 - W u)`` (one
+    backward solve per iteration) and ``x_N = u_N``: exact in exact arithmetic. When
+    ``K`` would need more than ``kmax`` columns, ``M(A)`` is factorised afresh and becomes
+    ``M0``. The adjoint ``lam = M(A)^-1 (-G_A^T)`` is the same correction of
+    ``L^-1 (-G_A0^T)``, forward-solved with the factorisation, on the same capacitance
+    factor, then one four-wide backward solve.
 
     ``active`` (S, n) holds the starting sets and is overwritten with the final ones.
     Returns ``p (S, n), iterations (S,) (linear systems solved), factorisations (S,),
@@ -376,13 +384,18 @@ def solve_lcp(
     ab = np.empty((n, kd + 1))
     f0 = np.empty(n)
     x0 = np.empty((n, 4))
-    z = np.empty((n, kmax + 4))  # room for a last group of four
-    col_of = np.full(n, -1, dtype=np.intp)  # column of Z of each node, or -1
-    col_node = np.empty(max(kmax, 1), dtype=np.intp)
+    m = kmax + 4  # room for a last group of four
+    w = np.empty((n, m))
+    gram = np.empty((m, m))
+    wf = np.empty(m)
+    wg = np.empty((m, 4))
+    col_of = np.full(n, -1, dtype=np.intp)  # column of W of each node, or -1
+    col_node = np.empty(m, dtype=np.intp)
+    col_start = np.empty(m, dtype=np.intp)  # first nonzero row of each column
     kset = np.empty(n, dtype=np.intp)
-    cmat = np.empty((max(kmax, 1), max(kmax, 1)))
-    piv = np.empty(max(kmax, 1), dtype=np.intp)
-    r = np.empty((max(kmax, 1), 5))
+    cmat = np.empty((m, m))
+    piv = np.empty(m, dtype=np.intp)
+    r = np.empty((m, 4))
     x = np.empty(n)
     lam = np.zeros((n + 1, 4))  # row n: the edge (lam = 0)
     g = np.empty(4)
@@ -417,12 +430,11 @@ def solve_lcp(
                 factorisations[s] += 1
                 if code != 0:
                     break
-            if fresh > 0:  # the new columns of Z, in one sweep
-                r0 = n
+            if fresh > 0:  # the new columns of W and their Gram products
                 top = ncol + (fresh + 3) // 4 * 4
-                for c in range(ncol, top):
-                    for i in range(n):
-                        z[i, c] = 0.0
+                for i in range(n):
+                    for c in range(ncol, top):
+                        w[i, c] = 0.0
                 c = ncol
                 for q in range(k):
                     i = kset[q]
@@ -430,39 +442,54 @@ def solve_lcp(
                         continue
                     col_of[i] = c
                     col_node[c] = i
-                    if base[i]:  # left the set: M0^-1 e_i
-                        z[i, c] = 1.0
-                        r0 = min(r0, i)
-                    else:  # joined: e_j - M0^-1 H_A0,j (H_nb,j = -t)
+                    if base[i]:  # left the set: H_ii e_i
+                        w[i, c] = diag[s, i]
+                        col_start[c] = i
+                    else:  # joined: H_A0,i
+                        col_start[c] = n
                         for f in range(4):
                             nb = node_nbrs[f, i]
                             if nb < n and base[nb]:
-                                z[nb, c] = t[s, node_faces[f, i]]
-                                r0 = min(r0, nb)
+                                w[nb, c] = -t[s, node_faces[f, i]]
+                                col_start[c] = min(col_start[c], nb)
                     c += 1
-                for c in range(ncol, top, 4):
-                    band_sweep(ab, z, c, r0)
-                for c in range(ncol, ncol + fresh):
-                    j = col_node[c]
-                    if not base[j]:
-                        z[j, c] = 1.0
+                for c in range(ncol + fresh, top):
+                    col_start[c] = n  # padding: zero columns
+                for c in range(ncol, top, 4):  # forward sweeps from each group's first row
+                    r0 = min(col_start[c], col_start[c + 1], col_start[c + 2],
+                             col_start[c + 3])  # fmt: skip
+                    band_forward(ab, w, c, min(r0, n))
+                for c in range(ncol, top):
+                    for c2 in range(top):
+                        gram[c, c2] = 0.0
+                    wf[c] = 0.0
+                    for q in range(4):
+                        wg[c, q] = 0.0
+                    for j in range(col_start[c], n):
+                        v = w[j, c]
+                        for c2 in range(top):
+                            gram[c, c2] += v * w[j, c2]
+                        wf[c] += v * f0[j]
+                        if derivatives:
+                            for q in range(4):
+                                wg[c, q] += v * x0[j, q]
+                for c in range(ncol, top):
+                    for c2 in range(ncol):
+                        gram[c2, c] = gram[c, c2]
                 ncol += fresh
             for i in range(n):
                 x[i] = f0[i]
-            if k > 0:  # the capacitance system: rows scaled by H_ii
+            if k > 0:  # the capacitance system
                 for a in range(k):
                     i = kset[a]
-                    if base[i]:  # x_i = 0
-                        d = diag[s, i]
-                        for b in range(k):
-                            cmat[a, b] = d * z[i, col_of[kset[b]]]
-                        r[a, 0] = -d * f0[i]
-                    else:  # (H x)_i = f_i
-                        for b in range(k):
-                            cmat[a, b] = _h_row(t, s, diag, node_faces, node_nbrs, i, z,
-                                                col_of[kset[b]])  # fmt: skip
-                        r[a, 0] = rhs[s, i] - _h_row1(t, s, diag, node_faces, node_nbrs, i,
-                                                      f0)  # fmt: skip
+                    ca = col_of[i]
+                    for b in range(k):
+                        j = kset[b]
+                        h = 0.0
+                        if not base[i] and not base[j]:
+                            h = _h_entry(t, s, diag, node_faces, node_nbrs, i, j)
+                        cmat[a, b] = h - gram[ca, col_of[j]]
+                    r[a, 0] = (0.0 if base[i] else rhs[s, i]) - wf[ca]
                 if not _lu(cmat, k, piv):
                     code = -1
                     break
@@ -471,10 +498,15 @@ def solve_lcp(
                     c = col_of[kset[b]]
                     u = r[b, 0]
                     for i in range(n):
-                        x[i] += z[i, c] * u
-                for i in range(n):
-                    if not act[i]:
-                        x[i] = 0.0
+                        x[i] -= w[i, c] * u
+            band_backward1(ab, x)
+            for b in range(k):
+                j = kset[b]
+                if not base[j]:
+                    x[j] = r[b, 0]
+            for i in range(n):
+                if not act[i]:
+                    x[i] = 0.0
             iterations[s] += 1
             pmax = x[0]
             for i in range(n):
@@ -488,12 +520,12 @@ def solve_lcp(
                 if act[i]:
                     st = x[i]
                 else:  # the slack (H p - f)_i / H_ii, the edges at p = 0 (in f)
-                    w = diag[s, i] * x[i] - rhs[s, i]
+                    v = diag[s, i] * x[i] - rhs[s, i]
                     for c in range(4):
                         nb = node_nbrs[c, i]
                         if nb < n:
-                            w -= t[s, node_faces[c, i]] * x[nb]
-                    st = w / diag[s, i]
+                            v -= t[s, node_faces[c, i]] * x[nb]
+                    st = v / diag[s, i]
                 smin = min(smin, st)
                 if st < thr:
                     act[i] = not act[i]  # a violated node switches sides
@@ -515,24 +547,26 @@ def solve_lcp(
             if k > 0:
                 for a in range(k):
                     i = kset[a]
-                    if base[i]:
-                        d = diag[s, i]
-                        for q in range(4):
-                            r[a, q] = -d * x0[i, q]
-                    else:
-                        for q in range(4):
-                            r[a, q] = -forces[q, i] - _h_row(t, s, diag, node_faces,
-                                                             node_nbrs, i, x0, q)  # fmt: skip
+                    ca = col_of[i]
+                    for q in range(4):
+                        r[a, q] = (0.0 if base[i] else -forces[q, i]) - wg[ca, q]
                 _lu_solve(cmat, k, piv, r, 4)
                 for b in range(k):
                     c = col_of[kset[b]]
                     for i in range(n):
+                        v = w[i, c]
                         for q in range(4):
-                            lam[i, q] += z[i, c] * r[b, q]
-                for i in range(n):
-                    if not act[i]:
-                        for q in range(4):
-                            lam[i, q] = 0.0
+                            lam[i, q] -= v * r[b, q]
+            band_backward(ab, lam, 0)
+            for b in range(k):
+                j = kset[b]
+                if not base[j]:
+                    for q in range(4):
+                        lam[j, q] = r[b, q]
+            for i in range(n):
+                if not act[i]:
+                    for q in range(4):
+                        lam[i, q] = 0.0
             _contract(lam, p[s], p_a, dt, db, s, face_a, face_b, n_tf, dh_face_t, rate_t,
                       ds[s], dr[s], g)  # fmt: skip
         for c in range(ncol):
@@ -545,17 +579,27 @@ def _contract(lam, ps, p_a, dt, db, s, face_a, face_b, n_tf, dh_face_t, rate_t, 
     """``ds = -dlam . (dq/dh0) dh0/de`` and ``dr = -lam^T rate`` (4, 4) of one state from
     its adjoint ``lam`` (n+1, 4) (``lam`` already carries the minus sign of ``-G^T``)."""
     n = ps.size
+    for k in range(4):
+        g[k] = 0.0
     for f in range(face_a.size):
         a, b = face_a[f], face_b[f]
         w = dt[s, f] * ((ps[a] if a < n else p_a) - (ps[b] if b < n else p_a))
         if f < n_tf:
             w += db[s, f]
-        for k in range(4):
-            g[k] = (lam[a, k] - lam[b, k]) * w
-        for k in range(4):
-            for c in range(4):
-                ds[k, c] += g[k] * dh_face_t[f, c]
+        g0 = (lam[a, 0] - lam[b, 0]) * w
+        g1 = (lam[a, 1] - lam[b, 1]) * w
+        g2 = (lam[a, 2] - lam[b, 2]) * w
+        g3 = (lam[a, 3] - lam[b, 3]) * w
+        for c in range(4):
+            h = dh_face_t[f, c]
+            ds[0, c] += g0 * h
+            ds[1, c] += g1 * h
+            ds[2, c] += g2 * h
+            ds[3, c] += g3 * h
     for i in range(n):
-        for k in range(4):
-            for c in range(4):
-                dr[k, c] += lam[i, k] * rate_t[i, c]
+        for c in range(4):
+            r = rate_t[i, c]
+            dr[0, c] += lam[i, 0] * r
+            dr[1, c] += lam[i, 1] * r
+            dr[2, c] += lam[i, 2] * r
+            dr[3, c] += lam[i, 3] * r
