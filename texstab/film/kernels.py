@@ -335,7 +335,7 @@ def _h_entry(t, s, diag, node_faces, node_nbrs, i, j):
 @njit(cache=True)
 def solve_lcp(
     t, diag, rhs, active, tol, max_iter, kd, kmax, forces, derivatives,
-    dt, db, p_a, face_a, face_b, n_tf, dh_face_t, rate_t,
+    dt, db, p_a, face_a, face_b, n_tf, dh_face, rate,
     inner, inner_a, inner_b, band_idx, node_faces, node_nbrs,
 ):  # fmt: skip
     """Primal-dual active-set LCP of every state (the iteration of
@@ -398,7 +398,6 @@ def solve_lcp(
     r = np.empty((m, 4))
     x = np.empty(n)
     lam = np.zeros((n + 1, 4))  # row n: the edge (lam = 0)
-    g = np.empty(4)
     base = np.empty(n, dtype=np.bool_)
     work = _scratch()
     for s in range(s_n):
@@ -567,39 +566,44 @@ def solve_lcp(
                 if not act[i]:
                     for q in range(4):
                         lam[i, q] = 0.0
-            _contract(lam, p[s], p_a, dt, db, s, face_a, face_b, n_tf, dh_face_t, rate_t,
-                      ds[s], dr[s], g)  # fmt: skip
+            _contract(lam, p[s], p_a, dt, db, s, face_a, face_b, n_tf, dh_face, rate, ds[s],
+                      dr[s])  # fmt: skip
         for c in range(ncol):
             col_of[col_node[c]] = -1
     return p, iterations, factorisations, converged, violation, ds, dr, info
 
 
 @njit(cache=True)
-def _contract(lam, ps, p_a, dt, db, s, face_a, face_b, n_tf, dh_face_t, rate_t, ds, dr, g):
+def _contract(lam, ps, p_a, dt, db, s, face_a, face_b, n_tf, dh_face, rate, ds, dr):
     """``ds = -dlam . (dq/dh0) dh0/de`` and ``dr = -lam^T rate`` (4, 4) of one state from
-    its adjoint ``lam`` (n+1, 4) (``lam`` already carries the minus sign of ``-G^T``)."""
+    its adjoint ``lam`` (n+1, 4) (``lam`` already carries the minus sign of ``-G^T``);
+    ``dh_face`` (4, F), ``rate`` (4, n)."""
     n = ps.size
-    for k in range(4):
-        g[k] = 0.0
+    acc = np.zeros(16)  # ds row-major
     for f in range(face_a.size):
         a, b = face_a[f], face_b[f]
         w = dt[s, f] * ((ps[a] if a < n else p_a) - (ps[b] if b < n else p_a))
         if f < n_tf:
             w += db[s, f]
-        g0 = (lam[a, 0] - lam[b, 0]) * w
-        g1 = (lam[a, 1] - lam[b, 1]) * w
-        g2 = (lam[a, 2] - lam[b, 2]) * w
-        g3 = (lam[a, 3] - lam[b, 3]) * w
+        h0, h1, h2, h3 = dh_face[0, f], dh_face[1, f], dh_face[2, f], dh_face[3, f]
+        for k in range(4):
+            v = (lam[a, k] - lam[b, k]) * w
+            acc[4 * k] += v * h0
+            acc[4 * k + 1] += v * h1
+            acc[4 * k + 2] += v * h2
+            acc[4 * k + 3] += v * h3
+    for k in range(4):
         for c in range(4):
-            h = dh_face_t[f, c]
-            ds[0, c] += g0 * h
-            ds[1, c] += g1 * h
-            ds[2, c] += g2 * h
-            ds[3, c] += g3 * h
+            ds[k, c] = acc[4 * k + c]
+            acc[4 * k + c] = 0.0
     for i in range(n):
+        r0, r1, r2, r3 = rate[0, i], rate[1, i], rate[2, i], rate[3, i]
+        for k in range(4):
+            v = lam[i, k]
+            acc[4 * k] += v * r0
+            acc[4 * k + 1] += v * r1
+            acc[4 * k + 2] += v * r2
+            acc[4 * k + 3] += v * r3
+    for k in range(4):
         for c in range(4):
-            r = rate_t[i, c]
-            dr[0, c] += lam[i, 0] * r
-            dr[1, c] += lam[i, 1] * r
-            dr[2, c] += lam[i, 2] * r
-            dr[3, c] += lam[i, 3] * r
+            dr[k, c] = acc[4 * k + c]

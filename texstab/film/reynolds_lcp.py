@@ -89,7 +89,7 @@ def solve_states(
         coef.t, coef.diag, coef.rhs, act, float(tol), int(max_iter), op.kd,
         int(columns), op.forces, deriv,
         coef.dt if deriv else empty, coef.db if deriv else empty, coef.p_a,
-        op.face_a, op.face_b, op.n_tf, op.dh_face.T, op.rate.T,
+        op.face_a, op.face_b, op.n_tf, op.dh_face, op.rate,
         op.inner, op.inner_a, op.inner_b, op.band_idx, op.node_faces, op.node_nbrs,
     )  # fmt: skip
     if info.any():
