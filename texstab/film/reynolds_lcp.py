@@ -51,10 +51,11 @@ class FilmStates(NamedTuple):
 
 def capacitance_columns(kd: int) -> int:
     """Most nodes by which the active set may differ from the factorised one before
-    :func:`solve_states` factorises afresh: each such node costs one solve on the factor
-    (about ``4 n kd`` flops, ``2 n kd`` for its sparse start) against ``n kd^2`` for a
-    factorisation (docs/performance.md: the measured choice)."""
-    return max(4, kd // 2)
+    :func:`solve_states` factorises afresh, for half bandwidth ``kd``: each such node
+    costs one forward solve on the factor and its Gram products, against one
+    factorisation. ``max(8, kd // 4)`` was the fastest of the tried rules for whole
+    operating points on the 48 x 12 to 192 x 48 meshes (docs/performance.md)."""
+    return max(8, kd // 4)
 
 
 def solve_states(
