@@ -4,9 +4,11 @@ They implement, state by state and node by node, the formulas defined once in
 :mod:`texstab.film.reynolds` (face coefficients, the full-film balance ``H p - f``, the
 flux sensitivities) and in :mod:`texstab.film.reynolds_lcp` (restricted band matrix,
 active-set iteration, adjoint Jacobians); ``tests/film/test_kernels.py`` shows they equal
-those reference definitions to round-off on random states. What the kernels add is only
-speed: no per-operation interpreter overhead, one pass over the data of a state, and a
-banded Cholesky factorisation written for the band widths of film meshes.
+those reference definitions to round-off on random states. What the kernels add is
+speed: no per-operation interpreter overhead, one pass over the data of a state (LCP and
+Jacobians together, while its factor is in cache), and one Cholesky factorisation per
+state where the reference factorises every LCP iteration (:func:`solve_lcp`: the later
+iterations are capacitance corrections on the first factor, exact in exact arithmetic).
 
 numba is a runtime dependency: importing this module without it fails (no slow path is
 substituted). ``cache=True`` compiles each kernel once per install (into

@@ -5,16 +5,21 @@ harmonic-balance residual), on the operator of :mod:`~texstab.film.reynolds`.
 * the restricted matrix of the primal-dual active-set LCP (:mod:`~texstab.film.lcp`)
   zeroes the couplings of cavitated nodes and puts 1 on their diagonal, stored directly
   in LAPACK lower band layout (``(n, kd+1)`` C order, i.e. Fortran ``(kd+1, n)``) and
-  factorised in place by one LAPACK ``dpbtrf`` per state and iteration (the fastest
-  direct method on every film mesh up to 192 x 48: docs/performance.md);
+  factorised in place by LAPACK ``dpbtrf`` (the fastest direct method on the film meshes
+  up to 96 x 24: docs/performance.md) once per state: the later iterations, whose sets
+  differ from the factorised one by a few nodes, are solved exactly on that factor by a
+  capacitance (bordered-system) correction, and a fresh factorisation is made only when
+  the sets have drifted by more than :func:`capacitance_columns` nodes;
 * forces are the pressure integrals ``G p``; the exact Jacobians come from four adjoint
-  solves on the same factor: ``lam = H_AA^-1 G_A^T`` and
+  solves with the same factor and correction: ``lam = H_AA^-1 G_A^T`` and
   ``dF/de_k = lam^T dr/de_k`` with ``dr/dh0_f = dq_f/dh0 (lam_a - lam_b)``
-  (:func:`~texstab.film.reynolds.flux_sensitivity`) summed against ``dh0_f/de_k``.
+  (:func:`~texstab.film.reynolds.flux_sensitivity`) summed against ``dh0_f/de_k``,
+  computed in the same pass over the state as its LCP.
 
 The hot path runs in the compiled kernels of :mod:`~texstab.film.kernels`, state after
 state; ``reference_solve_states`` and ``reference_jacobians`` are the same computation
-in whole-array numpy, kept as the kernels' test oracle and the benchmarks' baseline.
+in whole-array numpy (a factorisation per iteration), kept as the kernels' test oracle
+and the benchmarks' baseline.
 
 Shapes: ``S`` states, ``n`` interior unknowns in band order. Everything is dimensionless.
 """
@@ -42,7 +47,7 @@ class FilmStates(NamedTuple):
     iterations: NDArray[np.intp]  # (S,) linear systems solved (LCP iterations)
     converged: NDArray[np.bool_]  # (S,)
     violation: NDArray[np.float64]  # (S,) complementarity violation / max p (unconverged)
-    factors: NDArray[np.float64] | None  # (S, n, kd+1) Cholesky factors of the final H_AA
+    factors: NDArray[np.float64] | None  # (S, n, kd+1) factors of the final H_AA (reference)
     coef: FaceCoefficients
     factorisations: NDArray[np.intp]  # (S,) Cholesky factorisations
     d_de: NDArray[np.float64] | None = None  # (S, 4, 4) d int / de (compiled path)
