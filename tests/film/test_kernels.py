@@ -227,9 +227,9 @@ def test_band_solvers_equal_scipy():
     kernels.band_backward(fac, y, 2)
     close(y[:, 2:], np.linalg.solve(a, x[:, 2:]), 1e-11)
     y = x[:, 0].copy()
-    kernels.band_forward1(fac, y)
+    kernels.band_forward1(fac, y, work)
     close(y, sl.solve_triangular(chol, x[:, 0], lower=True), 1e-11)
-    kernels.band_backward1(fac, y)
+    kernels.band_backward1(fac, y, work)
     close(y, np.linalg.solve(a, x[:, 0]), 1e-11)
     bad = ab.copy()
     bad[5, 0] = -1.0

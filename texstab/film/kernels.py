@@ -124,25 +124,30 @@ def face_coefficients(
     return t, t_nodes, diag, rhs, b, dt, db
 
 
-def _lapack(name: str, n_args: int) -> types.ExternalFunction:
-    """LAPACK routine ``name`` of scipy's own LAPACK (``scipy.linalg.cython_lapack``) as a
-    named external symbol, callable from compiled code with pointer arguments (Fortran
-    convention). The symbol is bound to the routine's address in every process, so the
-    cached machine code stays valid."""
+def _lapack(name: str, n_args: int, library: str = "lapack") -> types.ExternalFunction:
+    """LAPACK (or BLAS) routine ``name`` of scipy's own LAPACK
+    (``scipy.linalg.cython_lapack``, ``cython_blas``) as a named external symbol, callable
+    from compiled code with pointer arguments (Fortran convention). The symbol is bound to
+    the routine's address in every process, so the cached machine code stays valid."""
     symbol = f"texstab_{name}"
-    llvm.add_symbol(symbol, get_cython_function_address("scipy.linalg.cython_lapack", name))
+    llvm.add_symbol(symbol, get_cython_function_address(f"scipy.linalg.cython_{library}", name))
     return types.ExternalFunction(symbol, types.void(*([types.voidptr] * n_args)))
 
 
 _DPBTRF = _lapack("dpbtrf", 6)  # uplo, n, kd, ab, ldab, info
+_DTBSV = _lapack("dtbsv", 9, "blas")  # uplo, trans, diag, n, k, a, lda, x, incx
 _LOWER = ord("L")
 
 
 @njit(cache=True)
 def _scratch():
-    """int32 scratch for the LAPACK scalars: [0:6] sizes and info, [7] the 'L' of uplo."""
-    work = np.zeros(8, dtype=np.int32)
+    """int32 scratch for the LAPACK scalars: [0:6] sizes and info, [7] the 'L' of uplo,
+    [8] 'N', [9] 'T', [10] the unit increment."""
+    work = np.zeros(11, dtype=np.int32)
     work[7] = _LOWER
+    work[8] = ord("N")
+    work[9] = ord("T")
+    work[10] = 1
     return work
 
 
@@ -213,27 +218,25 @@ def band_backward(ab, x, c0):
 
 
 @njit(cache=True)
-def band_forward1(ab, x):
-    """Solve ``L y = x`` in place for one right-hand side ``x`` (n,)."""
+def band_forward1(ab, x, work):
+    """Solve ``L y = x`` in place for one right-hand side ``x`` (n,) (BLAS ``dtbsv``)."""
     n, k1 = ab.shape
-    kd = k1 - 1
-    for j in range(n):
-        xj = x[j] / ab[j, 0]
-        x[j] = xj
-        for i in range(1, min(kd, n - 1 - j) + 1):
-            x[j + i] -= ab[j, i] * xj
+    work[0] = n
+    work[1] = k1 - 1
+    work[2] = k1
+    _DTBSV(work[7:].ctypes, work[8:].ctypes, work[8:].ctypes, work[0:].ctypes,
+           work[1:].ctypes, ab.ctypes, work[2:].ctypes, x.ctypes, work[10:].ctypes)  # fmt: skip
 
 
 @njit(cache=True)
-def band_backward1(ab, x):
-    """Solve ``L^T y = x`` in place for one right-hand side ``x`` (n,)."""
+def band_backward1(ab, x, work):
+    """Solve ``L^T y = x`` in place for one right-hand side ``x`` (n,) (BLAS ``dtbsv``)."""
     n, k1 = ab.shape
-    kd = k1 - 1
-    for j in range(n - 1, -1, -1):
-        a0 = x[j]
-        for i in range(1, min(kd, n - 1 - j) + 1):
-            a0 -= ab[j, i] * x[j + i]
-        x[j] = a0 / ab[j, 0]
+    work[0] = n
+    work[1] = k1 - 1
+    work[2] = k1
+    _DTBSV(work[7:].ctypes, work[9:].ctypes, work[8:].ctypes, work[0:].ctypes,
+           work[1:].ctypes, ab.ctypes, work[2:].ctypes, x.ctypes, work[10:].ctypes)  # fmt: skip
 
 
 @njit(cache=True)
@@ -269,7 +272,7 @@ def _factor_base(ab, f0, x0, t, s, diag, rhs, act, forces, derivatives,
             f0[i] = 0.0
             for k in range(4):
                 x0[i, k] = 0.0
-    band_forward1(ab, f0)
+    band_forward1(ab, f0, work)
     if derivatives:
         band_forward(ab, x0, 0, 0)
     return 0
@@ -500,7 +503,7 @@ def solve_lcp(
                     u = r[b, 0]
                     for i in range(n):
                         x[i] -= w[i, c] * u
-            band_backward1(ab, x)
+            band_backward1(ab, x, work)
             for b in range(k):
                 j = kset[b]
                 if not base[j]:
