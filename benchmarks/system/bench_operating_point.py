@@ -5,7 +5,8 @@ For each mesh the two paths are run alternately (new, today, new, today, ...) in
 process and timed in process CPU time (everything is single-threaded; on a shared
 machine the wall clock mostly measures the scheduler) and in wall time; ratios are the
 median of the per-pair ratios. Both paths give the same orbit (checked). Also reported:
-the film solves and LCP linear solves (factorisations) of one point, and the fitted
+the film solves, LCP linear systems and Cholesky factorisations of one point (today's
+path factorises every system; the kernel about once per film solve), and the fitted
 exponent of the cost per point against the number of film cells (with ``--meshes``
 covering several meshes).
 
