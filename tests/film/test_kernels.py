@@ -175,9 +175,10 @@ def test_capacitance_jacobians_match_finite_differences(operator):
         step[k] = h
         fd_e = (force(e + step, edot) - force(e - step, edot)) / (2 * h)
         fd_d = (force(e, edot + step) - force(e, edot - step)) / (2 * h)
-        np.testing.assert_allclose(d_de[:, :, k], fd_e, rtol=0, atol=1e-6 * np.abs(fd_e).max())
+        # measured: at most 3.9e-9 of the largest entry (the differences' round-off)
+        np.testing.assert_allclose(d_de[:, :, k], fd_e, rtol=0, atol=5e-8 * np.abs(fd_e).max())
         np.testing.assert_allclose(d_dedot[:, :, k], fd_d, rtol=0,
-                                   atol=1e-6 * np.abs(fd_d).max())  # fmt: skip
+                                   atol=5e-8 * np.abs(fd_d).max())  # fmt: skip
 
 
 def test_unconverged_lcp_reports_like_reference(operator):
