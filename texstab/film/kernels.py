@@ -4,9 +4,11 @@ They implement, state by state and node by node, the formulas defined once in
 :mod:`texstab.film.reynolds` (face coefficients, the full-film balance ``H p - f``, the
 flux sensitivities) and in :mod:`texstab.film.reynolds_lcp` (restricted band matrix,
 active-set iteration, adjoint Jacobians); ``tests/film/test_kernels.py`` shows they equal
-those reference definitions to round-off on random states. What the kernels add is only
-speed: no per-operation interpreter overhead, one pass over the data of a state, and a
-banded Cholesky factorisation written for the band widths of film meshes.
+those reference definitions to round-off on random states. What the kernels add is
+speed: no per-operation interpreter overhead, one pass over the data of a state (LCP and
+Jacobians together, while its factor is in cache), and one Cholesky factorisation per
+state where the reference factorises every LCP iteration (:func:`solve_lcp`: the later
+iterations are capacitance corrections on the first factor, exact in exact arithmetic).
 
 numba is a runtime dependency: importing this module without it fails (no slow path is
 substituted). ``cache=True`` compiles each kernel once per install (into
@@ -122,26 +124,30 @@ def face_coefficients(
     return t, t_nodes, diag, rhs, b, dt, db
 
 
-def _lapack(name: str, n_args: int) -> types.ExternalFunction:
-    """LAPACK routine ``name`` of scipy's own LAPACK (``scipy.linalg.cython_lapack``) as a
-    named external symbol, callable from compiled code with pointer arguments (Fortran
-    convention). The symbol is bound to the routine's address in every process, so the
-    cached machine code stays valid."""
+def _lapack(name: str, n_args: int, library: str = "lapack") -> types.ExternalFunction:
+    """LAPACK (or BLAS) routine ``name`` of scipy's own LAPACK
+    (``scipy.linalg.cython_lapack``, ``cython_blas``) as a named external symbol, callable
+    from compiled code with pointer arguments (Fortran convention). The symbol is bound to
+    the routine's address in every process, so the cached machine code stays valid."""
     symbol = f"texstab_{name}"
-    llvm.add_symbol(symbol, get_cython_function_address("scipy.linalg.cython_lapack", name))
+    llvm.add_symbol(symbol, get_cython_function_address(f"scipy.linalg.cython_{library}", name))
     return types.ExternalFunction(symbol, types.void(*([types.voidptr] * n_args)))
 
 
 _DPBTRF = _lapack("dpbtrf", 6)  # uplo, n, kd, ab, ldab, info
-_DPBTRS = _lapack("dpbtrs", 9)  # uplo, n, kd, nrhs, ab, ldab, b, ldb, info
+_DTBSV = _lapack("dtbsv", 9, "blas")  # uplo, trans, diag, n, k, a, lda, x, incx
 _LOWER = ord("L")
 
 
 @njit(cache=True)
 def _scratch():
-    """int32 scratch for the LAPACK scalars: [0:6] sizes and info, [7] the 'L' of uplo."""
-    work = np.zeros(8, dtype=np.int32)
+    """int32 scratch for the LAPACK scalars: [0:6] sizes and info, [7] the 'L' of uplo,
+    [8] 'N', [9] 'T', [10] the unit increment."""
+    work = np.zeros(11, dtype=np.int32)
     work[7] = _LOWER
+    work[8] = ord("N")
+    work[9] = ord("T")
+    work[10] = 1
     return work
 
 
@@ -161,62 +167,76 @@ def band_cholesky(ab, work):
 
 
 @njit(cache=True)
-def band_solve(ab, x, n_rhs, ldx, work):
-    """LAPACK ``dpbtrs``: solve ``L L^T y = x`` in place with the factor of
-    :func:`band_cholesky` for ``n_rhs`` right-hand sides stored as rows of ``x``
-    (Fortran ``(ldx, n_rhs)``, ``ldx >= n``); returns ``info``."""
+def band_forward(ab, x, c0, r0):
+    """Solve ``L y = x`` in place for the four right-hand sides ``x[:, c0:c0+4]`` of ``x``
+    (n, m) (C order: the values of a node side by side) with the factor of
+    :func:`band_cholesky`, in one sweep over the factor for all four. ``r0``: the first
+    row where any of them is nonzero (the sweep starts there)."""
     n, k1 = ab.shape
-    work[0] = n
-    work[1] = k1 - 1
-    work[2] = n_rhs
-    work[3] = k1
-    work[4] = ldx
-    work[5] = 0
-    _DPBTRS(work[7:].ctypes, work[0:].ctypes, work[1:].ctypes, work[2:].ctypes, ab.ctypes,
-            work[3:].ctypes, x.ctypes, work[4:].ctypes, work[5:].ctypes)  # fmt: skip
-    return work[5]
+    kd = k1 - 1
+    c1, c2, c3 = c0 + 1, c0 + 2, c0 + 3
+    for j in range(r0, n):
+        inv = 1.0 / ab[j, 0]
+        x0 = x[j, c0] * inv
+        x1 = x[j, c1] * inv
+        x2 = x[j, c2] * inv
+        x3 = x[j, c3] * inv
+        x[j, c0] = x0
+        x[j, c1] = x1
+        x[j, c2] = x2
+        x[j, c3] = x3
+        for i in range(1, min(kd, n - 1 - j) + 1):
+            a = ab[j, i]
+            x[j + i, c0] -= a * x0
+            x[j + i, c1] -= a * x1
+            x[j + i, c2] -= a * x2
+            x[j + i, c3] -= a * x3
 
 
 @njit(cache=True)
-def band_solve4(ab, x):
-    """Solve ``L L^T y = x`` in place for four right-hand sides ``x`` (n, 4) (C order:
-    the four values of a node side by side) with the factor of :func:`band_cholesky`.
-    Same operations as ``dpbtrs`` column by column, but one sweep over the factor for
-    all four (LAPACK's ``dpbtrs`` makes eight)."""
+def band_backward(ab, x, c0):
+    """Solve ``L^T y = x`` in place for the four right-hand sides ``x[:, c0:c0+4]``."""
     n, k1 = ab.shape
     kd = k1 - 1
-    for j in range(n):
-        inv = 1.0 / ab[j, 0]
-        x0 = x[j, 0] * inv
-        x1 = x[j, 1] * inv
-        x2 = x[j, 2] * inv
-        x3 = x[j, 3] * inv
-        x[j, 0] = x0
-        x[j, 1] = x1
-        x[j, 2] = x2
-        x[j, 3] = x3
-        for i in range(1, min(kd, n - 1 - j) + 1):
-            a = ab[j, i]
-            x[j + i, 0] -= a * x0
-            x[j + i, 1] -= a * x1
-            x[j + i, 2] -= a * x2
-            x[j + i, 3] -= a * x3
+    c1, c2, c3 = c0 + 1, c0 + 2, c0 + 3
     for j in range(n - 1, -1, -1):
-        a0 = x[j, 0]
-        a1 = x[j, 1]
-        a2 = x[j, 2]
-        a3 = x[j, 3]
+        a0 = x[j, c0]
+        a1 = x[j, c1]
+        a2 = x[j, c2]
+        a3 = x[j, c3]
         for i in range(1, min(kd, n - 1 - j) + 1):
             a = ab[j, i]
-            a0 -= a * x[j + i, 0]
-            a1 -= a * x[j + i, 1]
-            a2 -= a * x[j + i, 2]
-            a3 -= a * x[j + i, 3]
+            a0 -= a * x[j + i, c0]
+            a1 -= a * x[j + i, c1]
+            a2 -= a * x[j + i, c2]
+            a3 -= a * x[j + i, c3]
         inv = 1.0 / ab[j, 0]
-        x[j, 0] = a0 * inv
-        x[j, 1] = a1 * inv
-        x[j, 2] = a2 * inv
-        x[j, 3] = a3 * inv
+        x[j, c0] = a0 * inv
+        x[j, c1] = a1 * inv
+        x[j, c2] = a2 * inv
+        x[j, c3] = a3 * inv
+
+
+@njit(cache=True)
+def band_forward1(ab, x, work):
+    """Solve ``L y = x`` in place for one right-hand side ``x`` (n,) (BLAS ``dtbsv``)."""
+    n, k1 = ab.shape
+    work[0] = n
+    work[1] = k1 - 1
+    work[2] = k1
+    _DTBSV(work[7:].ctypes, work[8:].ctypes, work[8:].ctypes, work[0:].ctypes,
+           work[1:].ctypes, ab.ctypes, work[2:].ctypes, x.ctypes, work[10:].ctypes)  # fmt: skip
+
+
+@njit(cache=True)
+def band_backward1(ab, x, work):
+    """Solve ``L^T y = x`` in place for one right-hand side ``x`` (n,) (BLAS ``dtbsv``)."""
+    n, k1 = ab.shape
+    work[0] = n
+    work[1] = k1 - 1
+    work[2] = k1
+    _DTBSV(work[7:].ctypes, work[9:].ctypes, work[8:].ctypes, work[0:].ctypes,
+           work[1:].ctypes, ab.ctypes, work[2:].ctypes, x.ctypes, work[10:].ctypes)  # fmt: skip
 
 
 @njit(cache=True)
@@ -233,41 +253,264 @@ def _restricted_band(ab, t, s, diag, act, inner, inner_a, inner_b, band_idx):
 
 
 @njit(cache=True)
+def _factor_base(ab, f0, x0, t, s, diag, rhs, act, forces, derivatives,
+                 inner, inner_a, inner_b, band_idx, work):  # fmt: skip
+    """Factorise ``M(A) = L L^T`` (:func:`_restricted_band`) of the set ``act`` into ``ab``
+    and forward-solve ``f0 = L^-1 f_A`` and, with ``derivatives``, ``x0 = L^-1 (-G_A^T)``
+    (n, 4) (the adjoint right-hand sides, in one sweep); returns LAPACK's ``info``."""
+    n = ab.shape[0]
+    _restricted_band(ab, t, s, diag, act, inner, inner_a, inner_b, band_idx)
+    code = band_cholesky(ab, work)
+    if code != 0:
+        return code
+    for i in range(n):
+        if act[i]:
+            f0[i] = rhs[s, i]
+            for k in range(4):
+                x0[i, k] = -forces[k, i]
+        else:
+            f0[i] = 0.0
+            for k in range(4):
+                x0[i, k] = 0.0
+    band_forward1(ab, f0, work)
+    if derivatives:
+        band_forward(ab, x0, 0, 0)
+    return 0
+
+
+@njit(cache=True)
+def _lu(c, k, piv):
+    """LU factorisation with partial pivoting of ``c[:k, :k]`` in place; returns False
+    on an exactly zero pivot."""
+    for j in range(k):
+        m = j
+        for i in range(j + 1, k):
+            if abs(c[i, j]) > abs(c[m, j]):
+                m = i
+        piv[j] = m
+        if c[m, j] == 0.0:
+            return False
+        if m != j:
+            for q in range(k):
+                c[j, q], c[m, q] = c[m, q], c[j, q]
+        inv = 1.0 / c[j, j]
+        for i in range(j + 1, k):
+            c[i, j] *= inv
+            f = c[i, j]
+            if f != 0.0:
+                for q in range(j + 1, k):
+                    c[i, q] -= f * c[j, q]
+    return True
+
+
+@njit(cache=True)
+def _lu_solve(c, k, piv, r, n_rhs):
+    """Solve with :func:`_lu`'s factor for ``r[:k, :n_rhs]`` in place."""
+    for j in range(k):
+        m = piv[j]
+        if m != j:
+            for q in range(n_rhs):
+                r[j, q], r[m, q] = r[m, q], r[j, q]
+    for j in range(k):
+        for i in range(j + 1, k):
+            f = c[i, j]
+            for q in range(n_rhs):
+                r[i, q] -= f * r[j, q]
+    for j in range(k - 1, -1, -1):
+        inv = 1.0 / c[j, j]
+        for q in range(n_rhs):
+            r[j, q] *= inv
+        for i in range(j):
+            f = c[i, j]
+            for q in range(n_rhs):
+                r[i, q] -= f * r[j, q]
+
+
+@njit(cache=True)
+def _h_entry(t, s, diag, node_faces, node_nbrs, i, j):
+    """``H_ij`` of the full-film matrix."""
+    if i == j:
+        return diag[s, i]
+    for q in range(4):
+        if node_nbrs[q, i] == j:
+            return -t[s, node_faces[q, i]]
+    return 0.0
+
+
+@njit(cache=True)
 def solve_lcp(
-    t, diag, rhs, active, tol, max_iter, kd,
+    t, diag, rhs, active, tol, max_iter, kd, kmax, forces, derivatives,
+    dt, db, p_a, face_a, face_b, n_tf, dh_face, rate,
     inner, inner_a, inner_b, band_idx, node_faces, node_nbrs,
 ):  # fmt: skip
     """Primal-dual active-set LCP of every state (the iteration of
-    :func:`texstab.film.lcp.active_set_lcp` on the restricted matrix of
-    :func:`texstab.film.reynolds_lcp.solve_states`), one state after the other.
+    :func:`texstab.film.lcp.active_set_lcp` on the restricted matrix ``M(A)`` of
+    :func:`texstab.film.reynolds_lcp.solve_states`) and, with ``derivatives``, the exact
+    adjoint Jacobians of its forces (:func:`texstab.film.reynolds_lcp.jacobians`), one
+    state after the other, with one Cholesky factorisation per state where the active set
+    moves little.
+
+    ``M0 = M(A0) = L L^T`` of the starting set ``A0`` is factorised once. A later set
+    ``A`` differs from it on ``K = A xor A0``: nodes ``D`` that left it (``x_D = 0``) and
+    nodes ``N`` that joined it. Its solution is that of the bordered system on ``M0``::
+
+        [M0   B    E_D] [y  ]   [f_A0]
+        [B^T  H_NN  0 ] [x_N] = [f_N ]      B = H_A0,N,
+        [E_D^T 0    0 ] [mu ]   [0   ]
+
+    i.e. with ``W = L^-1 [B, E_D diag(H_DD)]`` (one forward solve per node of ``K``, done
+    when the node first differs from ``A0``; the ``D`` columns scaled so that every block
+    is of the size of ``H``) and the Gram matrix ``W^T W`` (kept as columns are added),
+    the capacitance system ``(blockdiag(H_NN, 0) - W^T W) u = [f_N; 0] - W^T L^-1 f_A0``
+    (``k x k``, LU with partial pivoting), then ``y = L^-T (L^-1 f_A0 - W u)`` (one
+    backward solve per iteration) and ``x_N = u_N``: exact in exact arithmetic. When
+    ``K`` would need more than ``kmax`` columns, ``M(A)`` is factorised afresh and becomes
+    ``M0``. The adjoint ``lam = M(A)^-1 (-G_A^T)`` is the same correction of
+    ``L^-1 (-G_A0^T)``, forward-solved with the factorisation, on the same capacitance
+    factor, then one four-wide backward solve.
 
     ``active`` (S, n) holds the starting sets and is overwritten with the final ones.
-    Returns ``p (S, n), iterations (S,), converged (S,), violation (S,), factors
-    (S, n, kd+1), info (S,)`` (``info`` nonzero where a Cholesky factorisation failed;
-    that state stops there).
+    Returns ``p (S, n), iterations (S,) (linear systems solved), factorisations (S,),
+    converged (S,), violation (S,), ds (S, 4, 4), dr (S, 4, 4), info (S,)`` (``ds``, ``dr``
+    the derivatives of the pressure integrals w.r.t. ``e`` and ``edot``, zero for
+    unconverged states and without ``derivatives``; ``info`` nonzero where a Cholesky
+    factorisation failed (LAPACK's info) or, -1, a capacitance matrix was singular: that
+    state stops there).
     """
     s_n, n = diag.shape
     p = np.zeros((s_n, n))
     iterations = np.zeros(s_n, dtype=np.intp)
+    factorisations = np.zeros(s_n, dtype=np.intp)
     converged = np.zeros(s_n, dtype=np.bool_)
     violation = np.zeros(s_n)
     info = np.zeros(s_n, dtype=np.intp)
-    factors = np.empty((s_n, n, kd + 1))
+    ds = np.zeros((s_n, 4, 4))
+    dr = np.zeros((s_n, 4, 4))
+    ab = np.empty((n, kd + 1))
+    f0 = np.empty(n)
+    x0 = np.empty((n, 4))
+    m = kmax + 4  # room for a last group of four
+    w = np.empty((n, m))
+    gram = np.empty((m, m))
+    wf = np.empty(m)
+    wg = np.empty((m, 4))
+    col_of = np.full(n, -1, dtype=np.intp)  # column of W of each node, or -1
+    col_node = np.empty(m, dtype=np.intp)
+    col_start = np.empty(m, dtype=np.intp)  # first nonzero row of each column
+    kset = np.empty(n, dtype=np.intp)
+    cmat = np.empty((m, m))
+    piv = np.empty(m, dtype=np.intp)
+    r = np.empty((m, 4))
     x = np.empty(n)
+    lam = np.zeros((n + 1, 4))  # row n: the edge (lam = 0)
+    base = np.empty(n, dtype=np.bool_)
     work = _scratch()
     for s in range(s_n):
         act = active[s]
-        ab = factors[s]
+        ncol = 0
+        k = 0
+        code = 0
         for _ in range(max_iter):
-            _restricted_band(ab, t, s, diag, act, inner, inner_a, inner_b, band_idx)
+            # K = A xor A0 and the nodes of K without a column yet
+            k = 0
+            fresh = 0
+            if factorisations[s] > 0:
+                for i in range(n):
+                    if act[i] != base[i]:
+                        kset[k] = i
+                        k += 1
+                        if col_of[i] < 0:
+                            fresh += 1
+            if factorisations[s] == 0 or ncol + fresh > kmax:
+                for c in range(ncol):
+                    col_of[col_node[c]] = -1
+                ncol = 0
+                k = 0
+                fresh = 0
+                for i in range(n):
+                    base[i] = act[i]
+                code = _factor_base(ab, f0, x0, t, s, diag, rhs, base, forces, derivatives,
+                                    inner, inner_a, inner_b, band_idx, work)  # fmt: skip
+                factorisations[s] += 1
+                if code != 0:
+                    break
+            if fresh > 0:  # the new columns of W and their Gram products
+                top = ncol + (fresh + 3) // 4 * 4
+                for i in range(n):
+                    for c in range(ncol, top):
+                        w[i, c] = 0.0
+                c = ncol
+                for q in range(k):
+                    i = kset[q]
+                    if col_of[i] >= 0:
+                        continue
+                    col_of[i] = c
+                    col_node[c] = i
+                    if base[i]:  # left the set: H_ii e_i
+                        w[i, c] = diag[s, i]
+                        col_start[c] = i
+                    else:  # joined: H_A0,i
+                        col_start[c] = n
+                        for f in range(4):
+                            nb = node_nbrs[f, i]
+                            if nb < n and base[nb]:
+                                w[nb, c] = -t[s, node_faces[f, i]]
+                                col_start[c] = min(col_start[c], nb)
+                    c += 1
+                for c in range(ncol + fresh, top):
+                    col_start[c] = n  # padding: zero columns
+                for c in range(ncol, top, 4):  # forward sweeps from each group's first row
+                    r0 = min(col_start[c], col_start[c + 1], col_start[c + 2],
+                             col_start[c + 3])  # fmt: skip
+                    band_forward(ab, w, c, min(r0, n))
+                for c in range(ncol, top):
+                    for c2 in range(top):
+                        gram[c, c2] = 0.0
+                    wf[c] = 0.0
+                    for q in range(4):
+                        wg[c, q] = 0.0
+                    for j in range(col_start[c], n):
+                        v = w[j, c]
+                        for c2 in range(top):
+                            gram[c, c2] += v * w[j, c2]
+                        wf[c] += v * f0[j]
+                        if derivatives:
+                            for q in range(4):
+                                wg[c, q] += v * x0[j, q]
+                for c in range(ncol, top):
+                    for c2 in range(ncol):
+                        gram[c2, c] = gram[c, c2]
+                ncol += fresh
             for i in range(n):
-                x[i] = rhs[s, i] if act[i] else 0.0
-            code = band_cholesky(ab, work)
-            if code == 0:
-                code = band_solve(ab, x, 1, n, work)
-            if code != 0:
-                info[s] = code
-                break
+                x[i] = f0[i]
+            if k > 0:  # the capacitance system
+                for a in range(k):
+                    i = kset[a]
+                    ca = col_of[i]
+                    for b in range(k):
+                        j = kset[b]
+                        h = 0.0
+                        if not base[i] and not base[j]:
+                            h = _h_entry(t, s, diag, node_faces, node_nbrs, i, j)
+                        cmat[a, b] = h - gram[ca, col_of[j]]
+                    r[a, 0] = (0.0 if base[i] else rhs[s, i]) - wf[ca]
+                if not _lu(cmat, k, piv):
+                    code = -1
+                    break
+                _lu_solve(cmat, k, piv, r, 1)
+                for b in range(k):
+                    c = col_of[kset[b]]
+                    u = r[b, 0]
+                    for i in range(n):
+                        x[i] -= w[i, c] * u
+            band_backward1(ab, x, work)
+            for b in range(k):
+                j = kset[b]
+                if not base[j]:
+                    x[j] = r[b, 0]
+            for i in range(n):
+                if not act[i]:
+                    x[i] = 0.0
             iterations[s] += 1
             pmax = x[0]
             for i in range(n):
@@ -281,12 +524,12 @@ def solve_lcp(
                 if act[i]:
                     st = x[i]
                 else:  # the slack (H p - f)_i / H_ii, the edges at p = 0 (in f)
-                    w = diag[s, i] * x[i] - rhs[s, i]
+                    v = diag[s, i] * x[i] - rhs[s, i]
                     for c in range(4):
                         nb = node_nbrs[c, i]
                         if nb < n:
-                            w -= t[s, node_faces[c, i]] * x[nb]
-                    st = w / diag[s, i]
+                            v -= t[s, node_faces[c, i]] * x[nb]
+                    st = v / diag[s, i]
                 smin = min(smin, st)
                 if st < thr:
                     act[i] = not act[i]  # a violated node switches sides
@@ -296,43 +539,76 @@ def solve_lcp(
                 violation[s] = 0.0
                 break
             violation[s] = smin / thr * tol
+        if code != 0:
+            info[s] = code
         for i in range(n):
             p[s, i] = max(p[s, i], 0.0) if act[i] else 0.0
-    return p, iterations, converged, violation, factors, info
+        if derivatives and converged[s]:
+            # lam = M(A)^-1 (-G_A^T): x0 corrected on the capacitance factor
+            for i in range(n):
+                for q in range(4):
+                    lam[i, q] = x0[i, q]
+            if k > 0:
+                for a in range(k):
+                    i = kset[a]
+                    ca = col_of[i]
+                    for q in range(4):
+                        r[a, q] = (0.0 if base[i] else -forces[q, i]) - wg[ca, q]
+                _lu_solve(cmat, k, piv, r, 4)
+                for b in range(k):
+                    c = col_of[kset[b]]
+                    for i in range(n):
+                        v = w[i, c]
+                        for q in range(4):
+                            lam[i, q] -= v * r[b, q]
+            band_backward(ab, lam, 0)
+            for b in range(k):
+                j = kset[b]
+                if not base[j]:
+                    for q in range(4):
+                        lam[j, q] = r[b, q]
+            for i in range(n):
+                if not act[i]:
+                    for q in range(4):
+                        lam[i, q] = 0.0
+            _contract(lam, p[s], p_a, dt, db, s, face_a, face_b, n_tf, dh_face, rate, ds[s],
+                      dr[s])  # fmt: skip
+        for c in range(ncol):
+            col_of[col_node[c]] = -1
+    return p, iterations, factorisations, converged, violation, ds, dr, info
 
 
 @njit(cache=True)
-def adjoint_jacobians(
-    factors, active, p, p_a, dt, db, forces, face_a, face_b, n_tf, dh_face_t, rate_t,
-):  # fmt: skip
-    """:func:`texstab.film.reynolds_lcp.jacobians`: ``lam = H_AA^-1 G_A^T`` on the
-    factors, then ``ds = -dlam . (dq/dh0) dh0/de`` and ``dr = -lam^T rate``, each
-    (S, 4, 4). ``dh_face_t`` (F, 4) and ``rate_t`` (n, 4) are the transposed tables."""
-    s_n, n = p.shape
-    nf = face_a.size
-    ds = np.zeros((s_n, 4, 4))
-    dr = np.zeros((s_n, 4, 4))
-    lam = np.zeros((n + 1, 4))  # row n: the edge (lam = 0)
-    g = np.empty(4)
-    for s in range(s_n):
-        act = active[s]
-        for i in range(n):
-            for k in range(4):
-                lam[i, k] = -forces[k, i] if act[i] else 0.0
-        band_solve4(factors[s], lam[:n])
-        ps = p[s]
-        for f in range(nf):
-            a, b = face_a[f], face_b[f]
-            w = dt[s, f] * ((ps[a] if a < n else p_a) - (ps[b] if b < n else p_a))
-            if f < n_tf:
-                w += db[s, f]
-            for k in range(4):
-                g[k] = (lam[a, k] - lam[b, k]) * w
-            for k in range(4):
-                for c in range(4):
-                    ds[s, k, c] += g[k] * dh_face_t[f, c]
-        for i in range(n):
-            for k in range(4):
-                for c in range(4):
-                    dr[s, k, c] += lam[i, k] * rate_t[i, c]
-    return ds, dr
+def _contract(lam, ps, p_a, dt, db, s, face_a, face_b, n_tf, dh_face, rate, ds, dr):
+    """``ds = -dlam . (dq/dh0) dh0/de`` and ``dr = -lam^T rate`` (4, 4) of one state from
+    its adjoint ``lam`` (n+1, 4) (``lam`` already carries the minus sign of ``-G^T``);
+    ``dh_face`` (4, F), ``rate`` (4, n)."""
+    n = ps.size
+    acc = np.zeros(16)  # ds row-major
+    for f in range(face_a.size):
+        a, b = face_a[f], face_b[f]
+        w = dt[s, f] * ((ps[a] if a < n else p_a) - (ps[b] if b < n else p_a))
+        if f < n_tf:
+            w += db[s, f]
+        h0, h1, h2, h3 = dh_face[0, f], dh_face[1, f], dh_face[2, f], dh_face[3, f]
+        for k in range(4):
+            v = (lam[a, k] - lam[b, k]) * w
+            acc[4 * k] += v * h0
+            acc[4 * k + 1] += v * h1
+            acc[4 * k + 2] += v * h2
+            acc[4 * k + 3] += v * h3
+    for k in range(4):
+        for c in range(4):
+            ds[k, c] = acc[4 * k + c]
+            acc[4 * k + c] = 0.0
+    for i in range(n):
+        r0, r1, r2, r3 = rate[0, i], rate[1, i], rate[2, i], rate[3, i]
+        for k in range(4):
+            v = lam[i, k]
+            acc[4 * k] += v * r0
+            acc[4 * k + 1] += v * r1
+            acc[4 * k + 2] += v * r2
+            acc[4 * k + 3] += v * r3
+    for k in range(4):
+        for c in range(4):
+            dr[k, c] = acc[4 * k + c]
