@@ -439,7 +439,17 @@ TEXTURE_KEY_KINDS: dict[str, tuple[str, ...]] = {
     "groove_width": ("grooves",),
     "groove_direction": ("grooves",),
     "cell_resolution": CELL_TEXTURES,
+    "axial_periods": ("dimples", "sinusoid_2d"),
 }
+TEXTURE_MODELS = ("homogenized", "deterministic")
+#: Texture keys of the deterministic model only.
+DETERMINISTIC_KEYS = ("periods", "axial_periods", "cells_per_period")
+#: Texture kinds varying along the axis only (their periods count along the axis).
+AXIAL_TEXTURES = ("longitudinal", "sinusoid_longitudinal")
+#: Default and smallest number of grid cells per period of a deterministic texture
+#: (the values of texstab.film.deterministic, which config does not import).
+CELLS_PER_PERIOD = 8
+MIN_CELLS_PER_PERIOD = 4
 
 
 def open_interval(lo: float, hi: float) -> Check:
@@ -490,6 +500,36 @@ class TextureConfig(Section):
         bounds=(0, 1024),
         doc="cell-problem textures only: finite volumes per side of the unit cell; none: 64",
     )
+    model: str = spec(
+        default="homogenized",
+        choices=TEXTURE_MODELS,
+        doc="homogenized (flow factors: infinitely many periods) or deterministic (the "
+        "texture drawn on the film grid with a stated number of periods, to check "
+        "homogenization)",
+    )
+    periods: int | None = spec(
+        default=None,
+        check=at_least(1),
+        bounds=(0, 4096),
+        doc="deterministic only (required): texture periods around the circumference, or "
+        "along the axis for the longitudinal kinds (longitudinal, sinusoid_longitudinal, "
+        "grooves with groove_direction longitudinal)",
+    )
+    axial_periods: int | None = spec(
+        default=None,
+        check=at_least(1),
+        bounds=(0, 4096),
+        doc="deterministic dimples and sinusoid_2d only (required): periods along the axis; "
+        "the cell 2 pi R/periods x L/axial_periods must be square within 2 %",
+    )
+    cells_per_period: int | None = spec(
+        default=None,
+        check=at_least(MIN_CELLS_PER_PERIOD),
+        bounds=(0, 1024),
+        doc="deterministic only: film cells per texture period along each direction the "
+        f"texture varies in; that grid count is periods x cells_per_period (mesh.n_theta or "
+        f"mesh.n_zeta is not used there); none: {CELLS_PER_PERIOD}",
+    )
 
     def _check(self) -> None:
         if self.kind == "smooth" and self.amplitude != 0:
@@ -501,11 +541,57 @@ class TextureConfig(Section):
                     f"{key} applies only to texture kind {', '.join(kinds)}; "
                     f"this texture is {self.kind!r}",
                 )
+        if self.model == "homogenized":
+            for key in DETERMINISTIC_KEYS:
+                if getattr(self, key) is not None:
+                    raise ConfigError(key, f"{key} applies only to model: deterministic")
+            return
+        if self.kind == "smooth":
+            raise ConfigError("model", "a smooth bearing has no texture to resolve")
+        if self.cell_resolution is not None:
+            raise ConfigError(
+                "cell_resolution",
+                "cell_resolution applies only to model: homogenized (a deterministic texture "
+                "is drawn on the film grid: cells_per_period)",
+            )
+        if self.periods is None:
+            raise ConfigError("periods", "a deterministic texture needs its number of periods")
+        if self.kind in ("dimples", "sinusoid_2d") and self.axial_periods is None:
+            raise ConfigError(
+                "axial_periods", f"a deterministic {self.kind} texture needs its axial periods"
+            )
+
+    @property
+    def axial(self) -> bool:
+        """The texture varies along the axis only (its ``periods`` count along the axis)."""
+        return self.kind in AXIAL_TEXTURES or (
+            self.kind == "grooves" and self.groove_direction == "longitudinal"
+        )
+
+    def grid_cells(self, n_theta: int, n_zeta: int) -> tuple[int, int]:
+        """Film grid ``(n_theta, n_zeta)`` of a bearing with this texture and the configured
+        mesh: a deterministic texture sets the count along each direction it varies in to
+        ``periods x cells_per_period``."""
+        if self.model == "homogenized" or self.periods is None:
+            return n_theta, n_zeta
+        c = CELLS_PER_PERIOD if self.cells_per_period is None else self.cells_per_period
+        if self.axial:
+            return n_theta, self.periods * c
+        if self.axial_periods is not None:
+            return self.periods * c, self.axial_periods * c
+        return self.periods * c, n_zeta
 
     @property
     def label(self) -> str:
-        """How study points name this texture: ``smooth`` or ``<kind> <amplitude>``."""
-        return "smooth" if self.kind == "smooth" else f"{self.kind} {self.amplitude:g}"
+        """How study points name this texture: ``smooth``, ``<kind> <amplitude>``, or
+        ``<kind> <amplitude> deterministic <periods>[x<axial_periods>]``."""
+        if self.kind == "smooth":
+            return "smooth"
+        if self.model == "homogenized":
+            return f"{self.kind} {self.amplitude:g}"
+        k = f"{self.periods}" + ("" if self.axial_periods is None else f"x{self.axial_periods}")
+        c = "" if self.cells_per_period is None else f" c{self.cells_per_period}"
+        return f"{self.kind} {self.amplitude:g} deterministic {k}{c}"
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -557,6 +643,21 @@ class BearingConfig(Section):
             "bearing, solve, simulate and studies; modes --support film refuses it)"
         ),
     )
+
+    def _check(self) -> None:
+        n_theta, n_zeta = self.grid
+        if n_theta * n_zeta > MAX_FILM_CELLS:
+            raise ConfigError(
+                "texture.periods",
+                f"the deterministic texture needs a {n_theta} x {n_zeta} film grid: "
+                f"{n_theta * n_zeta} cells exceed the limit of {MAX_FILM_CELLS} per bearing",
+            )
+
+    @property
+    def grid(self) -> tuple[int, int]:
+        """Film grid ``(n_theta, n_zeta)``: the mesh, or what a deterministic texture sets
+        (:meth:`TextureConfig.grid_cells`)."""
+        return self.texture.grid_cells(self.mesh.n_theta, self.mesh.n_zeta)
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -97,7 +97,9 @@ class FilmBearing:
         Edge (ambient) and cavitation pressures (Pa; only the difference matters,
         ``p_ambient >= p_cavitation``).
     texture:
-        Bearing surface texture.
+        Bearing surface texture: homogenized, or resolved on the grid
+        (``kind='deterministic'``; the grid must then resolve it, see
+        :meth:`texstab.film.deterministic.DeterministicTexture.check_mesh`).
     n_theta, n_zeta:
         Grid: nodes around the circumference, axial intervals.
     max_iter, tol:
@@ -139,8 +141,13 @@ class FilmBearing:
             )
         if not isinstance(self.texture, Texture):
             raise TypeError("texture must be a texstab.film.Texture")
+        resolved = self.texture.resolved
+        if resolved is not None:  # a texture drawn on the grid: it must be resolved
+            resolved.check_mesh(int(self.n_theta), int(self.n_zeta))
+            resolved.check_cell(self.radius, self.length)
         object.__setattr__(self, "mesh", FilmMesh.build(self.n_theta, self.n_zeta))
-        object.__setattr__(self, "operator", FaceOperator.build(self.mesh, self.beta))
+        gap = None if resolved is None else resolved.gap
+        object.__setattr__(self, "operator", FaceOperator.build(self.mesh, self.beta, gap))
         object.__setattr__(self, "_scale", self._state_scale())
 
     # ------------------------------------------------------------------ scales

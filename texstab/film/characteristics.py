@@ -181,6 +181,9 @@ def characteristics_at(bearing: FilmBearing, q: ArrayLike, omega: float) -> Bear
         - (e[0] + z_edge * e[2])[:, None] * m.cos_node[None, :]
         - (e[1] + z_edge * e[3])[:, None] * m.sin_node[None, :]
     )
+    resolved = bearing.texture.resolved
+    if resolved is not None:  # the local gap of a texture drawn on the grid
+        h_edges += resolved.gap(m.theta[None, :], z_edge[:, None])
     integral = float(np.sum(area * shear) + np.sum(m.weights[[0, -1]] / h_edges))
     torque = mu * abs(om) * R / C * R * R * L * integral
     petroff = 2 * np.pi * mu * abs(om) * R**3 * L / C
@@ -197,6 +200,8 @@ def characteristics_at(bearing: FilmBearing, q: ArrayLike, omega: float) -> Bear
         - (e[0] + z_edge * e[2])[:, None] * m.cos_face[None, :]
         - (e[1] + z_edge * e[3])[:, None] * m.sin_face[None, :]
     )
+    if resolved is not None:
+        h_edge_faces += resolved.gap(m.theta[None, :] + 0.5 * m.d_theta, z_edge[:, None])
     b_edge = flow_factors(h_edge_faces, bearing.texture).b1
     src = 0.5 * sgn * (b_edge - b_edge[:, m.j_prev]) * (0.5 * m.d_zeta)  # (2, N)
     out -= src

@@ -17,20 +17,25 @@ all following from the exact cell averages ``<h^3> = h0^3 + 3/2 h0 r^2``,
 * longitudinal (varies along z): ``A11 = <h^3>``, ``A22 = 1/<h^-3>``, ``B1 = h0``.
 
 Any other periodic texture enters as ``kind='tabulated'`` with a factor table computed
-from the cell problems (:mod:`texstab.film.cell`).
+from the cell problems (:mod:`texstab.film.cell`). A texture resolved on the film grid
+(``kind='deterministic'``, :mod:`texstab.film.deterministic`) has the smooth factors of
+the *local* gap: the caller passes ``h0 + t`` for ``h0``.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import NamedTuple, Protocol
+from typing import TYPE_CHECKING, NamedTuple, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from texstab.film.errors import FilmContactError
 
-KINDS: tuple[str, ...] = ("smooth", "transverse", "longitudinal", "tabulated")
+if TYPE_CHECKING:
+    from texstab.film.deterministic import DeterministicTexture
+
+KINDS: tuple[str, ...] = ("smooth", "transverse", "longitudinal", "tabulated", "deterministic")
 
 
 class FactorTable(Protocol):
@@ -62,17 +67,28 @@ class Texture:
     table:
         For ``kind='tabulated'`` only: the factor table (e.g.
         :func:`texstab.film.cell.tabulated_texture`).
+    resolved:
+        For ``kind='deterministic'`` only: the texture drawn on the film grid
+        (:class:`texstab.film.deterministic.DeterministicTexture`; ``amplitude`` is its
+        amplitude). Build with :meth:`Texture.deterministic`.
     """
 
     kind: str = "smooth"
     amplitude: float = 0.0
     table: FactorTable | None = None
+    resolved: DeterministicTexture | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
             raise ValueError(f"unknown texture kind {self.kind!r}; expected one of {KINDS}")
         if (self.kind == "tabulated") != (self.table is not None):
             raise ValueError("a factor table is given with, and only with, kind='tabulated'")
+        if (self.kind == "deterministic") != (self.resolved is not None):
+            raise ValueError(
+                "a resolved texture is given with, and only with, kind='deterministic'"
+            )
+        if self.resolved is not None and float(self.amplitude) != self.resolved.amplitude:
+            raise ValueError("a deterministic texture's amplitude is its resolved texture's")
         a = float(self.amplitude)
         if not np.isfinite(a) or a < 0.0 or a >= 1.0:
             raise ValueError(f"texture amplitude hr/C must be in [0, 1), got {self.amplitude!r}")
@@ -80,11 +96,18 @@ class Texture:
             raise ValueError("a smooth texture has amplitude 0")
         object.__setattr__(self, "amplitude", a)
 
+    @classmethod
+    def deterministic(cls, resolved: DeterministicTexture) -> Texture:
+        """The texture ``resolved`` drawn on the film grid."""
+        return cls("deterministic", resolved.amplitude, resolved=resolved)
+
     @property
     def contact_gap(self) -> float:
         """Plain film (units of C) at and below which the surfaces touch."""
         if self.table is not None:
             return float(self.table.contact_gap)
+        if self.resolved is not None:
+            return self.resolved.contact_gap
         return self.amplitude
 
 
@@ -147,7 +170,7 @@ def flow_factors(h0: ArrayLike, texture: Texture, check: bool = True) -> FlowFac
     if texture.table is not None:
         return texture.table.evaluate(h)
     r = texture.amplitude
-    if texture.kind == "smooth":
+    if texture.kind in ("smooth", "deterministic"):
         h2 = h * h
         cub = h2 * h
         dcub = 3.0 * h2

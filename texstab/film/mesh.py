@@ -10,6 +10,9 @@ Unknown ordering ("folded" theta, zeta fastest): the interior unknown ``(k, j)``
 position ``fold[j] * (M-1) + (k-1)`` where ``fold`` is the inverse of the zig-zag sequence
 ``0, N-1, 1, N-2, ...``. Periodic theta neighbours are at most two folded positions
 apart, so the symmetric operator is banded with half bandwidth ``kd = 2 (M-1)``.
+A grid with more rows than that (``2 (M-1) > N``: e.g. a texture resolved along the
+axis) orders theta fastest instead, position ``(k-1) N + fold[j]``, half bandwidth
+``kd = N``: the narrower band of the two (the banded Cholesky costs ``n kd^2``).
 """
 
 from __future__ import annotations
@@ -83,11 +86,15 @@ class FilmMesh:
         nz = M - 1
         fold = np.empty(N, dtype=np.intp)
         fold[folded_sequence(N)] = np.arange(N)
-        pos = fold[None, :] * nz + np.arange(nz)[:, None]
+        if 2 * nz > N:  # long in zeta: theta fastest, the band is one row wide
+            pos = np.arange(nz)[:, None] * N + fold[None, :]
+            kd = N
+        else:
+            pos = fold[None, :] * nz + np.arange(nz)[:, None]
+            kd = 2 * nz if N > 2 else nz
         n = N * nz
         perm = np.empty(n, dtype=np.intp)
         perm[pos.ravel()] = np.arange(n)
-        kd = 2 * nz if N > 2 else nz
         zi = zeta[1:-1]
         ones_i = np.ones(nz)
         ct, st = np.cos(thf), np.sin(thf)

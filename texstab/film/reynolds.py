@@ -42,6 +42,7 @@ are whole-array operations on the precomputed index tables of :class:`FaceOperat
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -89,10 +90,21 @@ class FaceOperator:
     forces_edge: NDArray[np.float64]  # (4,) the same summed over both edge rows
     half: float  # dzeta / 2
     volume: float  # dtheta dzeta, the control volume of an interior node
+    # a texture resolved on the grid (texstab.film.deterministic), else None: its gap t
+    gap_face: NDArray[np.float64] | None = None  # (F,) at the face midpoints
+    gap_node: NDArray[np.float64] | None = None  # (n,) at the interior nodes
 
     @classmethod
-    def build(cls, mesh: FilmMesh, beta: float) -> FaceOperator:
-        """Tables for ``mesh`` and ``beta = (R/L)^2``."""
+    def build(
+        cls,
+        mesh: FilmMesh,
+        beta: float,
+        gap: Callable[[NDArray[np.float64], NDArray[np.float64]], NDArray[np.float64]]
+        | None = None,
+    ) -> FaceOperator:
+        """Tables for ``mesh`` and ``beta = (R/L)^2``; ``gap(theta, zeta)`` (broadcasting,
+        units of C) is a texture resolved on the grid, added to the plain film at every
+        face midpoint and node (:mod:`texstab.film.deterministic`)."""
         N, M = mesh.n_theta, mesh.n_zeta
         n, nt, nz = mesh.n_unknowns, mesh.n_tf, mesh.n_zf
         kd = mesh.kd
@@ -162,6 +174,18 @@ class FaceOperator:
             forces=g[:, 1:-1].reshape(4, -1)[:, order],
             forces_edge=g[:, [0, -1]].sum(axis=(1, 2)),
         )
+        if gap is not None:
+            zi, thf = mesh.zeta[1:-1], mesh.theta + 0.5 * mesh.d_theta
+            arrays["gap_face"] = np.concatenate(
+                [
+                    np.broadcast_to(gap(thf[None, :], zi[:, None]), (M - 1, N)).ravel(),
+                    np.broadcast_to(
+                        gap(mesh.theta[None, :], mesh.zeta_face[:, None]), (M, N)
+                    ).ravel(),
+                ]
+            )
+            node = np.broadcast_to(gap(mesh.theta[None, :], zi[:, None]), (M - 1, N))
+            arrays["gap_node"] = np.ascontiguousarray(mesh.to_vector(node))
         for v in arrays.values():
             v.setflags(write=False)
         return cls(
@@ -208,11 +232,14 @@ def coefficients(
     that the film does not touch. Formulas: the module docstring and
     :func:`reference_coefficients`; computed by the compiled
     :func:`texstab.film.kernels.face_coefficients` (a tabulated texture's factors are
-    evaluated by its table first).
+    evaluated by its table first, a resolved texture's smooth factors at the local gap
+    ``h0 + t`` of every face, :func:`resolved_factors`).
     """
     e = np.ascontiguousarray(e, dtype=float)
     edot = np.ascontiguousarray(edot, dtype=float)
-    if texture.table is None:
+    if texture.kind == "deterministic":
+        kind, table = kernels.TABULATED, resolved_factors(op, e)
+    elif texture.table is None:
         kind, table = kernels.CLOSED_FORM[texture.kind], _NO_TABLE
     else:
         h = e @ op.dh_face
@@ -231,6 +258,26 @@ def coefficients(
 _NO_TABLE = np.empty((6, 0, 0))
 
 
+def resolved_factors(op: FaceOperator, e: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Smooth-film factors ``(h^3, h^3, h, 3 h^2, 3 h^2, 1)`` (6, S, F) at the local gap
+    ``h = h0 + t`` of every face of states ``e`` (S, 4), for a texture resolved on the
+    grid (the table of the compiled kernel's tabulated path)."""
+    if op.gap_face is None:
+        raise ValueError("a deterministic texture needs an operator built with its gap")
+    h = e @ op.dh_face
+    h += 1.0
+    h += op.gap_face
+    out = np.empty((6, *h.shape))
+    np.multiply(h, h, out=out[3])
+    np.multiply(out[3], h, out=out[0])
+    out[1] = out[0]
+    out[2] = h
+    out[3] *= 3.0
+    out[4] = out[3]
+    out[5] = 1.0
+    return out
+
+
 def reference_coefficients(
     op: FaceOperator,
     texture: Texture,
@@ -244,6 +291,8 @@ def reference_coefficients(
     compiled kernel is tested against, and today's code path of the benchmarks)."""
     h = e @ op.dh_face
     h += 1.0
+    if op.gap_face is not None:
+        h += op.gap_face
     ff = flow_factors(h, texture, check=False)
     if ff.a11 is ff.a22:
         t = ff.a11 * op.c_face
@@ -275,9 +324,12 @@ def reference_coefficients(
 
 
 def node_film(op: FaceOperator, e: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Plain film ``h0`` (S, n) at the interior nodes of states ``e`` (S, 4)."""
+    """Film (S, n) at the interior nodes of states ``e`` (S, 4): the plain film ``h0``,
+    plus the texture's gap when it is resolved on the grid."""
     h = e @ op.dh_node
     h += 1.0
+    if op.gap_node is not None:
+        h += op.gap_node
     return h
 
 

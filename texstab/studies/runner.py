@@ -55,7 +55,7 @@ from texstab.system.model import check_cavitation
 
 
 def texture_label(t: TextureConfig) -> str:
-    return "smooth" if t.kind == "smooth" else f"{t.kind} {t.amplitude:g}"
+    return t.label
 
 
 def with_texture(cfg: Config, texture: TextureConfig) -> Config:

@@ -18,6 +18,7 @@ from texstab.config import Config, TextureConfig
 from texstab.config.schema import CELL_TEXTURES
 from texstab.film.bearing import FilmBearing
 from texstab.film.cell import tabulated_texture
+from texstab.film.deterministic import DeterministicTexture
 from texstab.film.flow_factors import Texture
 from texstab.rotor.assembly import RotorModel, assemble_rotor
 from texstab.rotor.disk import RigidDisk, disk_from_geometry
@@ -198,6 +199,19 @@ def cell_texture_params(t: TextureConfig) -> dict[str, Any]:
     return {}
 
 
+def deterministic_texture(t: TextureConfig) -> DeterministicTexture:
+    """The texture of a ``model: deterministic`` configuration, drawn on the film grid."""
+    assert t.periods is not None
+    shape = {"transverse": "sinusoid_transverse", "longitudinal": "sinusoid_longitudinal"}
+    if t.axial:
+        periods = (1, t.periods)
+    else:
+        periods = (t.periods, 1 if t.axial_periods is None else t.axial_periods)
+    return DeterministicTexture(
+        shape.get(t.kind, t.kind), t.amplitude, periods, tuple(cell_texture_params(t).items())
+    )
+
+
 def film_texture(t: TextureConfig, cache_dir: str | Path | None = None) -> Texture:
     """The film model's :class:`Texture` of a texture configuration.
 
@@ -205,6 +219,8 @@ def film_texture(t: TextureConfig, cache_dir: str | Path | None = None) -> Textu
     :func:`texstab.film.cell.tabulated_texture`, cached in ``cache_dir`` (default
     :func:`texture_cache_dir`).
     """
+    if t.model == "deterministic":
+        return Texture.deterministic(deterministic_texture(t))
     if t.kind not in CELL_TEXTURES:
         return Texture(kind=t.kind, amplitude=t.amplitude)
     cache = texture_cache_dir() if cache_dir is None else cache_dir
@@ -221,6 +237,7 @@ def film_bearing(cfg: Config, index: int) -> FilmBearing:
     :func:`texture_cache_dir`).
     """
     b = cfg.bearings[index]
+    n_theta, n_zeta = b.grid
     return FilmBearing(
         radius=cfg.shaft_radius_at(b.position),
         length=b.length,
@@ -229,6 +246,9 @@ def film_bearing(cfg: Config, index: int) -> FilmBearing:
         p_ambient=b.ambient_pressure,
         p_cavitation=b.cavitation_pressure,
         texture=film_texture(b.texture),
-        n_theta=b.mesh.n_theta,
-        n_zeta=b.mesh.n_zeta,
+        n_theta=n_theta,
+        n_zeta=n_zeta,
+        # a cold start needs more active-set solves on fine grids (54 at 48 x 512, a
+        # deterministic texture); unchanged (50) up to 10 000 cells
+        max_iter=max(50, n_theta * n_zeta // 200),
     )
