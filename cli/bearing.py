@@ -516,13 +516,14 @@ def bearing(
         "bearing": bc.name,
         "speed_rad_s": omega,
         "cavitation": model,
-        "texture": {"kind": bc.texture.kind, "amplitude": bc.texture.amplitude},
-        "mesh": {"n_theta": bc.mesh.n_theta, "n_zeta": bc.mesh.n_zeta},
+        "texture": {"kind": bc.texture.kind, "amplitude": bc.texture.amplitude,
+                    "model": bc.texture.model},
+        "mesh": {"n_theta": film.n_theta, "n_zeta": film.n_zeta},
         "pressure_scale_Pa": film.pressure_scale(omega),
     }
     label = f"{config_label(cfg)}, bearing {bc.name}, {omega:g} rad/s, {model}"
     if bc.texture.kind != "smooth":
-        label += f", {bc.texture.kind} texture {bc.texture.amplitude:g}"
+        label += f", {bc.texture.label} texture"
     if tilt is not None:
         label += f", tilted journal e1:e2 = {tilt}"
     if sweep is not None:
@@ -616,8 +617,9 @@ def _speed_table(config, overrides, name, texture, speeds, load, eccentricity, o
             {
                 "bearing": bc.name,
                 "cavitation": "reynolds",
-                "texture": {"kind": bc.texture.kind, "amplitude": bc.texture.amplitude},
-                "mesh": {"n_theta": bc.mesh.n_theta, "n_zeta": bc.mesh.n_zeta},
+                "texture": {"kind": bc.texture.kind, "amplitude": bc.texture.amplitude,
+                    "model": bc.texture.model},
+                "mesh": {"n_theta": film.n_theta, "n_zeta": film.n_zeta},
                 "at": {"load_N": load} if load is not None else {"eccentricity": eccentricity},
                 **columns,
             }

@@ -123,11 +123,13 @@ class FlowFactors(NamedTuple):
 
 
 def check_no_contact(h0: ArrayLike, texture: Texture) -> None:
-    """Raise :class:`FilmContactError` unless every ``h0`` exceeds the contact gap."""
+    """Raise :class:`FilmContactError` unless every ``h0`` exceeds the contact gap (for a
+    texture resolved on the grid, ``h0`` is the local gap, which must be positive)."""
     h = np.asarray(h0, dtype=float)
     hmin = float(np.min(h)) if h.size else np.inf
-    if not hmin > texture.contact_gap:
-        raise FilmContactError(hmin, texture.contact_gap)
+    gap = 0.0 if texture.kind == "deterministic" else texture.contact_gap
+    if not hmin > gap:
+        raise FilmContactError(hmin, gap)
 
 
 def _sinusoid_harmonic(h: NDArray[np.float64], r: float) -> tuple[NDArray, NDArray]:
