@@ -119,7 +119,9 @@ def test_bearing_solve_through_the_configuration() -> None:
     # the characteristics (side flow and friction on the local gap) of the resolved film
     cd, ch = (characteristics(b, 0.3, 0.0, 2500.0) for b in (det, hom))
     assert abs(cd.load_magnitude / ch.load_magnitude - 1) < 0.2 and cd.side_flow > 0
-    assert abs(cd.friction_torque / ch.friction_torque - 1) < 0.2
+    # the resolved film shears the local gap: <1/h> > 1/h0 (Jensen), where the homogenized
+    # friction takes the plain film (docs/theory/film.md §5)
+    assert cd.friction_torque > 1.05 * ch.friction_torque
     lon = film_bearing(config("{kind: longitudinal, amplitude: 0.3, model: deterministic, "
                               "periods: 16}"), 0)  # fmt: skip
     assert lon.mesh.kd == 48 and lon.max_iter == 50
