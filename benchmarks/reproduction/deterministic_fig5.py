@@ -35,10 +35,9 @@ CASES = [
       for k in (16, 32, 64)],
     ("longitudinal homogenized 48x12", HOM.format(kind="longitudinal"), None),
     *[(f"longitudinal deterministic {k}", DET.format(kind="longitudinal", k=k), None)
-      for k in (16, 32)],
-    ("longitudinal homogenized 48x256", HOM.format(kind="longitudinal"),
-     "{n_theta: 48, n_zeta: 256}"),
-    ("longitudinal deterministic 64", DET.format(kind="longitudinal", k=64), None),
+      for k in (16, 32, 64)],
+    ("longitudinal homogenized 48x128", HOM.format(kind="longitudinal"),
+     "{n_theta: 48, n_zeta: 128}"),
 ]
 
 
