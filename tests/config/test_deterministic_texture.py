@@ -99,10 +99,24 @@ def test_refusals_name_the_key(texture, path, fragment) -> None:
 
 
 def test_a_two_dimensional_cell_must_be_square() -> None:
-    cfg = config("{kind: dimples, amplitude: 0.3, model: deterministic, periods: 16, "
-                 "axial_periods: 16}")  # fmt: skip
+    bad = "{kind: dimples, amplitude: 0.3, model: deterministic, periods: 16, axial_periods: 16}"
+    with pytest.raises(ConfigError, match=r"texture\.axial_periods .*the dimples cell is 3\.14"):
+        config(bad)
+    study = ("study={kind: bisect-unbalance, speeds: {start: 2500 rad/s, stop: 2500 rad/s, "
+             f"count: 1}}, textures: [{bad}]}}")  # fmt: skip
+    with pytest.raises(ConfigError, match=r"study\.textures\[0\]\.axial_periods"):
+        load_config(None, [study])
+    # the film model refuses it as well (Python API)
+    good = config("{kind: dimples, amplitude: 0.3, model: deterministic, periods: 22, "
+                  "axial_periods: 7}")  # fmt: skip
+    film = film_bearing(good, 0)
+    from texstab.film import FilmBearing, Texture
+    from texstab.film.deterministic import DeterministicTexture
+
+    tex = Texture.deterministic(DeterministicTexture("dimples", 0.3, (16, 16)))
     with pytest.raises(ValueError, match=r"axial_periods: the dimples cell is 3\.14"):
-        film_bearing(cfg, 0)
+        FilmBearing(film.radius, film.length, film.clearance, film.viscosity, texture=tex,
+                    n_theta=128, n_zeta=128)  # fmt: skip
 
 
 def test_bearing_solve_through_the_configuration() -> None:

@@ -450,6 +450,7 @@ AXIAL_TEXTURES = ("longitudinal", "sinusoid_longitudinal")
 #: (the values of texstab.film.deterministic, which config does not import).
 CELLS_PER_PERIOD = 8
 MIN_CELLS_PER_PERIOD = 4
+SQUARE_CELL_TOLERANCE = 0.02
 
 
 def open_interval(lo: float, hi: float) -> Check:

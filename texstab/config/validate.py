@@ -17,7 +17,7 @@ import math
 from typing import TYPE_CHECKING, Any
 
 from .limits import MAX_ELEMENTS
-from .schema import name_check, shown
+from .schema import SQUARE_CELL_TOLERANCE, name_check, shown
 from .source import ConfigError, Source, apply_override, join, suggest
 
 if TYPE_CHECKING:
@@ -144,6 +144,7 @@ def validate_config(cfg: Config) -> dict[str, Any]:
             if b.position - half < hi - _EPS and b.position + half > lo + _EPS:
                 raise ConfigError(join(p, "position"), f"the bearing overlaps {other} on the shaft")
         spans.append((b.position - half, b.position + half, p))
+        check_square_cell(b.texture, cfg.shaft_radius_at(b.position), b.length, join(p, "texture"))
         bearings.append(b if b.name else dataclasses.replace(b, name=chr(ord("A") + i)))
     for i, c in enumerate(cfg.couplings):
         inside(join(join("couplings", i), "position"), c.position, "the coupling")
@@ -206,8 +207,29 @@ def _element_length(cfg: Config, i: int) -> float:
     return s.element_length if s.element_length is not None else cfg.shaft.max_element_length
 
 
+def check_square_cell(texture: Any, radius: float, length: float, path: str) -> None:
+    """A deterministic 2-D texture's cell ``2 pi R/periods x L/axial_periods`` must be
+    square within 2 % (the homogenized cell is; texstab.film.deterministic checks the same)."""
+    if texture.model != "deterministic" or texture.axial_periods is None:
+        return
+    aspect = (2 * math.pi * radius / texture.periods) / (length / texture.axial_periods)
+    if abs(aspect - 1.0) > SQUARE_CELL_TOLERANCE:
+        best = max(1, round(texture.periods * length / (2 * math.pi * radius)))
+        raise ConfigError(
+            join(path, "axial_periods"),
+            f"the {texture.kind} cell is {aspect:.4g} times as long around as along the axis "
+            f"(2 pi R = {2e3 * math.pi * radius:.4g} mm, L = {1e3 * length:.4g} mm); the "
+            f"homogenized cell is square: use about {best} axial periods",
+        )
+
+
 def check_study_against(cfg: Config, study: Any) -> None:
     """Checks of the study that need the configuration: textures to vary, grid values."""
+    for j, t in enumerate(study.textures):
+        for b in cfg.bearings:
+            check_square_cell(
+                t, cfg.shaft_radius_at(b.position), b.length, join("study.textures", j)
+            )
     configured = cfg.bearings[0].texture if cfg.bearings else None
     if study.kind == "texture-sweep" and not study.textures and (
         configured is None or configured.kind == "smooth"
