@@ -516,8 +516,7 @@ def bearing(
         "bearing": bc.name,
         "speed_rad_s": omega,
         "cavitation": model,
-        "texture": {"kind": bc.texture.kind, "amplitude": bc.texture.amplitude,
-                    "model": bc.texture.model},
+        "texture": {"kind": bc.texture.kind, "amplitude": bc.texture.amplitude},
         "mesh": {"n_theta": film.n_theta, "n_zeta": film.n_zeta},
         "pressure_scale_Pa": film.pressure_scale(omega),
     }
@@ -617,8 +616,7 @@ def _speed_table(config, overrides, name, texture, speeds, load, eccentricity, o
             {
                 "bearing": bc.name,
                 "cavitation": "reynolds",
-                "texture": {"kind": bc.texture.kind, "amplitude": bc.texture.amplitude,
-                    "model": bc.texture.model},
+                "texture": {"kind": bc.texture.kind, "amplitude": bc.texture.amplitude},
                 "mesh": {"n_theta": film.n_theta, "n_zeta": film.n_zeta},
                 "at": {"load_N": load} if load is not None else {"eccentricity": eccentricity},
                 **columns,
