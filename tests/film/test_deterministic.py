@@ -270,3 +270,30 @@ def test_cavitating_film_converges_at_first_order() -> None:
     assert np.all((orders > 0.8) & (orders < 1.3))
     assert errs[2] < 0.03
     record_validation(errs[2])
+
+
+def test_mass_conserving_film_balances_with_a_resolved_texture() -> None:
+    """JFO film along a cavitating, tilted orbit with a transverse texture of 3 periods:
+    the liquid content of the local gap is conserved (what enters through the edges over
+    a period leaves again, to round-off), and the periodic film in a full film is the
+    Reynolds film (identical discrete equations)."""
+    from texstab.film.periodic import periodic_film
+
+    tex = resolved("sinusoid_transverse", 0.2, (3, 1))
+    b = FilmBearing(R, L, C, MU, 0.0, -1e5, texture=tex, n_theta=24, n_zeta=6)
+    nt, T = 16, 2 * np.pi / OM
+    t = np.arange(nt) * T / nt
+    amp = np.array([0.5, 0.3, 0.1, 0.05]) / b.state_scale
+    arg = OM * t[:, None] + np.array([0.0, 1.7, 0.3, 2.0])
+    Q = np.array([0.1, -0.1, 0, 0]) / b.state_scale + amp * np.cos(arg)
+    Qd = -amp * OM * np.sin(arg)
+    jfo = periodic_film(b, OM, T, Q, Qd, "jfo", derivatives=False, tol=1e-14)
+    assert (~jfo.active).any()
+    throughput = np.abs(jfo.edge_outflow).sum()
+    residual = abs(jfo.edge_outflow.sum()) / throughput
+    assert residual < 1e-12
+    full = FilmBearing(R, L, C, MU, 1e8, 0.0, texture=tex, n_theta=24, n_zeta=6)
+    a = periodic_film(full, OM, T, Q, Qd, "jfo", derivatives=False)
+    r = periodic_film(full, OM, T, Q, Qd, "reynolds", derivatives=False)
+    assert a.active.all()
+    np.testing.assert_allclose(a.force, r.force, rtol=0, atol=1e-12 * np.abs(r.force).max())
