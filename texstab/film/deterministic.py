@@ -124,7 +124,7 @@ class DeterministicTexture:
         if len(ph) != 2 or not all(np.isfinite(ph)):
             raise ValueError(f"texture phase must be two finite numbers, got {self.phase!r}")
         object.__setattr__(self, "phase", ph)
-        object.__setattr__(self, "_fn", texture_shape(self.shape, a, **dict(self.params)))
+        texture_shape(self.shape, a, **dict(self.params))  # checks the shape parameters
 
     @property
     def varies(self) -> tuple[bool, bool]:
@@ -142,7 +142,10 @@ class DeterministicTexture:
         y1 = np.mod(self.periods[0] * th / (2.0 * np.pi) - self.phase[0], 1.0)
         y2 = np.mod(self.periods[1] * (z + 0.5) - self.phase[1], 1.0)
         y1, y2 = np.broadcast_arrays(y1, y2)
-        return np.asarray(self._fn(y1, y2), dtype=float)  # type: ignore[attr-defined]
+        from texstab.film.cell import texture_shape
+
+        shape = texture_shape(self.shape, self.amplitude, **dict(self.params))
+        return np.asarray(shape(y1, y2), dtype=float)
 
     @property
     def contact_gap(self) -> float:
@@ -155,20 +158,6 @@ class DeterministicTexture:
         if self.shape == "grooves":
             return self.amplitude * p.get("width", 0.5)
         return self.amplitude
-
-    def required_cells(
-        self, cells_per_period: int = DEFAULT_CELLS_PER_PERIOD
-    ) -> tuple[int | None, int | None]:
-        """Grid cells ``(n_theta, n_zeta)`` at ``cells_per_period`` along each direction the
-        texture varies in (``None`` where it does not: that count is free)."""
-        c = int(cells_per_period)
-        if c < MIN_CELLS_PER_PERIOD:
-            raise ValueError(
-                f"cells_per_period must be >= {MIN_CELLS_PER_PERIOD}, got {cells_per_period!r}"
-            )
-        k1, k2 = self.periods
-        v1, v2 = self.varies
-        return (k1 * c if v1 else None, k2 * c if v2 else None)
 
     def check_mesh(self, n_theta: int, n_zeta: int) -> None:
         """Raise ``ValueError`` (naming ``n_theta`` / ``n_zeta``) unless the grid resolves the
