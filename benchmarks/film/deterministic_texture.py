@@ -47,6 +47,8 @@ FIG = Path(__file__).resolve().parents[2] / "docs" / "figures" / "deterministic_
 PERIODS = {"transverse": (8, 16, 32, 64, 128, 256), "longitudinal": (8, 16, 32, 64, 128)}
 FULL_PERIODS = {"transverse": (8, 16, 32, 64, 128), "longitudinal": (8, 16, 32, 64)}
 SHAPE = {"transverse": "sinusoid_transverse", "longitudinal": "sinusoid_longitudinal"}
+#: (kind, cells per period, periods) of the finer cavitating series
+FINE = (("longitudinal", 32, (8, 16, 32, 64)), ("transverse", 16, (32, 64, 128, 256)))
 
 
 def grid(kind: str, k: int, cpp: int) -> tuple[int, int]:
@@ -98,6 +100,17 @@ def main() -> None:
                                "error_shifted": rel(fs, fh), "cavitated_homogenized": cav_h,
                                "cavitated_deterministic": cav_d,
                                "grid": grid(kind, k, cpp), "seconds": time.perf_counter() - t0})
+    # finer cells per period where 8 cells limit the cavitating series (the rows below)
+    for kind, cpp, ks in FINE:
+        for r in (0.3, 0.5):
+            for k in ks:
+                key = f"cavitating c{cpp} {kind} {r} {k}"
+                if key in done:
+                    continue
+                fh, _ = force(Texture(kind, r), kind, k, cpp, EDGE["cavitating"])
+                fd, _ = force(deterministic(kind, r, k), kind, k, cpp, EDGE["cavitating"])
+                save(key, {"homogenized": fh.tolist(), "deterministic": fd.tolist(),
+                           "error": rel(fd, fh), "grid": grid(kind, k, cpp)})
     # micro-discretisation: cells per period at 32 periods, against 64 cells per period
     for kind in ("transverse", "longitudinal"):
         for cpp in (4, 8, 16, 32, 64):
@@ -126,6 +139,15 @@ def table() -> None:
                 orders = [""] + [f" ({o:.2f})" for o in order(errs)]
                 print(f"| {r} | " + " | ".join(f"{100 * e:.3g} %{o}" for e, o in
                                               zip(errs, orders, strict=True)) + " |")
+    for kind, cpp, ks in FINE:
+        print(f"\ncavitating, {kind}, {cpp} cells per period\n")
+        print(f"| {kind} hr/C | " + " | ".join(f"{k}" for k in ks) + " |")
+        print("|---|" + "---|" * len(ks))
+        for r in (0.3, 0.5):
+            errs = [done[f"cavitating c{cpp} {kind} {r} {k}"]["error"] for k in ks]
+            orders = [""] + [f" ({o:.2f})" for o in order(errs)]
+            print(f"| {r} | " + " | ".join(f"{100 * e:.3g} %{o}" for e, o in
+                                          zip(errs, orders, strict=True)) + " |")
     print("\ncells per period at 32 periods, hr = 0.5, cavitating: difference to 64 cells\n")
     for kind in ("transverse", "longitudinal"):
         ref = np.array(done[f"cells {kind} 0.5 32 64"]["deterministic"])
@@ -150,6 +172,15 @@ def figure() -> None:
                 ax.loglog(ks, errs, ls, marker=styles[kind], color=color, mfc="none" if
                           kind == "longitudinal" else color, ms=5,
                           label=f"{kind} hr={r}, {film}")
+    for kind, cpp, ks in FINE:
+        for r, color in ((0.3, "tab:blue"), (0.5, "tab:red")):
+            have = [k for k in ks if f"cavitating c{cpp} {kind} {r} {k}" in done]
+            if not have:
+                continue
+            errs = [done[f"cavitating c{cpp} {kind} {r} {k}"]["error"] for k in have]
+            ax.loglog(have, errs, "--", marker=styles[kind], color=color, ms=4, lw=0.9,
+                      mfc="none" if kind == "longitudinal" else color,
+                      label=f"{kind} hr={r}, cavitating, {cpp} cells/period")
     k = np.array([8.0, 256.0])
     ax.loglog(k, 1.0 * 8 / k, "k--", lw=0.8, label="order 1")
     ax.loglog(k, 0.05 * (8 / k) ** 2, "k-.", lw=0.8, label="order 2")
@@ -157,7 +188,7 @@ def figure() -> None:
     ax.set_ylabel("|F_deterministic - F_homogenized| / |F_homogenized|")
     ax.set_title("e = 0.5 (hr 0.3), 0.3 (hr 0.5), squeeze and whirl; edges 1 bar above "
                  "cavitation (p_a = 0.027) or full film", fontsize=8)
-    ax.legend(fontsize=6.5, ncol=2)
+    ax.legend(fontsize=5.5, ncol=2)
     ax.grid(True, which="both", lw=0.3)
     fig.tight_layout()
     FIG.parent.mkdir(parents=True, exist_ok=True)
