@@ -102,6 +102,8 @@ def test_cavitating_film_matches_dense_psor(case: str) -> None:
     qd = np.array([1e-3, -1e-3, 0.1, -0.1])
     s = b.solve(q, qd, OM)
     assert s.converged and (~s.active).sum() > 0  # the case cavitates
+    # 12 x 8 is long in zeta: unknowns theta-fastest, half bandwidth n_theta (mesh.py)
+    assert b.mesh.kd == (12 if case == "longitudinal" else 2 * (n_zeta - 1))
     H, f = dense_system(b, HAND[case], q, qd)
     assert np.allclose(H, H.T, rtol=1e-13, atol=0) and np.all(np.linalg.eigvalsh(H) > 0)
     p_ref = psor_lcp(H, f)
