@@ -4,7 +4,9 @@ Homogenized Reynolds equation on a periodic finite-volume grid, Reynolds (Swift-
 cavitation as a linear complementarity problem solved by a primal-dual active set method
 on a banded Cholesky factorisation, generalised forces on the journal (two forces, two
 moments) with exact Jacobians, steady bearing characteristics, numerical cell problems
-for arbitrary periodic textures (``cell``), mass-conserving JFO cavitation, steady
+for arbitrary periodic textures (``cell``), the same textures drawn on the grid with a
+stated number of periods to check homogenization (``deterministic``), mass-conserving
+JFO cavitation, steady
 (``jfo``) and transient (``transient``), and the periodic film along a prescribed
 journal motion with either model (``periodic``). The discrete operator is defined once,
 in ``reynolds``.
