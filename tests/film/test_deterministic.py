@@ -244,7 +244,7 @@ def relative_errors(kind: str, r: float, ecc: float, edot, dp: float, ks, c: int
     for k in ks:
         per, grid = ((k, 1), (c * k, 12)) if kind == "transverse" else ((1, k), (24, c * k))
         q, qd = np.array([ecc * C, 0, 0, 0]), np.array([*edot, 0, 0]) * C * OM
-        fh = bearing(Texture(kind, r), *grid, dp=dp).force(q, qd, OM)[:2]
+        fh = bearing(Texture(kind, r), *grid, dp=dp, max_iter=500).force(q, qd, OM)[:2]
         fd = bearing(resolved(shape, r, per), *grid, dp=dp, max_iter=500).force(q, qd, OM)[:2]
         errs.append(float(np.hypot(*(fd - fh)) / np.hypot(*fh)))
     return errs
@@ -299,3 +299,14 @@ def test_mass_conserving_film_balances_with_a_resolved_texture() -> None:
     r = periodic_film(full, OM, T, Q, Qd, "reynolds", derivatives=False)
     assert a.active.all()
     np.testing.assert_allclose(a.force, r.force, rtol=0, atol=1e-12 * np.abs(r.force).max())
+
+
+def test_cavitating_longitudinal_film_converges_at_second_order() -> None:
+    """The same state with a longitudinal texture (ridges along the sliding direction: no
+    Couette micro-pressure), 32 cells per period (at 8 the micro-discretisation, 0.3 %,
+    hides it): the cavitating film keeps second order."""
+    errs = relative_errors("longitudinal", 0.3, 0.5, (0.1, -0.1), DP, (8, 16, 32), 32)
+    orders = np.log2(np.array(errs[:-1]) / errs[1:])
+    assert np.all(orders > 1.8)
+    assert errs[2] < 4e-3
+    record_validation(errs[2])
