@@ -36,8 +36,8 @@ CASES = [
     ("longitudinal homogenized 48x12", HOM.format(kind="longitudinal"), None),
     *[(f"longitudinal deterministic {k}", DET.format(kind="longitudinal", k=k), None)
       for k in (16, 32, 64)],
-    ("longitudinal homogenized 48x128", HOM.format(kind="longitudinal"),
-     "{n_theta: 48, n_zeta: 128}"),
+    ("longitudinal homogenized 48x256", HOM.format(kind="longitudinal"),
+     "{n_theta: 48, n_zeta: 256}"),
 ]
 
 
