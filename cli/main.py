@@ -23,6 +23,7 @@ from texstab import __version__  # noqa: E402
 from .bearing import bearing  # noqa: E402
 from .check import check  # noqa: E402
 from .common import TexstabGroup  # noqa: E402
+from .criticality import criticality  # noqa: E402
 from .flow_factors import flow_factors_command  # noqa: E402
 from .modes import modes  # noqa: E402
 from .simulate import simulate  # noqa: E402
@@ -49,6 +50,7 @@ main.add_command(bisect_unbalance)
 main.add_command(info)
 main.add_command(plot)
 main.add_command(compare)
+main.add_command(criticality)
 main.add_command(export)
 main.add_command(bearing)
 main.add_command(flow_factors_command)

@@ -12,6 +12,7 @@ from rich.table import Table
 
 from texstab.config import load_config
 from texstab.store import ResultStore, StoreError, describe
+from texstab.studies.criticality import stored_verdicts
 from texstab.studies.dispatch import max_workers
 from texstab.studies.outcome import StudyOutcome, study_outcome
 from texstab.studies.runner import planned_count
@@ -288,6 +289,7 @@ def info(results: str, as_json: bool) -> None:
         d = describe(results)
         with ResultStore.open_read(results, verify=False) as store:
             records = store.records(verify=False)
+            verdicts = stored_verdicts(store)
     except StoreError as err:
         raise click.ClickException(str(err)) from None
     if as_json:
@@ -312,6 +314,10 @@ def info(results: str, as_json: bool) -> None:
     for r in records:
         rows.add_row(r.key, r.status, _headline(r))
     console.print(rows)
+    if verdicts:
+        from .criticality import verdict_table
+
+        console.print(verdict_table(list(verdicts.values())))
 
 
 def json_safe(value):
@@ -361,12 +367,18 @@ def export(results: str, as_csv: bool, output_dir: str | None) -> None:
 @click.option(
     "--format", "fmt", type=click.Choice(["png", "pdf", "svg"]), default="png", show_default=True
 )
-def plot(results: str, output_dir: str | None, fmt: str) -> None:
+@click.option(
+    "--boundary",
+    type=click.Path(dir_okay=False, exists=True),
+    default=None,
+    help="motion-map: a bisect-unbalance results file whose stability boundary is drawn.",
+)
+def plot(results: str, output_dir: str | None, fmt: str, boundary: str | None) -> None:
     """Draw the figures of a results file (chosen from its study kind)."""
     from texstab.plots.studies import plot_store
 
     try:
-        files = plot_store(results, output_dir or Path(results).parent, fmt)
+        files = plot_store(results, output_dir or Path(results).parent, fmt, boundary)
     except (StoreError, ValueError) as err:
         raise click.ClickException(str(err)) from None
     for f in files:

@@ -1,6 +1,6 @@
 """The ``study:`` section: what a parametric study varies and how it searches.
 
-Four kinds (DESIGN §6, paper Figs. 4-6):
+Five kinds (DESIGN §6, paper Figs. 4-6):
 
 * ``continuation``: the synchronous orbit followed in ``parameter`` (speed,
   unbalance or texture_amplitude) from ``start`` to ``stop``, for each texture of
@@ -11,7 +11,10 @@ Four kinds (DESIGN §6, paper Figs. 4-6):
   amplitude ``amplitudes`` for each texture kind of ``textures`` (Fig. 6);
 * ``grid``: the operating point at every combination (``product``) or every row
   (``zip``) of ``parameters``, a mapping from configuration paths (as in
-  ``--set``) to lists of values.
+  ``--set``) to lists of values;
+* ``motion-map``: the settled motion from time integration at every (speed,
+  unbalance) of ``speeds`` x ``unbalances`` for each texture: its kind (periodic,
+  period-k, quasi-periodic, ...), eccentricity, film thickness, wall contact.
 
 A texture in ``textures`` is applied to every bearing.  Keys that a kind does
 not use are errors, so a study says only what it means.
@@ -30,7 +33,7 @@ from .schema import Section, TextureConfig, at_least, field_problem, positive, s
 from .source import ConfigError, join
 from .units import SI_UNITS, UnitError, parse_quantity
 
-STUDY_KINDS = ("continuation", "bisect-unbalance", "texture-sweep", "grid")
+STUDY_KINDS = ("continuation", "bisect-unbalance", "texture-sweep", "grid", "motion-map")
 CONTINUATION_PARAMETERS = ("speed", "unbalance", "texture_amplitude")
 SEARCH_METHODS = ("dichotomy", "illinois")
 #: The dimension of each continuation parameter (None: a plain number hr/C).
@@ -55,6 +58,10 @@ KIND_KEYS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
         ("textures", "unbalance_low", "unbalance_high", "tolerance", "method"),
     ),
     "grid": (("parameters",), ("mode",)),
+    "motion-map": (
+        ("speeds", "unbalances"),
+        ("textures", "revolutions", "keep", "steps_per_revolution", "perturbation"),
+    ),
 }
 
 
@@ -76,6 +83,23 @@ class SpeedRangeConfig(Section):
 
 
 @dataclass(frozen=True, kw_only=True)
+class UnbalanceRangeConfig(Section):
+    """Evenly spaced unbalances from ``start`` to ``stop`` (both included)."""
+
+    start: float = spec("unbalance", check=positive, doc="first unbalance")
+    stop: float = spec("unbalance", check=positive, doc="last unbalance")
+    count: int = spec(
+        default=1, check=at_least(1), bounds=(0, MAX_STUDY_POINTS), doc="number of unbalances"
+    )
+
+    def _check(self) -> None:
+        if self.count > 1 and self.start == self.stop:
+            raise ConfigError(
+                "stop", f"start and stop are equal: {self.count} unbalances would be the same"
+            )
+
+
+@dataclass(frozen=True, kw_only=True)
 class StudyConfig(Section):
     """A parametric study (see the module docstring for the kinds)."""
 
@@ -86,7 +110,28 @@ class StudyConfig(Section):
         default=[],
         doc="textures to compare, each applied to every bearing (default: as configured)",
     )
-    speeds: SpeedRangeConfig | None = spec(default=None, doc="bisect-unbalance: the speeds")
+    speeds: SpeedRangeConfig | None = spec(
+        default=None, doc="bisect-unbalance, motion-map: the speeds"
+    )
+    unbalances: UnbalanceRangeConfig | None = spec(
+        default=None, doc="motion-map: the unbalances (first configured unbalance)"
+    )
+    revolutions: int = spec(
+        default=200, check=at_least(2), bounds=(0, 100_000),
+        doc="motion-map: revolutions integrated at each point",
+    )
+    keep: int = spec(
+        default=64, check=at_least(1), bounds=(0, 100_000),
+        doc="motion-map: last revolutions analysed (the settled motion)",
+    )
+    steps_per_revolution: int = spec(
+        default=32, check=at_least(8), bounds=(0, 4096),
+        doc="motion-map: fixed time steps per revolution",
+    )
+    perturbation: float = spec(
+        default=0.02, bounds=(0.0, 0.5),
+        doc="motion-map: initial offset from the harmonic-balance orbit, fraction of C",
+    )
     speed: float | None = spec(
         "angular_speed",
         default=None,
@@ -195,6 +240,8 @@ class StudyConfig(Section):
             self._check_continuation()
         if self.kind == "grid":
             self._check_grid()
+        if self.kind == "motion-map" and not self.keep < self.revolutions:
+            raise ConfigError("keep", f"must be below revolutions ({self.revolutions})")
         points = self.point_count()
         if points > MAX_STUDY_POINTS:
             raise ConfigError(
@@ -288,6 +335,11 @@ class StudyConfig(Section):
             return variants * self.max_points
         if self.kind == "bisect-unbalance":
             return variants * (self.speeds.count if self.speeds else 0)
+        if self.kind == "motion-map":
+            counts = (self.speeds.count if self.speeds else 0) * (
+                self.unbalances.count if self.unbalances else 0
+            )
+            return variants * counts
         return variants * len(self.amplitudes or ())
 
 

@@ -18,7 +18,7 @@ a ratio above ``ratio_max`` (4.5: a small torus at ``delta``, a distant
 attractor at ``4 delta``) is ``'undetermined'``. Each run is extended until its
 settled distance stops changing (the departure from a weakly unstable orbit is
 slow: ``|mu| - 1`` per period); a run that has not settled within
-``max_periods`` or has not departed from the orbit (``r`` below ``10 kick``)
+``max_periods`` or has not departed from the orbit (``r`` below ``departure`` (10) times the kick)
 leaves the verdict ``'undetermined'``.
 
 Hysteresis (subcritical): from the distant attractor reached at ``delta``, the
@@ -93,6 +93,7 @@ def ns_criticality(
     hysteresis_step: float | None = None,
     max_steps: int = 10,
     collapse: float = 0.1,
+    departure: float = 10.0,
 ) -> NSCriticality:
     """Classify the Neimark-Sacker point ``boundary`` (see the module docstring).
 
@@ -118,6 +119,8 @@ def ns_criticality(
         max_steps: steps of that sweep.
         collapse: the distant attractor has collapsed when ``r`` falls below
             ``collapse`` times its size at ``delta``.
+        departure: a run has left the orbit when its settled distance exceeds this
+            multiple of the kick (else the verdict is undetermined).
     """
     if side not in (1.0, -1.0) or not delta > 0:
         raise ValueError("side must be +1 or -1 and delta positive")
@@ -142,7 +145,7 @@ def ns_criticality(
         finals.append(points[-1])
         settled.append(done)
     dists_arr = np.array(dists)
-    noise = 10.0 * float(np.linalg.norm(kick / scale))
+    noise = departure * float(np.linalg.norm(kick / scale))
     ratio = float(dists_arr[1] / dists_arr[0]) if dists_arr[0] > 0 else np.inf
     if not all(settled) or dists_arr[0] <= noise or dists_arr[1] <= noise:
         kind = "undetermined"

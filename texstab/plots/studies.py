@@ -8,7 +8,9 @@
 * bisect-unbalance (Fig. 5): minimum unbalance for a stable orbit vs speed per
   texture, with the vibration amplitude at that boundary in a second panel;
 * texture-sweep (Fig. 6): boundary amplitude and threshold vs hr/C per texture;
-* grid: amplitude and spectral radius vs the first grid parameter.
+* grid: amplitude and spectral radius vs the first grid parameter;
+* motion-map: the settled motion's kind and amplitude over (speed, unbalance),
+  with a bisect-unbalance store's stability boundary (:mod:`texstab.plots.motion_map`).
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
-from texstab.store import PointRecord, ResultStore
+from texstab.store import PointRecord, ResultStore, point_key
 
 MARKERS = {"neimark-sacker": ("D", "Neimark-Sacker"), "flip": ("s", "flip"), "fold": ("^", "fold")}
 
@@ -36,8 +38,11 @@ def _segments(x: np.ndarray, y: np.ndarray, stable: np.ndarray, ax: plt.Axes, co
             start = i
 
 
-def continuation_figure(records: list[PointRecord], title: str) -> plt.Figure:
-    """Fig. 4: amplitude along each stored branch (stable solid) and the bifurcation multipliers."""
+def continuation_figure(
+    records: list[PointRecord], title: str, verdicts: dict[str, str] | None = None
+) -> plt.Figure:
+    """Fig. 4: amplitude along each stored branch (stable solid) and the bifurcation
+    multipliers; ``verdicts`` (:func:`criticality_verdicts`) fill the markers."""
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 4.8), gridspec_kw={"width_ratios": [3, 2]})
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     parameter = "parameter"
@@ -57,13 +62,15 @@ def continuation_figure(records: list[PointRecord], title: str) -> plt.Figure:
         for j, (p, kind) in enumerate(zip(bif_p, kinds, strict=True)):
             marker, name = MARKERS.get(kind, ("o", kind))
             yb = np.interp(p, x, y) if x[0] <= x[-1] else np.interp(p, x[::-1], y[::-1])
+            key = point_key({"bifurcation": j, "texture": r.params.get("texture", r.key)})
+            verdict = (verdicts or {}).get(key, "none") if verdicts else None
             ax.plot(
                 p * _scale(parameter),
                 yb,
                 marker,
                 color=color,
                 ms=9,
-                mfc="white",
+                mfc=_fill(verdict, color),
                 mew=2,
                 label=name if name not in seen else None,
             )
@@ -73,7 +80,8 @@ def continuation_figure(records: list[PointRecord], title: str) -> plt.Figure:
                 bx.plot(mu.real, mu.imag, marker, color=color, ms=6, mfc="none")
     ax.set_xlabel(_label(parameter))
     ax.set_ylabel("vibration amplitude max |u - u_mean| / C [-]")
-    ax.set_title("branch: solid stable, dashed unstable; markers: located bifurcations")
+    ax.set_title("branch: solid stable, dashed unstable; markers: located bifurcations"
+                 + (CRITICALITY_LEGEND if verdicts else ""), fontsize=9)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     th = np.linspace(0, 2 * np.pi, 361)
@@ -119,6 +127,28 @@ def _doubled(r: PointRecord, j: int, ax: plt.Axes, color, parameter: str, seen: 
         seen.add(name)
 
 
+#: Study results written by ``texstab criticality`` (texstab.studies.criticality).
+CRITICALITY_PREFIX = "criticality "
+CRITICALITY_LEGEND = "\nfilled: supercritical, open: subcritical, grey: undetermined"
+
+
+def criticality_verdicts(store: ResultStore) -> dict[str, str]:
+    """Boundary key -> stored verdict (``supercritical``, ``subcritical``, ...)."""
+    return {
+        name[len(CRITICALITY_PREFIX) :]: store.result(name).strings.get("criticality", "")
+        for name in store.result_names()
+        if name.startswith(CRITICALITY_PREFIX)
+    }
+
+
+def _fill(verdict: str | None, color) -> object:
+    """Marker face: filled supercritical, open subcritical, grey otherwise; white when
+    the study's boundaries were not classified (``verdict`` None)."""
+    if verdict is None:
+        return "white"
+    return {"supercritical": color, "subcritical": "white"}.get(verdict, "0.75")
+
+
 def _scale(parameter: str) -> float:
     return 1e6 if parameter == "unbalance" else 1.0
 
@@ -136,6 +166,7 @@ def threshold_figure(store: ResultStore, title: str) -> plt.Figure:
     """Figs. 5 and 6: threshold unbalance and boundary amplitude vs speed or hr/C."""
     fig, (ax, bx) = plt.subplots(2, 1, figsize=(7, 7.5), sharex=True)
     parameter = "speed"
+    verdicts = criticality_verdicts(store)
     for name in store.result_names():
         if not name.startswith("curve "):
             continue
@@ -150,10 +181,15 @@ def threshold_figure(store: ResultStore, title: str) -> plt.Figure:
             x, np.asarray(res.arrays["threshold_kg_m"]) * 1e6, kinds, strict=False
         ):
             marker = MARKERS.get(kind, ("o", ""))[0]
-            ax.plot(xi, yi, marker, color=line.get_color(), mfc="white", ms=7)
+            key = point_key({"texture": label, parameter: float(xi)})
+            verdict = verdicts.get(key, "none") if verdicts else None
+            ax.plot(xi, yi, marker, color=line.get_color(), ms=7,
+                    mfc=_fill(verdict, line.get_color()))
     ax.set_ylabel("minimum unbalance for stability [g mm]")
     ax.set_title(
-        "markers: bifurcation below the threshold (D Neimark-Sacker, s flip, ^ fold)", fontsize=9
+        "markers: bifurcation below the threshold (D Neimark-Sacker, s flip, ^ fold)"
+        + (CRITICALITY_LEGEND if verdicts else ""),
+        fontsize=9,
     )
     bx.set_ylabel("boundary vibration amplitude / C [-]")
     ax.set_xlabel(_label(parameter))
@@ -207,8 +243,13 @@ def _numeric(value) -> float:
     raise ValueError(f"cannot plot the grid value {value!r} on an axis")
 
 
-def plot_store(path: str | Path, out_dir: str | Path, fmt: str = "png") -> list[Path]:
-    """Draw the figures of a study file into ``out_dir``; returns the files written."""
+def plot_store(
+    path: str | Path, out_dir: str | Path, fmt: str = "png", boundary: str | Path | None = None
+) -> list[Path]:
+    """Draw the figures of a study file into ``out_dir``; returns the files written.
+
+    ``boundary``: a bisect-unbalance store whose stability boundary a motion map shows.
+    """
     path = Path(path)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -216,13 +257,20 @@ def plot_store(path: str | Path, out_dir: str | Path, fmt: str = "png") -> list[
         kind = store.kind
         title = f"{path.stem} ({kind})"
         if kind == "continuation":
-            fig = continuation_figure(store.records(), title)
+            fig = continuation_figure(store.records(), title, criticality_verdicts(store))
         elif kind in ("bisect-unbalance", "texture-sweep"):
             fig = threshold_figure(store, title)
         elif kind == "grid":
             fig = grid_figure(store.records(), title)
+        elif kind == "motion-map":
+            from texstab.plots.motion_map import boundary_curves, motion_map_figure
+
+            curves = boundary_curves(boundary) if boundary is not None else None
+            fig = motion_map_figure(store.records(), title, curves)
         else:
             raise ValueError(f"no figure for study kind {kind!r}")
+        if boundary is not None and kind != "motion-map":
+            raise ValueError("--boundary is drawn on a motion-map study only")
     target = out_dir / f"{path.stem}-{kind}.{fmt}"
     fig.savefig(target, dpi=150)
     plt.close(fig)

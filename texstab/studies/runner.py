@@ -11,6 +11,8 @@
   search is written before the next is reported, so an interrupted study
   resumes at the first unfinished step of each chain.
 * ``continuation``: one branch per texture (see :mod:`texstab.studies.branch`).
+* ``motion-map``: one time integration per (texture, speed, unbalance), all
+  independent (see :mod:`texstab.studies.motion_map`).
 
 The store's fingerprint is that of the validated configuration (canonical SI
 dump), so resuming with a different configuration is refused.
@@ -192,6 +194,8 @@ def planned_count(cfg: Config) -> int:
         return lengths[0] if study.mode == "zip" else int(np.prod(lengths))
     if study.kind == "continuation":
         return len(texture_variants(cfg))
+    if study.kind == "motion-map":
+        return study.point_count()
     variants, values, _ = _search_points(cfg)
     return len(variants) * len(values)
 
@@ -209,10 +213,11 @@ def check_study(cfg: Config) -> None:
         raise ConfigError(
             "bearings", f"a {study.kind} study needs at least one bearing: none is configured"
         )
-    if study.kind in ("bisect-unbalance", "texture-sweep") and not cfg.unbalance:
+    if study.kind in ("bisect-unbalance", "texture-sweep", "motion-map") and not cfg.unbalance:
         raise ConfigError(
             "unbalance",
-            f"a {study.kind} study searches the magnitude of the first unbalance, and none "
+            f"a {study.kind} study searches or varies the magnitude of the first unbalance, "
+            "and none "
             "is configured: add an `unbalance` entry (position, magnitude, phase)",
         )
 
@@ -377,6 +382,10 @@ def _run_into(
             )
             report_retries(stats)
             _write_threshold_curves(cfg, store)
+        elif study.kind == "motion-map":
+            from texstab.studies.motion_map import motion_record, motion_tasks
+
+            run(motion_tasks(cfg), motion_record)
         else:
             from texstab.studies.branch import branch_record, branch_tasks
 

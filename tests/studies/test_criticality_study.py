@@ -1,0 +1,94 @@
+"""``texstab criticality`` on stored studies: tasks, store evidence, resume, info, plots.
+
+The default tests replace the (long) classification by a stand-in so that what
+is checked is the study machinery: one task per located flip / Neimark-Sacker
+boundary, each verdict written into the store as it finishes (durable, digest
+checked on reading), an interrupted run resumed without recomputing, and the
+verdicts shown by ``texstab info`` and on the figures.  The classification of
+the rotor boundaries themselves is tested in tests/system/test_rotor_criticality.py.
+"""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import matplotlib
+import pytest
+from click.testing import CliRunner
+
+import texstab.studies.criticality as crit
+from cli.main import main
+from texstab.plots.studies import plot_store
+from texstab.store import PointRecord, ResultStore
+from texstab.system.criticality import IntegrationSettings
+
+matplotlib.use("Agg")
+REFERENCE = Path(__file__).resolve().parents[2] / "results" / "reference"
+
+
+def fake_record(task):
+    """Stand-in classifier (regression of the machinery only): a verdict per kind."""
+    job = task.payload
+    verdict = {"flip": "supercritical", "neimark-sacker": "subcritical"}[job.kind]
+    return PointRecord(key=task.key, index=task.index, params=dict(task.params),
+                       strings={"kind": job.kind, "criticality": verdict,
+                                "parameter": job.parameter, "method": "stand-in"},
+                       scalars={"hysteresis": 1e-8, "boundary": job.p_stable})
+
+
+def test_tasks_of_a_threshold_study_and_of_a_continuation():
+    with ResultStore.open_read(REFERENCE / "quick-fig5.h5") as store:
+        tasks = crit.boundary_tasks(store, IntegrationSettings())
+    kinds = {t.key: t.payload.kind for t in tasks}
+    assert kinds == {"speed=2500.0|texture=longitudinal 0.5": "neimark-sacker",
+                     "speed=2500.0|texture=smooth": "flip",
+                     "speed=3000.0|texture=longitudinal 0.5": "neimark-sacker",
+                     "speed=3000.0|texture=smooth": "flip"}
+    for t in tasks:  # the bracket of the search: stable above, unstable below
+        job = t.payload
+        assert job.parameter == "unbalance" and job.p_unstable < job.p_stable
+        assert job.rho_unstable > 1 >= job.rho_stable and job.warm.shape == (7, 8)
+    with ResultStore.open_read(REFERENCE / "quick-fig4.h5") as store:
+        tasks = crit.boundary_tasks(store, IntegrationSettings())
+        branch = store.records()[0]
+    assert [t.payload.kind for t in tasks] == ["neimark-sacker", "neimark-sacker", "flip", "flip"]
+    p = branch.arrays["bifurcation_parameter"]
+    for t, pb in zip(tasks, p, strict=True):
+        job = t.payload
+        assert job.parameter == "speed" and min(job.p_stable, job.p_unstable) <= pb
+        assert pb <= max(job.p_stable, job.p_unstable)
+    assert all(t.payload.copied for t in tasks if t.payload.kind == "flip")
+
+
+def test_verdicts_are_stored_resumed_shown_and_plotted(tmp_path, monkeypatch):
+    path = tmp_path / "fig5.h5"
+    shutil.copy(REFERENCE / "quick-fig5.h5", path)
+    monkeypatch.setattr(crit, "boundary_record", fake_record)
+    seen = []
+
+    def stop_after_two(result):
+        seen.append(result.name)
+        if len(seen) == 2:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        crit.run_criticality(path, backend="serial", on_result=stop_after_two)
+    again = []
+    stored = crit.run_criticality(path, backend="serial", on_result=lambda r: again.append(r.name))
+    assert len(again) == 2 and not set(again) & set(seen) and len(stored) == 4
+    with ResultStore.open_read(path) as store:  # digests verified on reading
+        assert store.n_ok == 4 and len(crit.stored_verdicts(store)) == 4
+    assert stored["speed=2500.0|texture=smooth"].strings["criticality"] == "supercritical"
+    out = CliRunner().invoke(main, ["info", str(path)])
+    assert out.exit_code == 0 and "criticality of the located boundaries" in out.output
+    assert "subcritical" in out.output and ">= 0.01 g mm" in out.output
+    assert plot_store(path, tmp_path)[0].stat().st_size > 0
+    # nothing left to do: a rerun computes nothing
+    assert crit.run_criticality(path, backend="serial", on_result=lambda r: 1 / 0) == stored
+
+
+def test_refuses_a_grid_study(tmp_path):
+    with pytest.raises(ValueError, match="criticality needs"):
+        crit.run_criticality(shutil.copy(REFERENCE / "quick-grid.h5", tmp_path / "g.h5"),
+                             backend="serial")

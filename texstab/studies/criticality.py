@@ -1,0 +1,427 @@
+"""Criticality of every located stability boundary of a stored study (post-processing).
+
+``texstab criticality RESULTS.h5`` reads a ``bisect-unbalance``, ``texture-sweep`` or
+``continuation`` store, makes one task per located flip or Neimark-Sacker boundary,
+runs them in parallel (:func:`~texstab.studies.dispatch.run_tasks`) and writes each
+verdict with its evidence into the same store as the study result
+``criticality <point key>`` (``|bifurcation=<j>`` appended for the ``j``-th
+bifurcation of a continuation branch), durably as it finishes; a rerun skips the
+boundaries already stored (resume).  The keys are listed in docs/results-format.md.
+
+* **Flip** of a threshold search: a short continuation in the unbalance across the
+  boundary (``p* -+ 2 delta``), branch switching at its flip and the direction and
+  stability of the period-doubled branch
+  (:func:`texstab.studies.branch.period_doublings`).  A flip of a continuation branch
+  already carries this evidence in its record (``doubled_<j>_criticality``) and is
+  copied.
+* **Neimark-Sacker**: time integration on the unstable side, judged from Poincare
+  sections (:func:`texstab.system.criticality.rotor_ns_criticality`).
+* Where a boundary is **subcritical**, the hysteresis width: from the distant motion
+  reached at ``delta``, the parameter is stepped back into the stable side (each step
+  restarting from the previous end state) until the motion collapses onto the orbit.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from texstab.config import Config, loads_config
+from texstab.store import PointRecord, ResultStore, StudyResult, point_key
+from texstab.studies.dispatch import Task, run_tasks
+from texstab.system.criticality import (
+    IntegrationSettings,
+    RotorCriticality,
+    RotorSection,
+    offset_for_growth,
+    rotor_ns_criticality,
+)
+from texstab.system.model import RotorBearingSystem
+
+#: Prefix of the study results written by this study.
+RESULT_PREFIX = "criticality "
+KINDS = ("bisect-unbalance", "texture-sweep", "continuation")
+BOUNDARY_KINDS = ("flip", "neimark-sacker")
+#: Points of the period-doubled branch followed from a threshold's flip: enough to see
+#: it leave the branch point (its direction and stability are the verdict).
+DOUBLED_POINTS = 5
+
+
+@dataclass(frozen=True)
+class BoundaryJob:
+    """One located boundary to classify (SI units).
+
+    ``parameter`` is ``'unbalance'`` or ``'speed'``; the other is fixed at ``speed`` /
+    ``unbalance``; ``(p_stable, rho_stable)`` and ``(p_unstable, rho_unstable)`` bracket
+    the boundary with their spectral radii; ``warm`` are bearing-DOF harmonics near it.
+    ``copied``: evidence already stored by the study (continuation flips), no work.
+    """
+
+    config: Config
+    kind: str
+    parameter: str
+    speed: float
+    unbalance: float | None
+    p_stable: float
+    rho_stable: float
+    p_unstable: float
+    rho_unstable: float
+    warm: np.ndarray | None
+    settings: IntegrationSettings
+    hysteresis: bool = True
+    copied: tuple[tuple[str, str], ...] = ()
+
+
+def result_name(key: str) -> str:
+    return RESULT_PREFIX + key
+
+
+def stored_verdicts(store: ResultStore) -> dict[str, StudyResult]:
+    """The criticality results of ``store`` by boundary key."""
+    return {
+        name[len(RESULT_PREFIX) :]: store.result(name)
+        for name in store.result_names()
+        if name.startswith(RESULT_PREFIX)
+    }
+
+
+def _variants(cfg: Config) -> dict[str, Config]:
+    from texstab.studies.runner import texture_variants, with_texture
+
+    study = cfg.study
+    assert study is not None
+    if study.kind == "texture-sweep":
+        kinds = study.textures or (cfg.bearings[0].texture,)
+        return {k.kind: with_texture(cfg, k) for k in kinds}
+    return dict(texture_variants(cfg))
+
+
+def _threshold_config(cfg: Config, vcfg: Config, params: dict) -> tuple[Config, float]:
+    from texstab.config import TextureConfig
+    from texstab.studies.runner import with_texture
+
+    study = cfg.study
+    assert study is not None
+    if study.kind == "bisect-unbalance":
+        return vcfg, float(params["speed"])
+    hr = float(params["hr"])
+    texture = dataclasses.replace(vcfg.bearings[0].texture, amplitude=hr)
+    if hr == 0.0:
+        texture = TextureConfig(kind="smooth", amplitude=0.0)
+    return with_texture(vcfg, texture), float(study.speed)
+
+
+def boundary_tasks(
+    store: ResultStore, settings: IntegrationSettings, hysteresis: bool = True
+) -> list[Task]:
+    """One task per located flip / Neimark-Sacker boundary of the stored study."""
+    if store.kind not in KINDS:
+        raise ValueError(
+            f"criticality needs a {', '.join(KINDS)} study; {store.path.name} is a "
+            f"{store.kind} study"
+        )
+    cfg = loads_config(store.study_text)
+    variants = _variants(cfg)
+    tasks: list[Task] = []
+    for r in store.records(verify=False):
+        if not r.ok:
+            continue
+        label = str(r.params.get("texture"))
+        vcfg = variants[label]
+        if store.kind == "continuation":
+            tasks += _branch_tasks(cfg, dataclasses.replace(vcfg, study=None), r, settings,
+                                   hysteresis, len(tasks))
+            continue
+        kind = r.strings.get("bifurcation", "")
+        if kind not in BOUNDARY_KINDS or "below_spectral_radius" not in r.scalars:
+            continue
+        pcfg, speed = _threshold_config(cfg, vcfg, dict(r.params))
+        system_dofs = RotorBearingSystem.from_config(dataclasses.replace(pcfg, study=None)).nl_dofs
+        job = BoundaryJob(
+            config=dataclasses.replace(pcfg, study=None),
+            kind=kind,
+            parameter="unbalance",
+            speed=speed,
+            unbalance=None,
+            p_stable=r.scalars["threshold_kg_m"],
+            rho_stable=r.scalars["boundary_spectral_radius"],
+            p_unstable=r.scalars["lower_bound_kg_m"],
+            rho_unstable=r.scalars["below_spectral_radius"],
+            warm=np.asarray(r.arrays["boundary_harmonics"])[:, system_dofs],
+            settings=settings,
+            hysteresis=hysteresis,
+        )
+        tasks.append(Task(key=r.key, index=len(tasks), params=dict(r.params), payload=job))
+    return tasks
+
+
+def _branch_tasks(
+    cfg: Config, vcfg: Config, r: PointRecord, settings: IntegrationSettings,
+    hysteresis: bool, start: int,
+) -> list[Task]:
+    """The flips and Neimark-Sacker points of one stored continuation branch."""
+    study = cfg.study
+    assert study is not None
+    parameter = r.strings.get("parameter", "")
+    kinds = [k for k in r.strings.get("bifurcation_kinds", "").split(",") if k]
+    bif_p = np.asarray(r.arrays.get("bifurcation_parameter", []), dtype=float)
+    p = np.asarray(r.arrays["parameter"], dtype=float)
+    rho = np.asarray(r.arrays.get("spectral_radius", np.zeros(p.size)), dtype=float)
+    harm = np.asarray(r.arrays["harmonics"])
+    speed = study.speed if study.speed is not None else cfg.speed
+    crit = r.strings.get("flip_criticality", "").split(",")
+    out = []
+    n_flip = 0
+    for j, (pb, kind) in enumerate(zip(bif_p, kinds, strict=True)):
+        if kind not in BOUNDARY_KINDS:
+            continue
+        copied: tuple[tuple[str, str], ...] = ()
+        if kind == "flip":
+            pre = f"doubled_{n_flip}_"
+            verdict = crit[n_flip] if n_flip < len(crit) else ""
+            copied = (("criticality", verdict or "undetermined"),
+                      ("method", "period-doubled branch (continuation record)"),
+                      ("evidence", pre + "*"))
+            n_flip += 1
+        # the branch points around the located point
+        i = int(np.clip(np.searchsorted(np.sort(p), pb), 1, p.size - 1))
+        order = np.argsort(p)
+        a, b = order[i - 1], order[i]
+        stable_first = rho[a] <= rho[b]
+        ps, pu = (p[a], p[b]) if stable_first else (p[b], p[a])
+        rs, ru = (rho[a], rho[b]) if stable_first else (rho[b], rho[a])
+        params = {"texture": r.params["texture"], "bifurcation": j}
+        job = BoundaryJob(
+            config=vcfg,
+            kind=kind,
+            parameter=parameter,
+            speed=float(pb if parameter == "speed" else speed or 0.0),
+            unbalance=study.unbalance,
+            p_stable=float(ps),
+            rho_stable=float(rs),
+            p_unstable=float(pu),
+            rho_unstable=float(ru),
+            warm=harm[a].reshape(-1, 4 * len(vcfg.bearings)),
+            settings=settings,
+            hysteresis=hysteresis,
+            copied=copied,
+        )
+        out.append(Task(key=point_key(params), index=start + len(out), params=params,
+                        payload=job))
+    return out
+
+
+class _UnbalanceOrbit:
+    """Residual and Floquet stability of the orbit in the unbalance (kg m) at base
+    frequency Omega / subharmonic (as :mod:`texstab.studies.branch` does for its
+    continuations, with a finite-difference floor on the scale of kg m)."""
+
+    def __init__(self, config: Config, speed: float) -> None:
+        self.system = RotorBearingSystem.from_config(config)
+        self.speed = speed
+        self.forces = self.system.forces(speed)
+        self.settings = config.solver
+
+    def evaluate(self, subharmonic: int = 1):
+        from texstab.hbm.continuation import hbm_parameter_evaluator
+        from texstab.hbm.solver import build_problem
+
+        system, speed, s = self.system, self.speed, self.settings
+
+        def problem_at(u: float):
+            return build_problem(
+                system.linear(speed),
+                system.excitation(speed, u, subharmonic),
+                self.forces,
+                speed / subharmonic,
+                subharmonic * s.harmonics,
+                subharmonic * s.samples,
+                nl_dofs=system.nl_dofs,
+            )
+
+        return hbm_parameter_evaluator(problem_at, fd_floor=1e-18)
+
+    def stability(self, subharmonic: int = 1):
+        from texstab.system.operating_point import floquet_system, orbit_floquet
+
+        system, speed, s = self.system, self.speed, self.settings
+        model, dofs = floquet_system(system, system.linear(speed), s.floquet_modes)
+        nh = subharmonic * s.harmonics
+
+        def stability(x: np.ndarray, p: float):
+            res = orbit_floquet(model, self.forces, dofs, x.reshape(2 * nh + 1, -1),
+                                speed / subharmonic,
+                                subharmonic * (s.floquet_samples or s.samples),
+                                s.stability_tolerance)
+            return res.multipliers, res.spectral_radius, res.stable, res.bifurcation
+
+        return stability
+
+
+def _flip_evidence(job: BoundaryJob, p_star: float, side: float, delta: float):
+    """Branch switching at the flip of a short continuation in the unbalance across
+    ``p* -+ 4 delta`` (from the unstable to the stable side)."""
+    from texstab.hbm.branch_switch import period_doubled_branch
+    from texstab.hbm.continuation import continue_branch
+    from texstab.system.operating_point import solve_operating_point
+
+    model = _UnbalanceOrbit(job.config, job.speed)
+    start, stop = p_star + 2.0 * side * delta, p_star - 2.0 * side * delta
+    first = solve_operating_point(model.system, job.speed, start, initial=job.warm,
+                                  stability=False)
+    if not first.ok:
+        raise RuntimeError(f"no orbit at the start of the flip continuation: {first.failure}")
+    span = abs(stop - start)
+    options = dict(ds=0.25, ds_max=0.5, ds_min=1e-6, p_min=min(start, stop),
+                   p_max=max(start, stop), p_scale=span, tol=1e-9)
+    branch = continue_branch(model.evaluate(), first.harmonics[:, model.system.nl_dofs].ravel(),
+                             start, stability=model.stability(),
+                             direction=float(np.sign(stop - start)), max_points=8,
+                             **options)
+    flips = [b for b in branch.bifurcations if b.kind == "flip"]
+    if not flips:
+        raise RuntimeError(
+            f"no flip located on the continuation across {p_star:.6g} kg m "
+            f"(bifurcations: {', '.join(b.kind for b in branch.bifurcations) or 'none'})"
+        )
+    flip = min(flips, key=lambda b: abs(b.p - p_star))
+    return period_doubled_branch(branch, flip, model.evaluate(2), job.config.solver.harmonics,
+                                 stability=model.stability(2), max_points=DOUBLED_POINTS,
+                                 **options)
+
+
+def _period2_amplitude(harmonics: np.ndarray, clearances: np.ndarray) -> np.ndarray:
+    """Amplitude of the odd (period-2) part of doubled-branch harmonics, per point / C.
+
+    ``harmonics`` (m, (4Nh+1) 4 nb) at base Omega/2; returns (m,), the largest over the
+    bearings of ``sqrt(sum_odd (c^2 + s^2))`` of the journal displacements.
+    """
+    m = harmonics.shape[0]
+    h = harmonics.reshape(m, -1, 4 * clearances.size)
+    nh = (h.shape[1] - 1) // 2
+    odd = [row for k in range(1, nh + 1, 2) for row in (2 * k - 1, 2 * k)]
+    amp = np.zeros((m, clearances.size))
+    for b, c in enumerate(clearances):
+        amp[:, b] = np.sqrt(np.sum(h[:, odd, 4 * b : 4 * b + 2] ** 2, axis=(1, 2))) / c
+    return amp.max(axis=1)
+
+
+def boundary_record(task: Task) -> PointRecord:
+    """Classify one boundary (runs in a worker); the evidence as record content."""
+    job: BoundaryJob = task.payload
+    t0 = time.perf_counter()
+    strings = {"kind": job.kind, "parameter": job.parameter}
+    if job.copied:
+        strings |= dict(job.copied)
+        return PointRecord(key=task.key, index=task.index, params=dict(task.params),
+                           strings=strings, scalars={}, wall_s=time.perf_counter() - t0)
+    p_star, side, delta = offset_for_growth(
+        job.p_stable, job.rho_stable, job.p_unstable, job.rho_unstable, job.settings.growth
+    )
+    scalars = {"boundary": p_star, "unstable_side": side, "delta": delta,
+               "speed_rad_s": job.speed}
+    arrays: dict[str, np.ndarray] = {}
+    system = RotorBearingSystem.from_config(job.config)
+    if job.kind == "flip":
+        pd = _flip_evidence(job, p_star, side, delta)
+        d = pd.branch
+        clear = np.array([f.clearance for f in system.films])
+        strings |= {"criticality": pd.criticality, "method": "period-doubled branch",
+                    "doubled_reason": d.reason,
+                    "doubled_stable_at_departure": str(pd.doubled_stable)}
+        scalars |= {"flip_parameter": pd.flip.p, "doubled_direction": pd.direction,
+                    "flip_unstable_side": pd.unstable_side,
+                    "singular_ratio": pd.singular_ratio}
+        arrays |= {"doubled_parameter": d.p,
+                   "doubled_period2_amplitude": _period2_amplitude(d.X[None] if d.X.ndim == 1
+                                                                   else d.X, clear)}
+        if d.stable is not None:
+            arrays["doubled_stable"] = np.asarray(d.stable, dtype=bool)
+            arrays["doubled_spectral_radius"] = np.asarray(d.spectral_radius, dtype=float)
+        if pd.criticality != "subcritical":
+            return PointRecord(key=task.key, index=task.index, params=dict(task.params),
+                               strings=strings, scalars=scalars, arrays=arrays)
+    section = RotorSection(system, job.parameter, job.speed, job.unbalance,
+                           job.settings.steps_per_revolution, job.warm)
+    rc = rotor_ns_criticality(section, p_star, side, delta, job.settings,
+                              hysteresis=job.hysteresis)
+    pre = "" if job.kind == "neimark-sacker" else "integration_"
+    strings |= _integration_strings(rc, pre)
+    if job.kind == "neimark-sacker":
+        strings["method"] = "time integration, Poincare sections"
+    scalars |= _integration_scalars(rc, pre)
+    arrays |= {f"{pre}section_{i + 1}": s for i, s in enumerate(rc.sections)}
+    return PointRecord(key=task.key, index=task.index, params=dict(task.params),
+                       strings=strings, scalars=scalars, arrays=arrays)
+
+
+def _integration_strings(rc: RotorCriticality, pre: str) -> dict[str, str]:
+    out = {pre + "criticality": rc.criticality, pre + "note": rc.note}
+    if rc.result is not None and rc.result.hysteresis is not None:
+        out[pre + "hysteresis_bounded"] = str(rc.result.hysteresis_bounded)
+    return out
+
+
+def _integration_scalars(rc: RotorCriticality, pre: str) -> dict[str, float]:
+    out = {pre + "modulus_1": float(rc.moduli[0]), pre + "modulus_2": float(rc.moduli[1]),
+           pre + "revolutions": float(rc.revolutions)}
+    if rc.result is not None:
+        res = rc.result
+        out |= {pre + "parameter_1": float(res.parameters[0]),
+                pre + "parameter_2": float(res.parameters[1]),
+                pre + "distance_1": float(res.distances[0]),
+                pre + "distance_2": float(res.distances[1])}
+        if np.isfinite(res.ratio):
+            out[pre + "ratio"] = float(res.ratio)
+        if res.hysteresis is not None:
+            out[pre + "hysteresis"] = float(res.hysteresis)
+    return out
+
+
+def _as_result(record: PointRecord) -> StudyResult:
+    strings = dict(record.strings)
+    strings["status"] = record.status
+    strings["reason"] = record.reason
+    if not record.ok:
+        strings.setdefault("criticality", "failed")
+    scalars = dict(record.scalars) | {"wall_s": float(record.wall_s)}
+    return StudyResult(name=result_name(record.key), arrays=dict(record.arrays),
+                       scalars=scalars, strings=strings)
+
+
+def run_criticality(
+    path: str | Path,
+    *,
+    workers: int = 2,
+    backend: str = "loky",
+    settings: IntegrationSettings | None = None,
+    hysteresis: bool = True,
+    on_result: Callable[[StudyResult], None] | None = None,
+) -> dict[str, StudyResult]:
+    """Classify every located boundary of the study in ``path`` not yet classified.
+
+    Returns all the criticality results of the store (earlier ones included).
+    """
+    settings = settings or IntegrationSettings()
+    with ResultStore.open_read(path, verify=False) as probe:
+        fingerprint = probe.fingerprint
+    with ResultStore.open_resume(path, fingerprint) as store:
+        done = stored_verdicts(store)
+        todo = [t for t in boundary_tasks(store, settings, hysteresis) if t.key not in done]
+
+        def write(record: PointRecord) -> None:
+            result = _as_result(record)
+            store.write_result(result.name, arrays=result.arrays, scalars=result.scalars,
+                               strings=result.strings)
+            if on_result is not None:
+                on_result(result)
+
+        if todo:
+            run_tasks(todo, boundary_record, workers=workers, backend=backend,  # type: ignore[arg-type]
+                      on_record=write)
+        return stored_verdicts(store)

@@ -1,0 +1,345 @@
+"""Criticality of the rotor's Neimark-Sacker (or flip) boundaries by time integration.
+
+A single-frequency harmonic balance cannot follow the torus born at a
+Neimark-Sacker point, so the rotor is integrated just on the unstable side of
+the boundary and its Poincare section (once per revolution) is judged by
+:func:`texstab.hbm.criticality.ns_criticality`: at two offsets ``delta`` and
+``4 delta`` the motion starts on the (unstable) harmonic-balance orbit plus a
+small kick along the critical Floquet eigenvector; settling on a small torus
+whose radius grows like ``sqrt(delta)`` (ratio ~2) is *supercritical*, leaving
+for a distant attractor of the same size at both offsets (ratio ~1) is
+*subcritical*, and there the parameter is stepped back into the stable side,
+each step restarting from the previous end state, until the motion collapses
+onto the stable orbit: the hysteresis width.
+
+The section is the full state ``z = (x, v)`` (``2 N``) at ``t = k T``; its
+distance from the orbit's point ``z*`` is measured on the journal
+displacements ``(u_x, u_y)`` of every bearing in units of its clearance (the
+other components get an infinite scale).  Each revolution is one call of
+:func:`~texstab.system.simulate.simulate` from the previous end state (the
+map is then a function of the state alone).  The offset ``delta`` is chosen
+from the spectral radius either side of the boundary (:func:`offset_for_growth`)
+so that the critical multiplier at ``delta`` has modulus ``1 + growth``
+(default 1.03): the departure is measurable in tens of revolutions.
+
+A run that touches the bearing wall has left for a distant motion: the verdict
+is subcritical (no hysteresis width: the integration cannot go on past contact).
+Only memoryless (Reynolds) films: the film of a mass-conserving bearing has a
+state of its own that a restart from ``(x, v)`` would not carry.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from texstab.hbm.criticality import NSCriticality, ns_criticality
+from texstab.hbm.floquet import floquet_hbm
+from texstab.hbm.fourier import nabla_matrix, synthesis_matrix
+from texstab.hbm.reduction import craig_bampton
+from texstab.system.model import RotorBearingSystem
+from texstab.system.operating_point import OperatingPoint, solve_operating_point
+from texstab.system.simulate import simulate
+
+PARAMETERS = ("speed", "unbalance")
+
+
+@dataclass(frozen=True)
+class IntegrationSettings:
+    """How a boundary is probed (defaults chosen on the reference rotor, docs/theory/system.md).
+
+    Attributes:
+        steps_per_revolution: fixed time steps per revolution.
+        growth: ``|mu| - 1`` aimed at the first offset ``delta``.
+        kick: initial offset along the critical eigenvector, fraction of the clearance
+            (largest journal displacement).
+        departure: a run has left the orbit when its settled distance exceeds this
+            multiple of the kick.
+        n_transient, n_keep, settle_tol, max_periods: as in
+            :func:`~texstab.hbm.criticality.ns_criticality` (revolutions).
+        hysteresis_steps: steps of ``delta`` into the stable side (subcritical only).
+        collapse: the distant motion has collapsed below this fraction of its size.
+    """
+
+    steps_per_revolution: int = 32
+    growth: float = 0.03
+    kick: float = 0.01
+    departure: float = 4.0
+    n_transient: int = 40
+    n_keep: int = 15
+    settle_tol: float = 0.15
+    max_periods: int = 400
+    hysteresis_steps: int = 6
+    collapse: float = 0.1
+
+
+class WallContact(RuntimeError):
+    """A probing run touched the bearing wall at parameter ``p``."""
+
+    def __init__(self, p: float, why: str) -> None:
+        super().__init__(f"wall contact at parameter {p:.6g}: {why}")
+        self.p = p
+
+
+@dataclass(frozen=True, eq=False)
+class RotorCriticality:
+    """Verdict and evidence of one rotor boundary (SI units, distances in clearances).
+
+    Attributes:
+        criticality: ``'supercritical'``, ``'subcritical'`` or ``'undetermined'``.
+        parameter: ``'speed'`` (rad/s) or ``'unbalance'`` (kg m).
+        boundary: ``p*``; side: ``+1``/``-1``, the unstable side; delta: first offset.
+        result: the section classifier's result (None after a wall contact).
+        moduli: (2,) ``|mu|`` of the critical multiplier at the two probing parameters.
+        sections: (2,) journal Poincare points ``(n, 2 nb)`` / C of the two runs.
+        revolutions: revolutions integrated in all; wall_s: wall time (s).
+        note: why the verdict is what it is when it is not the ratio (contact, ...).
+    """
+
+    criticality: str
+    parameter: str
+    boundary: float
+    side: float
+    delta: float
+    result: NSCriticality | None
+    moduli: np.ndarray
+    sections: tuple[np.ndarray, ...] = field(default_factory=tuple)
+    revolutions: int = 0
+    wall_s: float = 0.0
+    note: str = ""
+
+    @property
+    def hysteresis(self) -> float | None:
+        """Width of the coexistence range (units of the parameter), subcritical only."""
+        return None if self.result is None else self.result.hysteresis
+
+
+def offset_for_growth(
+    p_stable: float, rho_stable: float, p_unstable: float, rho_unstable: float, growth: float
+) -> tuple[float, float, float]:
+    """Boundary, unstable side and offset from a bracket of spectral radii.
+
+    The spectral radius is taken linear in ``p`` through the two points; the boundary
+    is where it is 1, the offset where it is ``1 + growth`` (capped to 5 times the
+    bracket width and at least a tenth of it).
+
+    Returns:
+        ``(p*, side, delta)``.
+    """
+    if not (rho_stable <= 1.0 < rho_unstable) or p_stable == p_unstable:
+        raise ValueError(
+            f"no stability change in the bracket: rho({p_stable:.6g}) = {rho_stable:.6g}, "
+            f"rho({p_unstable:.6g}) = {rho_unstable:.6g}"
+        )
+    slope = (rho_unstable - rho_stable) / (p_unstable - p_stable)
+    p_star = p_stable + (1.0 - rho_stable) / slope
+    width = abs(p_unstable - p_stable)
+    delta = float(np.clip(growth / abs(slope), 0.1 * width, 5.0 * width))
+    return float(p_star), float(np.sign(p_unstable - p_stable)), delta
+
+
+class RotorSection:
+    """The rotor's Poincare map and its harmonic-balance orbit in one parameter.
+
+    Args:
+        system: the rotor-bearing system (Reynolds films).
+        parameter: ``'speed'`` or ``'unbalance'``; the other is held at ``speed`` /
+            ``unbalance`` (None: the configured unbalance).
+        warm: (2Nh+1, 4 nb) bearing-DOF harmonics near the boundary (Newton's start).
+    """
+
+    def __init__(
+        self,
+        system: RotorBearingSystem,
+        parameter: str,
+        speed: float,
+        unbalance: float | None,
+        steps_per_revolution: int,
+        warm: np.ndarray | None = None,
+    ) -> None:
+        if parameter not in PARAMETERS:
+            raise ValueError(
+                f"criticality by time integration varies {' or '.join(PARAMETERS)}, "
+                f"not {parameter!r}"
+            )
+        jfo = [b.name for b in system.config.bearings if b.cavitation != "reynolds"]
+        if jfo:
+            raise ValueError(
+                "criticality by time integration needs Reynolds films (the state of a "
+                f"mass-conserving film is not restarted); bearing(s) {', '.join(jfo)} "
+                "are jfo"
+            )
+        self.system = system
+        self.parameter = parameter
+        self.speed = speed
+        self.unbalance = unbalance
+        self.steps = steps_per_revolution
+        self.warm = warm
+        self.revolutions = 0
+        self._orbits: dict[float, OperatingPoint] = {}
+        n = system.rotor.n_dof
+        scale = np.full(2 * n, np.inf)
+        for node, film in zip(system.bearing_nodes, system.films, strict=True):
+            scale[4 * node : 4 * node + 2] = film.clearance
+        self.scale = scale
+        self._journal = np.flatnonzero(np.isfinite(scale))
+
+    def point(self, p: float) -> tuple[float, float | None]:
+        """(speed, unbalance) at parameter ``p``."""
+        return (p, self.unbalance) if self.parameter == "speed" else (self.speed, p)
+
+    def orbit(self, p: float) -> OperatingPoint:
+        """The harmonic-balance orbit and its multipliers at ``p`` (cached)."""
+        if p not in self._orbits:
+            speed, unbalance = self.point(p)
+            op = solve_operating_point(self.system, speed, unbalance, initial=self.warm)
+            if not op.ok and self.warm is not None:
+                op = solve_operating_point(self.system, speed, unbalance)
+            if not op.ok:
+                raise RuntimeError(f"no orbit at parameter {p:.6g}: {op.failure}")
+            self._orbits[p] = op
+        return self._orbits[p]
+
+    def fixed_point(self, p: float) -> np.ndarray:
+        """The orbit's state ``(x, v)`` (2N,) at ``t = 0``."""
+        op = self.orbit(p)
+        speed, _ = self.point(p)
+        nh = (op.harmonics.shape[0] - 1) // 2
+        e0 = synthesis_matrix(nh, np.zeros(1))
+        x0 = (e0 @ op.harmonics)[0]
+        v0 = (e0 @ (speed * nabla_matrix(nh) @ op.harmonics))[0]
+        return np.concatenate([x0, v0])
+
+    def critical_kick(self, p: float, amplitude: float) -> np.ndarray:
+        """State offset (2N,) along the critical Floquet eigenvector at ``p``, its largest
+        journal displacement ``amplitude`` clearances (real part at the section)."""
+        system = self.system
+        op = self.orbit(p)
+        speed, _ = self.point(p)
+        linear = system.linear(speed)
+        settings = system.config.solver
+        n_int = system.rotor.n_dof - system.nl_dofs.size
+        modes = n_int if settings.floquet_modes is None else min(settings.floquet_modes, n_int)
+        cb = craig_bampton(linear, system.nl_dofs, modes)
+        fl = floquet_hbm(
+            cb.system,
+            system.forces(speed),
+            np.arange(system.nl_dofs.size),
+            op.harmonics[:, system.nl_dofs],
+            speed,
+            settings.floquet_samples or settings.samples,
+        )
+        assert fl.monodromy is not None
+        mu, vecs = np.linalg.eig(fl.monodromy)
+        vec = vecs[:, int(np.argmax(np.abs(mu)))]
+        vec = vec / vec[np.argmax(np.abs(vec))]  # phase: its largest entry real
+        m = cb.system.n_dofs
+        z = np.concatenate([cb.expand(vec[:m].real), cb.expand(vec[m:].real)])
+        size = np.max(np.abs(z[self._journal] / self.scale[self._journal]))
+        return amplitude * z / size
+
+    def poincare(self, p: float, z0: np.ndarray, n: int) -> np.ndarray:
+        """``n`` revolutions from ``z0``: the states (n + 1, 2N) at ``t = k T``.
+
+        Raises:
+            WallContact: a revolution touched the bearing wall.
+        """
+        speed, unbalance = self.point(p)
+        nd = self.system.rotor.n_dof
+        out = [np.asarray(z0, dtype=float)]
+        for _ in range(n):
+            z = out[-1]
+            sim = simulate(
+                self.system,
+                speed,
+                unbalance,
+                revolutions=1,
+                steps_per_revolution=self.steps,
+                state0=(z[:nd], z[nd:]),
+            )
+            self.revolutions += 1
+            if not sim.ok:
+                raise WallContact(p, sim.failure)
+            assert sim.final_state is not None
+            out.append(np.concatenate(sim.final_state))
+        return np.array(out)
+
+    def journals(self, points: np.ndarray) -> np.ndarray:
+        """Journal displacements / C of section states, (n, 2N) -> (n, 2 nb)."""
+        return points[:, self._journal] / self.scale[self._journal]
+
+
+def rotor_ns_criticality(
+    section: RotorSection,
+    boundary: float,
+    side: float,
+    delta: float,
+    settings: IntegrationSettings | None = None,
+    *,
+    hysteresis: bool = True,
+) -> RotorCriticality:
+    """Classify the boundary ``boundary`` of ``section``'s parameter by time integration.
+
+    Args:
+        section: the rotor's Poincare map.
+        boundary: ``p*``; side: ``+1`` if the orbit is unstable for ``p > p*``.
+        delta: the first offset (e.g. from :func:`offset_for_growth`).
+        settings: integration and decision settings.
+        hysteresis: step back into the stable side when subcritical.
+    """
+    s = settings or IntegrationSettings()
+    t0 = time.perf_counter()
+    p1 = boundary + side * delta
+    kick = section.critical_kick(p1, s.kick)
+    moduli = np.array(
+        [section.orbit(boundary + side * k * delta).spectral_radius for k in (1.0, 4.0)]
+    )
+    common = dict(parameter=section.parameter, boundary=boundary, side=side, delta=delta)
+    try:
+        res = ns_criticality(
+            section.poincare,
+            section.fixed_point,
+            boundary,
+            side,
+            delta,
+            kick,
+            section.scale,
+            n_transient=s.n_transient,
+            n_keep=s.n_keep,
+            settle_tol=s.settle_tol,
+            max_periods=s.max_periods,
+            hysteresis_step=delta if hysteresis else None,
+            max_steps=s.hysteresis_steps if hysteresis else 0,
+            collapse=s.collapse,
+            departure=s.departure,
+        )
+    except WallContact as err:
+        return RotorCriticality(
+            criticality="subcritical",
+            result=None,
+            moduli=moduli,
+            revolutions=section.revolutions,
+            wall_s=time.perf_counter() - t0,
+            note=f"left for the bearing wall: {err}",
+            **common,
+        )
+    return RotorCriticality(
+        criticality=res.criticality,
+        result=res,
+        moduli=moduli,
+        sections=tuple(section.journals(sec) for sec in res.sections),
+        revolutions=section.revolutions,
+        wall_s=time.perf_counter() - t0,
+        note="" if res.criticality != "undetermined" else _why_undetermined(res, s),
+        **common,
+    )
+
+
+def _why_undetermined(res: NSCriticality, s: IntegrationSettings) -> str:
+    if max(sec.shape[0] for sec in res.sections) - 1 >= s.max_periods:
+        return f"a run did not settle within {s.max_periods} revolutions"
+    if np.min(res.distances) <= s.departure * s.kick:
+        return "a run did not leave the orbit (distance below departure x kick)"
+    return f"ratio {res.ratio:.3g} above the supercritical range (small torus, then a jump)"
