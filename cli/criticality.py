@@ -51,8 +51,10 @@ def verdict_table(results: list[StudyResult]) -> Table:
               help="|mu| - 1 aimed at on the unstable side.")
 @click.option("--no-hysteresis", is_flag=True,
               help="Do not sweep back into the stable side at a subcritical boundary.")
+@click.option("--retry-failed", is_flag=True,
+              help="Classify again the boundaries stored as failed.")
 def criticality(results: str, workers: int, backend: str, steps: int, growth: float,
-                no_hysteresis: bool) -> None:
+                no_hysteresis: bool, retry_failed: bool) -> None:
     """Classify every flip and Neimark-Sacker boundary of RESULTS as sub- or supercritical.
 
     RESULTS is a bisect-unbalance, texture-sweep or continuation study; the verdicts and
@@ -68,7 +70,7 @@ def criticality(results: str, workers: int, backend: str, steps: int, growth: fl
     try:
         stored = run_criticality(results, workers=workers, backend=backend,
                                  settings=settings, hysteresis=not no_hysteresis,
-                                 on_result=show)
+                                 on_result=show, retry_failed=retry_failed)
     except (StoreError, ValueError) as err:
         raise click.ClickException(str(err)) from None
     console.print(verdict_table(list(stored.values())))

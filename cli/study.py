@@ -277,6 +277,8 @@ def _headline(r) -> str:
         head += f", bifurcation {r.strings['bifurcation'] or '-'}"
     if r.strings.get("bifurcation_kinds"):
         head += f", bifurcations {r.strings['bifurcation_kinds']}"
+    if "motion" in r.strings:
+        head += f", motion {r.strings['motion']}"
     return head
 
 

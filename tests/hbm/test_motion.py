@@ -79,3 +79,20 @@ def vdp_section(force, periods=300, keep=80):
 def test_forced_van_der_pol_entrained_and_quasi_periodic():
     assert classify_section(vdp_section(0.7), 1e-5).kind == "periodic"
     assert classify_section(vdp_section(0.3), 1e-5).kind == "quasi-periodic"
+
+
+def test_a_torus_near_the_half_resonance_drifts_steadily():
+    """Rotation number 1/2 + 0.002 (a whirl at nearly half speed): 40 points cover two
+    short arcs of the curve only, yet the motion is quasi-periodic near period 2."""
+    k = np.arange(41)
+    phi = 2 * np.pi * k * (0.5 + 0.002)
+    pts = np.stack([0.2 * np.cos(phi), 0.1 * np.sin(phi)], axis=1)
+    res = classify_section(pts, 1e-4)
+    assert res.kind == "quasi-periodic" and res.near_period == 2
+
+
+def test_settling_onto_a_period_two_orbit_is_not_a_drift():
+    k = np.arange(41)
+    cycle = np.array([[0.1, 0.0], [-0.1, 0.02]])
+    pts = cycle[k % 2] + (0.9 ** k)[:, None] * np.array([0.01, 0.004])
+    assert classify_section(pts, 1e-6).kind == "unclassified"

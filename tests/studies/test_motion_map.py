@@ -28,8 +28,8 @@ ROOT = Path(__file__).resolve().parents[2]
 
 # 3000 rad/s: threshold ~0.58 g mm (plain bearings, Fig. 5): 0.4 below, 0.9 above
 STUDY = ("study={kind: motion-map, speeds: {start: 3000 rad/s, stop: 3000 rad/s, count: 1}, "
-         "unbalances: {start: 0.4 g*mm, stop: 0.9 g*mm, count: 2}, revolutions: 60, keep: 20, "
-         "steps_per_revolution: 32}")
+         "unbalances: {start: 0.4 g*mm, stop: 0.9 g*mm, count: 2}, revolutions: 30, keep: 10, "
+         "steps_per_revolution: 32, perturbation: 0.005}")
 SOLVER = "solver={harmonics: 3, samples: 16, floquet_modes: 8}"
 
 
@@ -64,6 +64,7 @@ def test_motion_map_end_to_end_with_resume(tmp_path):
         print(u, op.stable, op.spectral_radius, r.strings, r.scalars)
         assert r.ok and r.strings["contact"] == "no"
         assert 0 < r.scalars["h_min"] < 1 and r.scalars["ecc_max"] < 1
+        assert r.scalars["whirl_ratio"] == 0.0 if op.stable else r.scalars["whirl_ratio"] > 0
         if op.stable:
             assert r.strings["motion"] == "periodic"
             np.testing.assert_allclose(r.scalars["orbit_max"], op.amplitudes["orbit_max"],
@@ -81,4 +82,4 @@ def test_motion_map_needs_its_ranges():
         build_config(load_source(None, [
             "study={kind: motion-map, speeds: {start: 2500 rad/s, stop: 3000 rad/s, count: 2}}"]))
     with pytest.raises(ConfigError, match="keep"):
-        build_config(load_source(None, [STUDY.replace("keep: 20", "keep: 60")]))
+        build_config(load_source(None, [STUDY.replace("keep: 10", "keep: 30")]))

@@ -10,7 +10,10 @@ displacements over the clearance) and an absolute tolerance ``tol``:
   In the plane of their two principal directions, sorted by their angle about the
   mean, consecutive points lie close together: the largest jump between
   angle-neighbours is below ``curve_tol`` times the section's size, and the
-  section is not thicker than ``curve_tol`` times its size off that plane;
+  section is not thicker than ``curve_tol`` times its size off that plane; or,
+  when the points are too few to fill the curve near a ``j / k`` resonance (a
+  whirl at nearly half the speed: rotation number ~1/2), they drift slowly and
+  steadily along ``k`` arcs (:func:`resonant_drift`);
 * otherwise **unclassified**: chaotic, a curve that is not star-shaped about its
   mean, or a motion that has not settled (a spiral).
 
@@ -40,6 +43,8 @@ class MotionKind:
         defect: ``max |z_{i+k} - z_i|`` at the period found (or at ``k = 1`` if none).
         curve_jump: largest jump between angle-neighbours / size (NaN-free: ``inf`` if
             not tested).
+        near_period: ``k`` of a quasi-periodic motion found by its steady drift near a
+            ``j / k`` resonance (0 otherwise).
     """
 
     kind: str
@@ -47,10 +52,16 @@ class MotionKind:
     size: float
     defect: float
     curve_jump: float
+    near_period: int = 0
 
 
 def classify_section(
-    points: np.ndarray, tol: float, *, max_period: int = 12, curve_tol: float = 0.25
+    points: np.ndarray,
+    tol: float,
+    *,
+    max_period: int = 12,
+    curve_tol: float = 0.25,
+    drift_tol: float = 0.1,
 ) -> MotionKind:
     """Classify the settled motion whose section points are ``points`` (n, d), d >= 2.
 
@@ -61,6 +72,8 @@ def classify_section(
         max_period: longest period tested.
         curve_tol: quasi-periodic when the largest angle-neighbour jump and the thickness
             are below this fraction of the size.
+        drift_tol: largest ``k``-step (fraction of the size) of a steady drift near a
+            ``j / k`` resonance (:func:`resonant_drift`).
     """
     z = np.asarray(points, dtype=float)
     if z.ndim != 2 or z.shape[1] < 2 or z.shape[0] < 3:
@@ -76,8 +89,31 @@ def classify_section(
             kind = "periodic" if k == 1 else f"period-{k}"
             return MotionKind(kind, k, size, defects[k], np.inf)
     jump = curve_jump(z)
-    kind = "quasi-periodic" if jump <= curve_tol else "unclassified"
-    return MotionKind(kind, 0, size, defects.get(1, size), jump)
+    if jump <= curve_tol:
+        return MotionKind("quasi-periodic", 0, size, defects.get(1, size), jump)
+    for k in range(1, min(max_period, (z.shape[0] - 1) // 3) + 1):
+        if resonant_drift(z, k, size, drift_tol):
+            return MotionKind("quasi-periodic", 0, size, defects[k], jump, near_period=k)
+    return MotionKind("unclassified", 0, size, defects.get(1, size), jump)
+
+
+def resonant_drift(z: np.ndarray, k: int, size: float, drift_tol: float) -> bool:
+    """The points drift slowly and steadily along ``k`` arcs: a torus whose rotation
+    number is close to ``j / k`` (too few points to fill its curve).
+
+    Every ``k``-step is below ``drift_tol * size``, consecutive ``k``-steps point the
+    same way (cosine above 0.9), and the steps do not die out over the window (the
+    last third's mean at least half the first third's: a motion settling onto a
+    period-``k`` orbit would shrink them geometrically).
+    """
+    steps = z[k:] - z[:-k]
+    norms = np.linalg.norm(steps, axis=1)
+    if norms.max() > drift_tol * size or norms.min() == 0.0:
+        return False
+    a, b = steps[:-k], steps[k:]
+    cosine = np.sum(a * b, axis=1) / (norms[:-k] * norms[k:])
+    third = max(norms.size // 3, 1)
+    return bool(cosine.min() > 0.9 and norms[-third:].mean() >= 0.5 * norms[:third].mean())
 
 
 def curve_jump(points: np.ndarray) -> float:

@@ -75,6 +75,8 @@ class BoundaryJob:
     settings: IntegrationSettings
     hysteresis: bool = True
     copied: tuple[tuple[str, str], ...] = ()
+    multipliers_stable: np.ndarray | None = None
+    multipliers_unstable: np.ndarray | None = None
 
 
 def result_name(key: str) -> str:
@@ -155,6 +157,8 @@ def boundary_tasks(
             warm=np.asarray(r.arrays["boundary_harmonics"])[:, system_dofs],
             settings=settings,
             hysteresis=hysteresis,
+            multipliers_stable=r.arrays.get("boundary_multipliers"),
+            multipliers_unstable=r.arrays.get("below_multipliers"),
         )
         tasks.append(Task(key=r.key, index=len(tasks), params=dict(r.params), payload=job))
     return tasks
@@ -228,12 +232,14 @@ class _UnbalanceOrbit:
         self.settings = config.solver
 
     def evaluate(self, subharmonic: int = 1):
+        """``evaluate(X, u)``; the condensed problem is built once (at two unbalances:
+        the condensed excitation is affine in the unbalance, the rest does not change)."""
         from texstab.hbm.continuation import hbm_parameter_evaluator
         from texstab.hbm.solver import build_problem
 
         system, speed, s = self.system, self.speed, self.settings
 
-        def problem_at(u: float):
+        def build(u: float):
             return build_problem(
                 system.linear(speed),
                 system.excitation(speed, u, subharmonic),
@@ -243,6 +249,14 @@ class _UnbalanceOrbit:
                 subharmonic * s.samples,
                 nl_dofs=system.nl_dofs,
             )
+
+        base, unit = build(0.0), build(1e-6)
+        g0, dg = base.excitation, (unit.excitation - base.excitation) / 1e-6
+        g0_w, dg_w = base.excitation_dw, (unit.excitation_dw - base.excitation_dw) / 1e-6
+
+        def problem_at(u: float):
+            return dataclasses.replace(base, excitation=g0 + u * dg,
+                                       excitation_dw=g0_w + u * dg_w)
 
         return hbm_parameter_evaluator(problem_at, fd_floor=1e-18)
 
@@ -263,36 +277,50 @@ class _UnbalanceOrbit:
         return stability
 
 
+@dataclass(frozen=True, eq=False)
+class _Bracket:
+    """The two orbits of a threshold search's final bracket, as the primary branch of
+    :func:`~texstab.hbm.branch_switch.period_doubled_branch` sees it (its sides)."""
+
+    p: np.ndarray
+    multipliers: np.ndarray
+    stable: np.ndarray
+
+
 def _flip_evidence(job: BoundaryJob, p_star: float, side: float, delta: float):
-    """Branch switching at the flip of a short continuation in the unbalance across
-    ``p* -+ 4 delta`` (from the unstable to the stable side)."""
+    """Branch switching at the flip bracketed by the threshold search.
+
+    The flip orbit is the harmonic balance at ``p*`` (the bracket's linear estimate of
+    the boundary); the period-doubled branch is switched to there and followed for
+    :data:`DOUBLED_POINTS` points within ``p* -+ 2 delta``; its direction against the
+    bracket's unstable side and its stability are the verdict.
+    """
     from texstab.hbm.branch_switch import period_doubled_branch
-    from texstab.hbm.continuation import continue_branch
+    from texstab.hbm.continuation import BifurcationPoint
     from texstab.system.operating_point import solve_operating_point
 
     model = _UnbalanceOrbit(job.config, job.speed)
-    start, stop = p_star + 2.0 * side * delta, p_star - 2.0 * side * delta
-    first = solve_operating_point(model.system, job.speed, start, initial=job.warm,
-                                  stability=False)
-    if not first.ok:
-        raise RuntimeError(f"no orbit at the start of the flip continuation: {first.failure}")
-    span = abs(stop - start)
-    options = dict(ds=0.25, ds_max=0.5, ds_min=1e-6, p_min=min(start, stop),
-                   p_max=max(start, stop), p_scale=span, tol=1e-9)
-    branch = continue_branch(model.evaluate(), first.harmonics[:, model.system.nl_dofs].ravel(),
-                             start, stability=model.stability(),
-                             direction=float(np.sign(stop - start)), max_points=8,
-                             **options)
-    flips = [b for b in branch.bifurcations if b.kind == "flip"]
-    if not flips:
-        raise RuntimeError(
-            f"no flip located on the continuation across {p_star:.6g} kg m "
-            f"(bifurcations: {', '.join(b.kind for b in branch.bifurcations) or 'none'})"
-        )
-    flip = min(flips, key=lambda b: abs(b.p - p_star))
-    return period_doubled_branch(branch, flip, model.evaluate(2), job.config.solver.harmonics,
-                                 stability=model.stability(2), max_points=DOUBLED_POINTS,
-                                 **options)
+    op = solve_operating_point(model.system, job.speed, p_star, initial=job.warm,
+                               stability=False)
+    if not op.ok:
+        raise RuntimeError(f"no orbit at the flip {p_star:.6g} kg m: {op.failure}")
+    mus = np.array([job.multipliers_unstable, job.multipliers_stable])
+    order = np.argsort([job.p_unstable, job.p_stable])
+    bracket = _Bracket(p=np.array([job.p_unstable, job.p_stable])[order], multipliers=mus[order],
+                       stable=np.array([False, True])[order])
+    width = abs(job.p_stable - job.p_unstable)
+    flip = BifurcationPoint(
+        kind="flip", detected_by="stability", p=p_star,
+        X=op.harmonics[:, model.system.nl_dofs].ravel(), arclength=0.0,
+        multipliers=np.asarray(job.multipliers_unstable), spectral_radius=job.rho_unstable,
+        index=0, located=True, arclength_tolerance=0.0, tolerance=0.5 * width,
+    )
+    lo, hi = p_star - 2.0 * delta, p_star + 2.0 * delta
+    return period_doubled_branch(
+        bracket, flip, model.evaluate(2), job.config.solver.harmonics,  # type: ignore[arg-type]
+        stability=model.stability(2), p_tol=0.1 * width, ds=0.1, ds_max=0.25, ds_min=1e-6,
+        p_min=lo, p_max=hi, p_scale=hi - lo, tol=1e-9, max_points=DOUBLED_POINTS,
+    )
 
 
 def _period2_amplitude(harmonics: np.ndarray, clearances: np.ndarray) -> np.ndarray:
@@ -327,33 +355,44 @@ def boundary_record(task: Task) -> PointRecord:
                "speed_rad_s": job.speed}
     arrays: dict[str, np.ndarray] = {}
     system = RotorBearingSystem.from_config(job.config)
+    branch_verdict = ""
     if job.kind == "flip":
-        pd = _flip_evidence(job, p_star, side, delta)
-        d = pd.branch
-        clear = np.array([f.clearance for f in system.films])
-        strings |= {"criticality": pd.criticality, "method": "period-doubled branch",
-                    "doubled_reason": d.reason,
-                    "doubled_stable_at_departure": str(pd.doubled_stable)}
-        scalars |= {"flip_parameter": pd.flip.p, "doubled_direction": pd.direction,
-                    "flip_unstable_side": pd.unstable_side,
-                    "singular_ratio": pd.singular_ratio}
-        arrays |= {"doubled_parameter": d.p,
-                   "doubled_period2_amplitude": _period2_amplitude(d.X[None] if d.X.ndim == 1
-                                                                   else d.X, clear)}
-        if d.stable is not None:
-            arrays["doubled_stable"] = np.asarray(d.stable, dtype=bool)
-            arrays["doubled_spectral_radius"] = np.asarray(d.spectral_radius, dtype=float)
-        if pd.criticality != "subcritical":
+        try:
+            pd = _flip_evidence(job, p_star, side, delta)
+        except (RuntimeError, ValueError) as err:
+            branch_verdict, strings["doubled_reason"] = "undetermined", str(err)
+        else:
+            branch_verdict = pd.criticality
+            d = pd.branch
+            clear = np.array([f.clearance for f in system.films])
+            strings |= {"doubled_reason": d.reason,
+                        "doubled_stable_at_departure": str(pd.doubled_stable)}
+            scalars |= {"flip_parameter": pd.flip.p, "doubled_direction": pd.direction,
+                        "flip_unstable_side": pd.unstable_side,
+                        "singular_ratio": pd.singular_ratio}
+            arrays |= {"doubled_parameter": d.p,
+                       "doubled_period2_amplitude": _period2_amplitude(d.X, clear)}
+            if d.stable is not None:
+                arrays["doubled_stable"] = np.asarray(d.stable, dtype=bool)
+                arrays["doubled_spectral_radius"] = np.asarray(d.spectral_radius, dtype=float)
+        strings |= {"branch_criticality": branch_verdict, "criticality": branch_verdict,
+                    "method": "period-doubled branch"}
+        if branch_verdict == "supercritical":
             return PointRecord(key=task.key, index=task.index, params=dict(task.params),
                                strings=strings, scalars=scalars, arrays=arrays)
+    # Neimark-Sacker; a flip whose doubled branch is subcritical (its hysteresis) or did
+    # not decide (the film is only piecewise smooth at the threshold: the branch can
+    # stall at its branch point): time integration, both verdicts kept
     section = RotorSection(system, job.parameter, job.speed, job.unbalance,
                            job.settings.steps_per_revolution, job.warm)
     rc = rotor_ns_criticality(section, p_star, side, delta, job.settings,
                               hysteresis=job.hysteresis)
     pre = "" if job.kind == "neimark-sacker" else "integration_"
     strings |= _integration_strings(rc, pre)
-    if job.kind == "neimark-sacker":
-        strings["method"] = "time integration, Poincare sections"
+    if job.kind == "neimark-sacker" or branch_verdict == "undetermined":
+        strings["criticality"] = rc.criticality
+        strings["method"] = "time integration, Poincare sections" + (
+            " (period-doubled branch undetermined)" if branch_verdict else "")
     scalars |= _integration_scalars(rc, pre)
     arrays |= {f"{pre}section_{i + 1}": s for i, s in enumerate(rc.sections)}
     return PointRecord(key=task.key, index=task.index, params=dict(task.params),
@@ -402,16 +441,19 @@ def run_criticality(
     settings: IntegrationSettings | None = None,
     hysteresis: bool = True,
     on_result: Callable[[StudyResult], None] | None = None,
+    retry_failed: bool = False,
 ) -> dict[str, StudyResult]:
     """Classify every located boundary of the study in ``path`` not yet classified.
 
+    A boundary stored as failed is a result, skipped unless ``retry_failed``.
     Returns all the criticality results of the store (earlier ones included).
     """
     settings = settings or IntegrationSettings()
     with ResultStore.open_read(path, verify=False) as probe:
         fingerprint = probe.fingerprint
     with ResultStore.open_resume(path, fingerprint) as store:
-        done = stored_verdicts(store)
+        done = {k for k, r in stored_verdicts(store).items()
+                if not (retry_failed and r.strings.get("status") == "failed")}
         todo = [t for t in boundary_tasks(store, settings, hysteresis) if t.key not in done]
 
         def write(record: PointRecord) -> None:

@@ -44,6 +44,9 @@ from texstab.system.operating_point import OperatingPoint, solve_operating_point
 from texstab.system.simulate import simulate
 
 PARAMETERS = ("speed", "unbalance")
+#: Exponentials of the monodromy whose eigenvector gives the kick: it is the state at
+#: ``-T / (2 n)`` (the midpoint rule's start), 1/256 of a period before the section.
+KICK_SAMPLES = 128
 
 
 @dataclass(frozen=True)
@@ -212,31 +215,38 @@ class RotorSection:
         v0 = (e0 @ (speed * nabla_matrix(nh) @ op.harmonics))[0]
         return np.concatenate([x0, v0])
 
-    def critical_kick(self, p: float, amplitude: float) -> np.ndarray:
-        """State offset (2N,) along the critical Floquet eigenvector at ``p``, its largest
-        journal displacement ``amplitude`` clearances (real part at the section)."""
+    def critical_mode(self, p: float) -> tuple[complex, np.ndarray]:
+        """The critical Floquet multiplier at ``p`` and its eigenvector (2N,) complex in
+        the full state ``(x, v)``, scaled so that its largest entry is real and 1.
+
+        From the monodromy of the Craig-Bampton model (:data:`KICK_SAMPLES`
+        exponentials; its eigenvector is the state at ``-T / (2 n)``), expanded."""
         system = self.system
         op = self.orbit(p)
         speed, _ = self.point(p)
-        linear = system.linear(speed)
         settings = system.config.solver
         n_int = system.rotor.n_dof - system.nl_dofs.size
         modes = n_int if settings.floquet_modes is None else min(settings.floquet_modes, n_int)
-        cb = craig_bampton(linear, system.nl_dofs, modes)
+        cb = craig_bampton(system.linear(speed), system.nl_dofs, modes)
         fl = floquet_hbm(
             cb.system,
             system.forces(speed),
             np.arange(system.nl_dofs.size),
             op.harmonics[:, system.nl_dofs],
             speed,
-            settings.floquet_samples or settings.samples,
+            max(settings.floquet_samples or settings.samples, KICK_SAMPLES),
         )
         assert fl.monodromy is not None
         mu, vecs = np.linalg.eig(fl.monodromy)
-        vec = vecs[:, int(np.argmax(np.abs(mu)))]
-        vec = vec / vec[np.argmax(np.abs(vec))]  # phase: its largest entry real
+        i = int(np.argmax(np.abs(mu)))
         m = cb.system.n_dofs
-        z = np.concatenate([cb.expand(vec[:m].real), cb.expand(vec[m:].real)])
+        z = np.concatenate([cb.expand(vecs[:m, i]), cb.expand(vecs[m:, i])])
+        return complex(mu[i]), z / z[np.argmax(np.abs(z))]
+
+    def critical_kick(self, p: float, amplitude: float) -> np.ndarray:
+        """State offset (2N,) along the critical Floquet eigenvector at ``p`` (its real
+        part), its largest journal displacement ``amplitude`` clearances."""
+        z = self.critical_mode(p)[1].real
         size = np.max(np.abs(z[self._journal] / self.scale[self._journal]))
         return amplitude * z / size
 

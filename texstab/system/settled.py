@@ -41,7 +41,8 @@ class SettledMotion:
         ecc_max: largest ``|u|/C`` over the bearings; h_min: smallest film ``/C``.
         orbit_max: largest ``max |u - mean u| / C``.
         whirl_ratio: dominant sub-synchronous frequency / speed (0 if none above
-            1 % of the synchronous line).
+            1 % of the synchronous line; resolution 1 / keep, the two bins next to 0 and
+            to 1 x excluded).
         section: (keep + 1, 2 nb) journal Poincare points / C.
         verdict: the classifier's :class:`~texstab.hbm.motion.MotionKind` (None at contact).
         failure: the integration's stop reason ('' if it completed).
@@ -77,7 +78,8 @@ def _measures(system: RotorBearingSystem, sim: Simulation, keep: int) -> tuple[f
     spec = np.abs(np.fft.fft((u - u.mean()) * np.hanning(u.size)))
     freq = np.abs(np.fft.fftfreq(u.size, d=1.0 / sim.steps_per_revolution))  # per revolution
     sync = spec[np.argmin(np.abs(freq - 1.0))]
-    sub = (freq > 0.05) & (freq < 0.95)
+    bin_width = 1.0 / keep  # per revolution; the Hann window leaks into the next bin only
+    sub = (freq > 1.5 * bin_width) & (freq < 1.0 - 1.5 * bin_width)
     whirl = 0.0
     if np.any(sub) and spec[sub].max() > 0.01 * max(sync, 1e-300):
         whirl = float(freq[sub][np.argmax(spec[sub])])

@@ -1,0 +1,76 @@
+"""Criticality of all Fig. 5 boundaries on 2 workers, as a ratio to the Fig. 5 study itself.
+
+Runs ``studies/paper-fig5.yaml`` (3 textures x 6 speeds, 18 threshold searches) on 2
+workers (the baseline, same process), then ``run_criticality`` on its store on 2
+workers: wall times, their ratio (target <= 5), and the verdicts with the
+revolutions integrated and the evidence.
+
+    python benchmarks/studies/bench_criticality.py [--store FIG5.h5]
+
+``--store`` classifies an existing Fig. 5 store (a copy of it) instead of running the
+study (no ratio is printed then).
+"""
+
+from __future__ import annotations
+
+# isort: skip_file
+from texstab.process import configure_process
+
+configure_process()  # first, as the command does: one BLAS thread, heap thresholds
+
+import argparse
+import shutil
+import tempfile
+import time
+from pathlib import Path
+
+from texstab.config import load_config
+from texstab.studies.criticality import run_criticality
+from texstab.studies.runner import run_study
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--store", default=None)
+    parser.add_argument("--keep", default=None, help="copy the classified store here")
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "fig5.h5"
+        study_s = None
+        if args.store:
+            shutil.copy(args.store, path)
+        else:
+            yaml = ROOT / "studies" / "paper-fig5.yaml"
+            t0 = time.perf_counter()
+            run_study(load_config(yaml), yaml.read_text(), path, workers=2, quiet=True)
+            study_s = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        results = run_criticality(path, workers=2)
+        crit_s = time.perf_counter() - t0
+        if args.keep:
+            shutil.copy(path, args.keep)
+    print("| boundary | kind | verdict | evidence | revolutions | wall [s] |")
+    print("|---|---|---|---|---|---|")
+    for key, r in sorted(results.items()):
+        s, sc = r.strings, r.scalars
+        if s.get("kind") == "flip":
+            ev = (f"doubled branch towards {sc.get('doubled_direction', 0):+.0f}, unstable side "
+                  f"{sc.get('flip_unstable_side', 0):+.0f}, stable "
+                  f"{s.get('doubled_stable_at_departure', '')}")
+        else:
+            ev = (f"|mu| {sc.get('modulus_1', 0):.4f}/{sc.get('modulus_2', 0):.4f}, r "
+                  f"{sc.get('distance_1', 0):.4f}/{sc.get('distance_2', 0):.4f} C, ratio "
+                  f"{sc.get('ratio', 0):.2f}")
+        print(f"| {key} | {s.get('kind', '')} | {s.get('criticality', '')} {s.get('reason', '')}"
+              f" | {ev} | {sc.get('revolutions', sc.get('integration_revolutions', 0)):.0f} |"
+              f" {sc.get('wall_s', 0):.1f} |")
+    print(f"\ncriticality of {len(results)} boundaries on 2 workers: {crit_s:.1f} s")
+    if study_s is not None:
+        print(f"Fig. 5 study on 2 workers: {study_s:.1f} s; ratio {crit_s / study_s:.2f} "
+              "(target <= 5)")
+
+
+if __name__ == "__main__":
+    main()

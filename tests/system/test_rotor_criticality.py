@@ -1,0 +1,102 @@
+"""Rotor-level criticality by time integration (texstab.system.criticality).
+
+Independent references:
+
+* the offset of the probing runs: a linear spectral radius in closed form;
+* the Poincare map of the time integration against the Floquet analysis of the
+  harmonic balance (a different algorithm): one revolution maps a small offset
+  along the critical eigenvector of the flip onto ``mu`` times itself;
+* (slow) the verdict on one rotor boundary against a brute-force bifurcation
+  diagram: a quasi-static sweep of the unbalance down through the boundary and
+  back up, each step restarting from the previous end state, long runs; a
+  supercritical boundary has no hysteresis (the same settled distances both ways,
+  vanishing at the boundary), a subcritical one keeps the large motion on the way
+  back.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from texstab.config import load_config
+from texstab.system.criticality import (
+    IntegrationSettings,
+    RotorSection,
+    offset_for_growth,
+    rotor_ns_criticality,
+)
+from texstab.system.model import RotorBearingSystem
+from texstab.testing import record_validation
+
+
+def test_offset_for_growth_on_a_linear_spectral_radius():
+    # rho(u) = 1 + 2 (0.8 - u): boundary 0.8, unstable below, |mu| = 1.03 at 0.8 - 0.015
+    p_star, side, delta = offset_for_growth(0.81, 1 - 0.02, 0.79, 1 + 0.02, 0.03)
+    assert (p_star, side) == (pytest.approx(0.8), -1.0) and delta == pytest.approx(0.015)
+    with pytest.raises(ValueError, match="no stability change"):
+        offset_for_growth(0.81, 1.01, 0.79, 1.02, 0.03)
+
+
+def quick_system():
+    cfg = load_config()
+    cfg = dataclasses.replace(cfg, solver=dataclasses.replace(
+        cfg.solver, harmonics=3, samples=16, floquet_modes=8))
+    return RotorBearingSystem.from_config(cfg)
+
+
+def test_one_revolution_maps_the_critical_eigenvector_onto_its_multiplier():
+    """The real part ``Re v`` of the critical eigenvector goes to ``Re(mu v)``."""
+    system = quick_system()
+    section = RotorSection(system, "unbalance", 2500.0, None, 64)
+    u = 0.70e-6  # below the quick threshold (0.83 g mm): unstable
+    op = section.orbit(u)
+    assert op.stable is False
+    mu, v = section.critical_mode(u)
+    np.testing.assert_allclose(abs(mu), op.spectral_radius, rtol=0.02)
+    z0 = section.fixed_point(u)
+    kick = section.critical_kick(u, 1e-3)
+    scale = kick[np.argmax(np.abs(kick))] / v.real[np.argmax(np.abs(kick))]
+    # the map's own fixed point differs from the HBM one by its truncation: take half
+    # the difference of two runs kicked either way, so that it cancels
+    ends = [section.poincare(u, z0 + s * kick, 1)[-1] for s in (1.0, -1.0)]
+    image = section.journals(np.array([(ends[0] - ends[1]) / 2]))[0]
+    expected = section.journals(np.array([(mu * v).real * scale]))[0]
+    err = np.linalg.norm(image - expected) / np.linalg.norm(expected)
+    print("mu", mu, "image", image, "expected", expected, "relative error", err)
+    assert err < 5e-3
+    record_validation(err)
+
+
+@pytest.mark.slow
+def test_transverse_boundary_verdict_against_a_quasi_static_sweep_both_ways():
+    """Transverse texture (hr 0.5) at 2500 rad/s, Fig. 5 settings: Neimark-Sacker."""
+    cfg = load_config()
+    texture = dataclasses.replace(cfg.bearings[0].texture, kind="transverse", amplitude=0.5)
+    cfg = dataclasses.replace(cfg, bearings=tuple(
+        dataclasses.replace(b, texture=texture) for b in cfg.bearings))
+    system = RotorBearingSystem.from_config(cfg)
+    # the stored Fig. 5 bracket (docs/reproduction.md): 0.78893 (rho 1.00310), 0.79293 (0.99599)
+    p_star, side, delta = offset_for_growth(0.792927e-6, 0.995993, 0.788931e-6, 1.003101, 0.03)
+    section = RotorSection(system, "unbalance", 2500.0, None, 32)
+    verdict = rotor_ns_criticality(section, p_star, side, delta, IntegrationSettings())
+    print(verdict.criticality, verdict.moduli, verdict.result.distances, verdict.revolutions)
+    # brute force: from the orbit at p* - delta down to p* - 4 delta, back up and across
+    # the boundary to p* + delta (stable side), 200 revolutions a step from the end state
+    offsets = np.array([1.0, 2.0, 4.0, 2.0, 1.0, -1.0])
+    z = section.fixed_point(p_star - delta) + section.critical_kick(p_star - delta, 0.01)
+    dist = []
+    for u in p_star - delta * offsets:
+        pts = section.poincare(u, z, 200)
+        z = pts[-1]
+        ref = section.journals(section.fixed_point(u)[None])
+        dist.append(float(np.median(np.linalg.norm(section.journals(pts[-30:]) - ref, axis=1))))
+    print("sweep offsets", offsets, "distances", dist)
+    down, up = np.array(dist[0:3]), np.array(dist[2:5][::-1])
+    persists = dist[5] > 0.3 * dist[0]  # the large motion survives on the stable side
+    assert verdict.criticality == ("subcritical" if persists else "supercritical")
+    if not persists:  # no hysteresis: the same small torus both ways, growing with delta
+        np.testing.assert_allclose(down, up, rtol=0.25)
+        assert dist[0] < dist[1] < dist[2]
