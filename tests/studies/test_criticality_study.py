@@ -14,6 +14,7 @@ import shutil
 from pathlib import Path
 
 import matplotlib
+import numpy as np
 import pytest
 from click.testing import CliRunner
 
@@ -31,10 +32,14 @@ def fake_record(task):
     """Stand-in classifier (regression of the machinery only): a verdict per kind."""
     job = task.payload
     verdict = {"flip": "supercritical", "neimark-sacker": "subcritical"}[job.kind]
+    ring = np.stack([np.cos(np.arange(20.0)), np.sin(np.arange(20.0)), np.zeros(20),
+                     np.zeros(20)], axis=1)
+    arrays = {"section_1": 0.1 * ring, "section_2": 0.2 * ring} if verdict == "subcritical" else {}
     return PointRecord(key=task.key, index=task.index, params=dict(task.params),
                        strings={"kind": job.kind, "criticality": verdict,
                                 "parameter": job.parameter, "method": "stand-in"},
-                       scalars={"hysteresis": 1e-8, "boundary": job.p_stable})
+                       scalars={"hysteresis": 1e-8, "boundary": job.p_stable,
+                                "modulus_1": 1.02, "distance_1": 0.1}, arrays=arrays)
 
 
 def test_tasks_of_a_threshold_study_and_of_a_continuation():
@@ -83,7 +88,8 @@ def test_verdicts_are_stored_resumed_shown_and_plotted(tmp_path, monkeypatch):
     out = CliRunner().invoke(main, ["info", str(path)])
     assert out.exit_code == 0 and "criticality of the located boundaries" in out.output
     assert "subcritical" in out.output and ">= 0.01 g mm" in out.output
-    assert plot_store(path, tmp_path)[0].stat().st_size > 0
+    files = plot_store(path, tmp_path)  # the Fig. 5 figure and the sections' figure
+    assert len(files) == 2 and all(f.stat().st_size > 0 for f in files)
     # nothing left to do: a rerun computes nothing
     assert crit.run_criticality(path, backend="serial", on_result=lambda r: 1 / 0) == stored
 

@@ -10,7 +10,9 @@
 * texture-sweep (Fig. 6): boundary amplitude and threshold vs hr/C per texture;
 * grid: amplitude and spectral radius vs the first grid parameter;
 * motion-map: the settled motion's kind and amplitude over (speed, unbalance),
-  with a bisect-unbalance store's stability boundary (:mod:`texstab.plots.motion_map`).
+  with a bisect-unbalance store's stability boundary (:mod:`texstab.plots.motion_map`);
+* with ``texstab criticality`` results: the Poincare sections of the probing runs
+  (:mod:`texstab.plots.criticality`), a second figure.
 """
 
 from __future__ import annotations
@@ -271,7 +273,17 @@ def plot_store(
             raise ValueError(f"no figure for study kind {kind!r}")
         if boundary is not None and kind != "motion-map":
             raise ValueError("--boundary is drawn on a motion-map study only")
+        evidence = [store.result(n) for n in store.result_names()
+                    if n.startswith(CRITICALITY_PREFIX)]
     target = out_dir / f"{path.stem}-{kind}.{fmt}"
     fig.savefig(target, dpi=150)
     plt.close(fig)
-    return [target]
+    files = [target]
+    if any("section_1" in r.arrays or "integration_section_1" in r.arrays for r in evidence):
+        from texstab.plots.criticality import sections_figure
+
+        fig = sections_figure(evidence, f"{path.stem}: Poincare sections on the unstable side")
+        files.append(out_dir / f"{path.stem}-criticality.{fmt}")
+        fig.savefig(files[-1], dpi=150)
+        plt.close(fig)
+    return files
