@@ -353,6 +353,7 @@ def boundary_record(task: Task) -> PointRecord:
     )
     scalars = {"boundary": p_star, "unstable_side": side, "delta": delta,
                "speed_rad_s": job.speed}
+    scalars |= {f"setting_{k}": float(v) for k, v in dataclasses.asdict(job.settings).items()}
     arrays: dict[str, np.ndarray] = {}
     system = RotorBearingSystem.from_config(job.config)
     branch_verdict = ""

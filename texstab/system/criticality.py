@@ -59,7 +59,8 @@ class IntegrationSettings:
         kick: initial offset along the critical eigenvector, fraction of the clearance
             (largest journal displacement).
         departure: a run has left the orbit when its settled distance exceeds this
-            multiple of the kick.
+            multiple of the kick (the kick is along the growing eigenvector, so a distance
+            that settled above it grew and saturated: a small torus counts).
         n_transient, n_keep, settle_tol, max_periods: as in
             :func:`~texstab.hbm.criticality.ns_criticality` (revolutions).
         hysteresis_steps: steps of ``delta`` into the stable side (subcritical only).
@@ -69,7 +70,7 @@ class IntegrationSettings:
     steps_per_revolution: int = 32
     growth: float = 0.03
     kick: float = 0.01
-    departure: float = 4.0
+    departure: float = 1.5
     n_transient: int = 40
     n_keep: int = 15
     settle_tol: float = 0.15
