@@ -64,6 +64,12 @@ def test_tasks_of_a_threshold_study_and_of_a_continuation():
         assert job.parameter == "speed" and min(job.p_stable, job.p_unstable) <= pb
         assert pb <= max(job.p_stable, job.p_unstable)
     assert all(t.payload.copied for t in tasks if t.payload.kind == "flip")
+    # this branch's Neimark-Sacker points are further pairs leaving an already unstable
+    # orbit (spectral radius > 1 on both sides): nothing to classify, said so
+    record = crit.boundary_record(tasks[0])
+    assert record.ok and record.strings["criticality"] == "not a loss of stability"
+    # a store written before branch switching has no flip verdict to copy
+    assert crit.boundary_record(tasks[2]).strings["criticality"] == "not stored"
 
 
 def test_verdicts_are_stored_resumed_shown_and_plotted(tmp_path, monkeypatch):

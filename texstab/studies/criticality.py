@@ -188,7 +188,9 @@ def _branch_tasks(
         if kind == "flip":
             pre = f"doubled_{n_flip}_"
             verdict = crit[n_flip] if n_flip < len(crit) else ""
-            copied = (("criticality", verdict or "undetermined"),
+            copied = (("criticality", verdict or "not stored"),
+                      ("note", "" if verdict else "the branch record has no flip criticality "
+                       "(a store written before branch switching): run the study again"),
                       ("method", "period-doubled branch (continuation record)"),
                       ("evidence", pre + "*"))
             n_flip += 1
@@ -348,6 +350,13 @@ def boundary_record(task: Task) -> PointRecord:
         strings |= dict(job.copied)
         return PointRecord(key=task.key, index=task.index, params=dict(task.params),
                            strings=strings, scalars={}, wall_s=time.perf_counter() - t0)
+    if min(job.rho_stable, job.rho_unstable) > 1.0 + job.config.solver.stability_tolerance:
+        strings |= {"criticality": "not a loss of stability",
+                    "note": "the orbit is unstable on both sides (a further multiplier leaves "
+                    f"an already unstable orbit: spectral radii {job.rho_stable:.6g}, "
+                    f"{job.rho_unstable:.6g})"}
+        return PointRecord(key=task.key, index=task.index, params=dict(task.params),
+                           strings=strings, scalars={"speed_rad_s": job.speed})
     p_star, side, delta = offset_for_growth(
         job.p_stable, job.rho_stable, job.p_unstable, job.rho_unstable, job.settings.growth
     )
