@@ -224,8 +224,7 @@ def _branch_tasks(
 
 class _UnbalanceOrbit:
     """Residual and Floquet stability of the orbit in the unbalance (kg m) at base
-    frequency Omega / subharmonic (as :mod:`texstab.studies.branch` does for its
-    continuations, with a finite-difference floor on the scale of kg m)."""
+    frequency Omega / subharmonic."""
 
     def __init__(self, config: Config, speed: float) -> None:
         self.system = RotorBearingSystem.from_config(config)
@@ -234,33 +233,12 @@ class _UnbalanceOrbit:
         self.settings = config.solver
 
     def evaluate(self, subharmonic: int = 1):
-        """``evaluate(X, u)``; the condensed problem is built once (at two unbalances:
-        the condensed excitation is affine in the unbalance, the rest does not change)."""
-        from texstab.hbm.continuation import hbm_parameter_evaluator
-        from texstab.hbm.solver import build_problem
+        """``evaluate(X, u)`` (:func:`~texstab.system.continuation.unbalance_evaluator`)."""
+        from texstab.system.continuation import unbalance_evaluator
 
-        system, speed, s = self.system, self.speed, self.settings
-
-        def build(u: float):
-            return build_problem(
-                system.linear(speed),
-                system.excitation(speed, u, subharmonic),
-                self.forces,
-                speed / subharmonic,
-                subharmonic * s.harmonics,
-                subharmonic * s.samples,
-                nl_dofs=system.nl_dofs,
-            )
-
-        base, unit = build(0.0), build(1e-6)
-        g0, dg = base.excitation, (unit.excitation - base.excitation) / 1e-6
-        g0_w, dg_w = base.excitation_dw, (unit.excitation_dw - base.excitation_dw) / 1e-6
-
-        def problem_at(u: float):
-            return dataclasses.replace(base, excitation=g0 + u * dg,
-                                       excitation_dw=g0_w + u * dg_w)
-
-        return hbm_parameter_evaluator(problem_at, fd_floor=1e-18)
+        return unbalance_evaluator(
+            self.system, self.forces, self.speed, self.settings, subharmonic
+        )
 
     def stability(self, subharmonic: int = 1):
         from texstab.system.operating_point import floquet_system, orbit_floquet

@@ -17,7 +17,7 @@ import dataclasses
 
 import numpy as np
 
-from texstab.config import Config
+from texstab.config import Config, SolverConfig
 from texstab.hbm.branch_switch import PeriodDoubling, period_doubled_branch
 from texstab.hbm.continuation import (
     BifurcationPoint,
@@ -54,6 +54,46 @@ def _with_amplitude(cfg: Config, amplitude: float) -> Config:
     return dataclasses.replace(cfg, bearings=bearings)
 
 
+def unbalance_evaluator(
+    system: RotorBearingSystem,
+    forces: object,
+    speed: float,
+    settings: SolverConfig,
+    subharmonic: int = 1,
+):
+    """``evaluate(X, u)`` of the harmonic balance in the unbalance ``u`` (kg m).
+
+    The condensed problem is built once: its excitation is affine in the unbalance
+    (built at 0 and at 1e-6 kg m), nothing else depends on it, so ``dR/du`` is exact
+    for any difference step and ``u`` may cross zero inside a difference.
+    """
+
+    def build(u: float):
+        return build_problem(
+            system.linear(speed),
+            system.excitation(speed, u, subharmonic),
+            forces,
+            speed / subharmonic,
+            subharmonic * settings.harmonics,
+            subharmonic * settings.samples,
+            nl_dofs=system.nl_dofs,
+        )
+
+    base, unit = build(0.0), build(_UNIT_UNBALANCE)
+    g0, dg = base.excitation, (unit.excitation - base.excitation) / _UNIT_UNBALANCE
+    g0_w = base.excitation_dw
+    dg_w = (unit.excitation_dw - base.excitation_dw) / _UNIT_UNBALANCE
+
+    def problem_at(u: float):
+        return dataclasses.replace(base, excitation=g0 + u * dg, excitation_dw=g0_w + u * dg_w)
+
+    return hbm_parameter_evaluator(problem_at, fd_floor=1e-3 * _UNIT_UNBALANCE)
+
+
+#: Unbalance (kg m, 1 g mm) at which the affine excitation's slope is built.
+_UNIT_UNBALANCE = 1e-6
+
+
 class _OrbitModel:
     """Residual and Floquet stability of the orbit at base frequency Omega / subharmonic."""
 
@@ -83,6 +123,11 @@ class _OrbitModel:
     def evaluate(self, subharmonic: int = 1):
         settings = self.job.config.solver
         nh, nt = subharmonic * settings.harmonics, subharmonic * settings.samples
+        if self.job.parameter == "unbalance":
+            return unbalance_evaluator(
+                self.base, self._forces(self.base, self.job.speed), self.job.speed,
+                settings, subharmonic,
+            )
 
         def problem_at(p: float):
             system, speed, unbalance = self.state(p)
