@@ -1,0 +1,221 @@
+"""Least-squares mesh extrapolation of stability thresholds that move by steps.
+
+The discrete threshold is a step function of the mesh: it jumps whenever a film node
+joins or leaves the cavitated set at the boundary orbit, so three meshes refined by 2
+give no usable observed order.  Instead, per case (speed, texture), every mesh of the
+family ``n_theta = 4 n_zeta`` in the result files (``converged_thresholds.py``) is fitted
+by ``T(h) = T0 + C h^p`` with ``h = 12 / n_zeta`` (1 on the 48 x 12 default):
+
+* for each ``p`` on a grid over [1, 2], ``T0`` and ``C`` by linear least squares: the
+  order lies between that of the cavitation boundary's location (first order in the
+  cell size) and that of the central differences in the full film (second order); the
+  data alone do not pin it down (a free ``p`` fits anything from 0.25 to 4);
+* ``p_hat`` minimises the residual sum of squares ``S(p)``; the 95 % profile interval of
+  ``p`` (within [1, 2]) is where ``S(p) <= S_min (1 + F(1, n-3) / (n-3))``;
+* the 95 % interval of ``T0`` is the union over that ``p`` interval of
+  ``T0(p) +- t(n-3) se(T0(p))``: it carries both the scatter and the unknown order;
+* the residual standard deviation ``s`` (relative to ``T0``) is the discretisation
+  "noise" of a single mesh: the size of the steps.
+
+Printed: the fit per case, each mesh's deviation from ``T0`` with its interval, the paper
+percentages (ratios of ``T0`` between textures) with their intervals, and the
+spectral-radius jump at the boundary per mesh.  ``--plot`` draws threshold against cells
+with the fit and the jump against cells.  Reproduce::
+
+    python benchmarks/mesh/threshold_fit.py --plot docs/figures/mesh-threshold-fit.png
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy import stats
+
+HERE = Path(__file__).resolve().parent
+FILES = ("converged_thresholds.json", "mesh_family.json", "fig6_thresholds.json")
+#: Grid of trial orders (see the module docstring for the range).
+ORDERS = np.round(np.arange(1.0, 2.001, 0.05), 2)
+
+
+@dataclass(frozen=True)
+class Fit:
+    """Least-squares fit ``T(h) = T0 + C h^p`` of ``n`` meshes (thresholds in g mm)."""
+
+    n: int
+    p: float
+    p_range: tuple[float, float]
+    t0: float
+    t0_range: tuple[float, float]
+    c: float
+    noise: float  # residual standard deviation / T0
+
+    def smooth(self, h: float) -> float:
+        return self.t0 + self.c * h**self.p
+
+
+def _linear(h: np.ndarray, t: np.ndarray, p: float):
+    a = np.column_stack([np.ones_like(h), h**p])
+    coef, *_ = np.linalg.lstsq(a, t, rcond=None)
+    ssr = float(np.sum((t - a @ coef) ** 2))
+    dof = len(t) - 3  # T0, C and p
+    cov = ssr / dof * np.linalg.inv(a.T @ a)
+    return coef, ssr, float(np.sqrt(cov[0, 0]))
+
+
+def fit_thresholds(h, t) -> Fit:
+    """Fit ``T0 + C h^p`` to thresholds ``t`` on meshes of relative size ``h`` (n >= 5)."""
+    h, t = np.asarray(h, float), np.asarray(t, float)
+    n = len(t)
+    if n < 5:
+        raise ValueError(f"need at least 5 meshes for a fit with its interval, got {n}")
+    runs = [_linear(h, t, p) for p in ORDERS]
+    ssr = np.array([r[1] for r in runs])
+    k = int(np.argmin(ssr))
+    dof = n - 3
+    limit = ssr[k] * (1 + stats.f.ppf(0.95, 1, dof) / dof)
+    ok = np.flatnonzero(ssr <= limit)
+    tq = stats.t.ppf(0.975, dof)
+    lo = min(runs[i][0][0] - tq * runs[i][2] for i in ok)
+    hi = max(runs[i][0][0] + tq * runs[i][2] for i in ok)
+    t0, c = runs[k][0]
+    return Fit(n=n, p=float(ORDERS[k]), p_range=(float(ORDERS[ok.min()]), float(ORDERS[ok.max()])),
+               t0=float(t0), t0_range=(float(lo), float(hi)), c=float(c),
+               noise=float(np.sqrt(ssr[k] / dof) / t0))
+
+
+def family(results: list[dict], speed: float, texture: str) -> list[dict]:
+    """Converged cases of the ``4 n_zeta x n_zeta`` family, coarse to fine."""
+    rows = []
+    for r in results:
+        nt, nz = (int(v) for v in r["mesh"].split("x"))
+        if (r["speed"], r["texture"]) == (speed, texture) and "threshold" in r \
+                and nt == 4 * nz and not r.get("overrides"):
+            rows.append(r | {"n_zeta": nz})
+    return sorted(rows, key=lambda r: r["n_zeta"])
+
+
+def load(paths) -> list[dict]:
+    import json
+
+    out = []
+    for p in paths:
+        if Path(p).exists():
+            out.extend(json.loads(Path(p).read_text()))
+    return out
+
+
+def cases(results: list[dict], minimum: int) -> dict[tuple[float, str], list[dict]]:
+    keys = sorted({(r["speed"], r["texture"]) for r in results})
+    out = {}
+    for key in keys:
+        rows = family(results, *key)
+        if len(rows) >= minimum:
+            out[key] = rows
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--inputs", type=Path, nargs="*", default=[HERE / f for f in FILES])
+    ap.add_argument("--min-meshes", type=int, default=8,
+                    help="fit only cases with at least this many family meshes")
+    ap.add_argument("--plot", type=Path, help="write threshold and jump vs cells here")
+    args = ap.parse_args()
+    results = load(args.inputs)
+    chosen = cases(results, args.min_meshes)
+    fits = {}
+    print("| speed | texture | meshes | order p (95 %) | T0 (g mm), 95 % | noise s / T0 | "
+          "48x12 vs T0 | 96x24 vs T0 | 192x48 vs T0 | types |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for (speed, texture), rows in chosen.items():
+        h = np.array([12 / r["n_zeta"] for r in rows])
+        t = np.array([r["threshold"] * 1e6 for r in rows])
+        f = fit_thresholds(h, t)
+        fits[speed, texture] = f
+        dev = []
+        for m in ("48x12", "96x24", "192x48"):
+            r = next((r for r in rows if r["mesh"] == m), None)
+            if r is None:
+                dev.append("-")
+                continue
+            v = r["threshold"] * 1e6
+            dev.append(f"{v / f.t0 - 1:+.2%} ({v / f.t0_range[1] - 1:+.2%} to "
+                       f"{v / f.t0_range[0] - 1:+.2%})")
+        types = sorted({r["type"] for r in rows})
+        print(f"| {speed:.0f} | {texture} | {f.n} ({rows[0]['mesh']}-{rows[-1]['mesh']}) | "
+              f"{f.p:.2f} ({f.p_range[0]:.2f}-{f.p_range[1]:.2f}) | {f.t0:.5f} "
+              f"({f.t0_range[0]:.5f}-{f.t0_range[1]:.5f}) | {f.noise:.2%} | "
+              + " | ".join(dev) + f" | {', '.join(types)} |")
+    print()
+    print("| speed | ratio | from T0 (95 %) | per mesh 48x12, 96x24, 192x48 |")
+    print("|---|---|---|---|")
+    for (speed, a), fa in fits.items():
+        for (speed_b, b), fb in fits.items():
+            if speed_b != speed or a == b or (a, b) not in (
+                    ("transverse 0.5", "longitudinal 0.5"), ("longitudinal 0.5", "plain"),
+                    ("transverse 0.5", "plain")):
+                continue
+            ratio = fa.t0 / fb.t0 - 1
+            lo = fa.t0_range[0] / fb.t0_range[1] - 1
+            hi = fa.t0_range[1] / fb.t0_range[0] - 1
+            per = []
+            for m in ("48x12", "96x24", "192x48"):
+                ra = next((r for r in chosen[speed, a] if r["mesh"] == m), None)
+                rb = next((r for r in chosen[speed, b] if r["mesh"] == m), None)
+                per.append("-" if not (ra and rb) else
+                           f"{ra['threshold'] / rb['threshold'] - 1:+.2%}")
+            print(f"| {speed:.0f} | {a} / {b} - 1 | {ratio:+.2%} ({lo:+.2%} to {hi:+.2%}) | "
+                  f"{', '.join(per)} |")
+    print()
+    print("| speed | texture | |jump| of the spectral radius at the boundary, by mesh |")
+    print("|---|---|---|")
+    for (speed, texture), rows in chosen.items():
+        print(f"| {speed:.0f} | {texture} | " + ", ".join(
+            f"{r['mesh']} {abs(r['jump']):.1e}" for r in rows if r.get("jump") is not None)
+            + " |")
+    if args.plot:
+        plot(chosen, fits, args.plot)
+
+
+def plot(chosen, fits, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    keys = list(fits)
+    fig, axes = plt.subplots(2, len(keys), figsize=(4.2 * len(keys), 7.5), squeeze=False)
+    for i, key in enumerate(keys):
+        rows, f = chosen[key], fits[key]
+        nc = np.array([4 * r["n_zeta"] ** 2 for r in rows])
+        t = np.array([r["threshold"] * 1e6 for r in rows])
+        ax = axes[0, i]
+        ax.semilogx(nc, t, "o", label="discrete threshold")
+        hh = np.linspace(12 / max(r["n_zeta"] for r in rows) * 0.5, 12 / rows[0]["n_zeta"], 200)
+        ax.semilogx(4 * (12 / hh) ** 2, f.smooth(hh), "-",
+                    label=f"T0 + C h^p, p = {f.p:.2f}")
+        ax.axhspan(*f.t0_range, color="C2", alpha=0.2, label="T0, 95 %")
+        ax.axhline(f.t0, color="C2", lw=1)
+        ax.set_title(f"{key[0]:.0f} rad/s, {key[1]}")
+        ax.set_xlabel("film cells per bearing")
+        ax.set_ylabel("threshold [g mm]")
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=7)
+        jumps = [(4 * r["n_zeta"] ** 2, abs(r["jump"])) for r in rows if r.get("jump") is not None]
+        ax = axes[1, i]
+        if jumps:
+            ax.loglog([j[0] for j in jumps], [j[1] for j in jumps], "s", color="C3")
+        ax.set_xlabel("film cells per bearing")
+        ax.set_ylabel("|spectral-radius jump| at the boundary")
+        ax.grid(alpha=0.3, which="both")
+    fig.suptitle("Stability threshold vs film mesh (4 n_zeta x n_zeta), reference rotor")
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+
+
+if __name__ == "__main__":
+    main()
