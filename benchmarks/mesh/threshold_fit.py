@@ -18,7 +18,8 @@ by ``T(h) = T0 + C h^p`` with ``h = 12 / n_zeta`` (1 on the 48 x 12 default):
   "noise" of a single mesh: the size of the steps.
 
 Printed: the fit per case, each mesh's deviation from ``T0`` with its interval, the paper
-percentages (ratios of ``T0`` between textures) with their intervals, and the
+percentages (the ratio of two textures' thresholds on each mesh, fitted the same
+way) with their intervals, and the
 spectral-radius jump at the boundary per mesh.  ``--plot`` draws threshold against cells
 with the fit and the jump against cells.  Reproduce::
 
@@ -35,7 +36,11 @@ import numpy as np
 from scipy import stats
 
 HERE = Path(__file__).resolve().parent
-FILES = ("converged_thresholds.json", "mesh_family.json", "fig6_thresholds.json")
+FILES = ("converged_thresholds.json", "mesh_family.json", "fig6_thresholds.json",
+         "floquet128.json", "floquet128_long.json", "floquet128_trans.json", "fig6_192.json")
+#: The paper's percentages: (numerator texture, denominator texture).
+PAIRS = (("transverse 0.5", "longitudinal 0.5"), ("longitudinal 0.5", "plain"),
+         ("transverse 0.5", "plain"))
 #: Grid of trial orders (see the module docstring for the range).
 ORDERS = np.round(np.arange(1.0, 2.001, 0.05), 2)
 
@@ -86,13 +91,15 @@ def fit_thresholds(h, t) -> Fit:
                noise=float(np.sqrt(ssr[k] / dof) / t0))
 
 
-def family(results: list[dict], speed: float, texture: str) -> list[dict]:
-    """Converged cases of the ``4 n_zeta x n_zeta`` family, coarse to fine."""
+def family(results: list[dict], speed: float, texture: str,
+           overrides: tuple[str, ...] = ()) -> list[dict]:
+    """Converged cases of the ``4 n_zeta x n_zeta`` family with these solver overrides,
+    coarse to fine."""
     rows = []
     for r in results:
         nt, nz = (int(v) for v in r["mesh"].split("x"))
         if (r["speed"], r["texture"]) == (speed, texture) and "threshold" in r \
-                and nt == 4 * nz and not r.get("overrides"):
+                and nt == 4 * nz and tuple(r.get("overrides", ())) == tuple(overrides):
             rows.append(r | {"n_zeta": nz})
     return sorted(rows, key=lambda r: r["n_zeta"])
 
@@ -107,11 +114,12 @@ def load(paths) -> list[dict]:
     return out
 
 
-def cases(results: list[dict], minimum: int) -> dict[tuple[float, str], list[dict]]:
+def cases(results: list[dict], minimum: int,
+          overrides: tuple[str, ...] = ()) -> dict[tuple[float, str], list[dict]]:
     keys = sorted({(r["speed"], r["texture"]) for r in results})
     out = {}
     for key in keys:
-        rows = family(results, *key)
+        rows = family(results, *key, overrides)
         if len(rows) >= minimum:
             out[key] = rows
     return out
@@ -122,10 +130,15 @@ def main() -> None:
     ap.add_argument("--inputs", type=Path, nargs="*", default=[HERE / f for f in FILES])
     ap.add_argument("--min-meshes", type=int, default=8,
                     help="fit only cases with at least this many family meshes")
+    ap.add_argument("--set", dest="overrides", nargs="*", default=[],
+                    help="fit the cases run with these overrides (e.g. "
+                         "solver.floquet_samples=128)")
+    ap.add_argument("--compare", nargs="*", default=[],
+                    help="overrides whose family is also drawn (one string per setting)")
     ap.add_argument("--plot", type=Path, help="write threshold and jump vs cells here")
     args = ap.parse_args()
     results = load(args.inputs)
-    chosen = cases(results, args.min_meshes)
+    chosen = cases(results, args.min_meshes, tuple(args.overrides))
     fits = {}
     print("| speed | texture | meshes | order p (95 %) | T0 (g mm), 95 % | noise s / T0 | "
           "48x12 vs T0 | 96x24 vs T0 | 192x48 vs T0 | types |")
@@ -150,25 +163,25 @@ def main() -> None:
               f"({f.t0_range[0]:.5f}-{f.t0_range[1]:.5f}) | {f.noise:.2%} | "
               + " | ".join(dev) + f" | {', '.join(types)} |")
     print()
-    print("| speed | ratio | from T0 (95 %) | per mesh 48x12, 96x24, 192x48 |")
-    print("|---|---|---|---|")
-    for (speed, a), fa in fits.items():
-        for (speed_b, b), fb in fits.items():
-            if speed_b != speed or a == b or (a, b) not in (
-                    ("transverse 0.5", "longitudinal 0.5"), ("longitudinal 0.5", "plain"),
-                    ("transverse 0.5", "plain")):
-                continue
-            ratio = fa.t0 / fb.t0 - 1
-            lo = fa.t0_range[0] / fb.t0_range[1] - 1
-            hi = fa.t0_range[1] / fb.t0_range[0] - 1
-            per = []
-            for m in ("48x12", "96x24", "192x48"):
-                ra = next((r for r in chosen[speed, a] if r["mesh"] == m), None)
-                rb = next((r for r in chosen[speed, b] if r["mesh"] == m), None)
-                per.append("-" if not (ra and rb) else
-                           f"{ra['threshold'] / rb['threshold'] - 1:+.2%}")
-            print(f"| {speed:.0f} | {a} / {b} - 1 | {ratio:+.2%} ({lo:+.2%} to {hi:+.2%}) | "
-                  f"{', '.join(per)} |")
+    print("| speed | percentage | meshes | fitted limit (95 %) | noise | "
+          "48x12, 96x24, 192x48 |")
+    print("|---|---|---|---|---|---|")
+    for (speed, a), (speed_b, b) in [(ka, kb) for ka in chosen for kb in chosen]:
+        if speed_b != speed or (a, b) not in PAIRS:
+            continue
+        by_mesh = {r["mesh"]: r for r in chosen[speed, b]}
+        common = [(r, by_mesh[r["mesh"]]) for r in chosen[speed, a] if r["mesh"] in by_mesh]
+        if len(common) < 5:
+            continue
+        h = np.array([12 / ra["n_zeta"] for ra, _ in common])
+        pct = np.array([100 * (ra["threshold"] / rb["threshold"] - 1) for ra, rb in common])
+        f = fit_thresholds(h, 100 + pct)  # fitted as a positive quantity, 100 + per cent
+        per = {ra["mesh"]: v for (ra, _), v in zip(common, pct, strict=True)}
+        print(f"| {speed:.0f} | {a} / {b} - 1 | {len(common)} | {f.t0 - 100:+.2f} % "
+              f"({f.t0_range[0] - 100:+.2f} to {f.t0_range[1] - 100:+.2f}) | "
+              f"{f.noise * f.t0:.2f} % | "
+              + ", ".join(f"{per[m]:+.2f} %" if m in per else "-"
+                          for m in ("48x12", "96x24", "192x48")) + " |")
     print()
     print("| speed | texture | |jump| of the spectral radius at the boundary, by mesh |")
     print("|---|---|---|")
@@ -177,10 +190,11 @@ def main() -> None:
             f"{r['mesh']} {abs(r['jump']):.1e}" for r in rows if r.get("jump") is not None)
             + " |")
     if args.plot:
-        plot(chosen, fits, args.plot)
+        others = {tuple(c.split()): cases(results, 3, tuple(c.split())) for c in args.compare}
+        plot(chosen, fits, args.plot, " ".join(args.overrides) or "default settings", others)
 
 
-def plot(chosen, fits, path: Path) -> None:
+def plot(chosen, fits, path: Path, label: str, others: dict) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -193,7 +207,13 @@ def plot(chosen, fits, path: Path) -> None:
         nc = np.array([4 * r["n_zeta"] ** 2 for r in rows])
         t = np.array([r["threshold"] * 1e6 for r in rows])
         ax = axes[0, i]
-        ax.semilogx(nc, t, "o", label="discrete threshold")
+        ax.semilogx(nc, t, "o", label=f"threshold, {label}")
+        for j, (setting, other) in enumerate(others.items()):
+            if key in other:
+                rows_o = other[key]
+                ax.semilogx([4 * r["n_zeta"] ** 2 for r in rows_o],
+                            [r["threshold"] * 1e6 for r in rows_o], "D", mfc="none",
+                            color=f"C{3 + j}", label=f"threshold, {' '.join(setting)}")
         hh = np.linspace(12 / max(r["n_zeta"] for r in rows) * 0.5, 12 / rows[0]["n_zeta"], 200)
         ax.semilogx(4 * (12 / hh) ** 2, f.smooth(hh), "-",
                     label=f"T0 + C h^p, p = {f.p:.2f}")
@@ -204,10 +224,16 @@ def plot(chosen, fits, path: Path) -> None:
         ax.set_ylabel("threshold [g mm]")
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=7)
-        jumps = [(4 * r["n_zeta"] ** 2, abs(r["jump"])) for r in rows if r.get("jump") is not None]
         ax = axes[1, i]
-        if jumps:
-            ax.loglog([j[0] for j in jumps], [j[1] for j in jumps], "s", color="C3")
+        for j, (setting, series) in enumerate([(label, rows)] + [
+                (" ".join(k), o[key]) for k, o in others.items() if key in o]):
+            jumps = [(4 * r["n_zeta"] ** 2, abs(r["jump"])) for r in series
+                     if r.get("jump") is not None]
+            if jumps:
+                ax.loglog([v[0] for v in jumps], [v[1] for v in jumps], "s" if j == 0 else "D",
+                          mfc=None if j == 0 else "none", color="C0" if j == 0 else f"C{2 + j}",
+                          label=setting)
+        ax.legend(fontsize=7)
         ax.set_xlabel("film cells per bearing")
         ax.set_ylabel("|spectral-radius jump| at the boundary")
         ax.grid(alpha=0.3, which="both")
