@@ -226,6 +226,49 @@ def start(results: list[dict], speed: float, texture: str, mesh: str,
     return (0.3e-6, 1.5e-6), None
 
 
+def compact(results: list[dict], speeds, textures, meshes) -> str:
+    """One row per speed and texture: thresholds, amplitudes and types on each mesh, the
+    change from the first mesh to each other one; then the texture percentages."""
+    head = " / ".join(meshes)
+    lines = [f"| speed | texture | threshold (g mm), {head} | change from {meshes[0]} | "
+             f"amplitude (C) | type (angle of the critical multiplier) |",
+             "|---|---|---|---|---|---|"]
+    for speed in speeds:
+        for texture in textures:
+            rows = [find(results, speed, texture, m) for m in meshes]
+            if not any(r and "threshold" in r for r in rows):
+                continue
+            t = [r["threshold"] * 1e6 if r and "threshold" in r else None for r in rows]
+            a = [f"{r['amplitude']:.4f}" if r and "threshold" in r else "-" for r in rows]
+            names = [r["type"] for r in rows if r and "threshold" in r]
+            deg = [f"{r['multiplier_deg']:.0f}" for r in rows
+                   if r and r.get("multiplier_deg") is not None]
+            ty = [" / ".join(dict.fromkeys(names)) + (f" ({', '.join(deg)} deg)" if deg else "")]
+            change = [f"{v / t[0] - 1:+.2%}" for v in t[1:] if v is not None and t[0]]
+            lines.append(f"| {speed:.0f} | {texture} | "
+                         + " / ".join("-" if v is None else f"{v:.5f}" for v in t)
+                         + f" | {', '.join(change) or '-'} | {' / '.join(a)} | "
+                         + ty[0] + " |")
+    pairs = [(a, b) for a, b in (("transverse 0.5", "longitudinal 0.5"),
+                                 ("longitudinal 0.5", "plain"), ("transverse 0.5", "plain"))
+             if a in textures and b in textures]
+    if pairs:
+        lines += ["", "| speed | " + " | ".join(f"{a} / {b} - 1, {head}" for a, b in pairs)
+                  + " |", "|---|" + "---|" * len(pairs)]
+        for speed in speeds:
+            cells_ = []
+            for a, b in pairs:
+                vals = []
+                for m in meshes:
+                    ra, rb = find(results, speed, a, m), find(results, speed, b, m)
+                    vals.append(f"{ra['threshold'] / rb['threshold'] - 1:+.2%}"
+                                if ra and rb and "threshold" in ra and "threshold" in rb
+                                else "-")
+                cells_.append(" / ".join(vals))
+            lines.append(f"| {speed:.0f} | " + " | ".join(cells_) + " |")
+    return "\n".join(lines)
+
+
 def run(results: list[dict], output: Path, speeds, textures, meshes, tolerance: float,
         overrides: tuple[str, ...] = ()) -> None:
     """Run the missing cases coarse mesh first, saving ``output`` after each one."""
@@ -262,12 +305,15 @@ def main() -> None:
     ap.add_argument("--inputs", type=Path, nargs="*", default=[],
                     help="further result files whose cases are reused (brackets) and reported")
     ap.add_argument("--report", action="store_true", help="only print the tables")
+    ap.add_argument("--compact", action="store_true",
+                    help="print one row per speed and texture instead (with --report)")
     args = ap.parse_args()
     results = load([args.output, *args.inputs])
     if not args.report:
         run(results, args.output, args.speeds, args.textures, args.meshes, args.tolerance,
             tuple(args.overrides))
-    print(report(results, args.speeds, args.textures, args.meshes))
+    table = compact if args.compact else report
+    print(table(results, args.speeds, args.textures, args.meshes))
 
 
 if __name__ == "__main__":

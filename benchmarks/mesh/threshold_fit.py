@@ -6,12 +6,11 @@ give no usable observed order.  Instead, per case (speed, texture), every mesh o
 family ``n_theta = 4 n_zeta`` in the result files (``converged_thresholds.py``) is fitted
 by ``T(h) = T0 + C h^p`` with ``h = 12 / n_zeta`` (1 on the 48 x 12 default):
 
-* for each ``p`` on a grid over [1, 2], ``T0`` and ``C`` by linear least squares: the
-  order lies between that of the cavitation boundary's location (first order in the
-  cell size) and that of the central differences in the full film (second order); the
-  data alone do not pin it down (a free ``p`` fits anything from 0.25 to 4);
+* for each ``p`` on a grid over [0.5, 4], ``T0`` and ``C`` by linear least squares
+  (the film's central differences are second order in a full film, the location of the
+  cavitation boundary first order: the data, not an assumption, choose);
 * ``p_hat`` minimises the residual sum of squares ``S(p)``; the 95 % profile interval of
-  ``p`` (within [1, 2]) is where ``S(p) <= S_min (1 + F(1, n-3) / (n-3))``;
+  ``p`` (within the grid) is where ``S(p) <= S_min (1 + F(1, n-3) / (n-3))``;
 * the 95 % interval of ``T0`` is the union over that ``p`` interval of
   ``T0(p) +- t(n-3) se(T0(p))``: it carries both the scatter and the unknown order;
 * the residual standard deviation ``s`` (relative to ``T0``) is the discretisation
@@ -37,12 +36,13 @@ from scipy import stats
 
 HERE = Path(__file__).resolve().parent
 FILES = ("converged_thresholds.json", "mesh_family.json", "fig6_thresholds.json",
-         "floquet128.json", "floquet128_long.json", "floquet128_trans.json", "fig6_192.json")
+         "floquet128.json", "floquet128_long.json", "floquet128_trans.json", "fig6_192.json",
+         "fig5_192.json", "fig6_192b.json")
 #: The paper's percentages: (numerator texture, denominator texture).
 PAIRS = (("transverse 0.5", "longitudinal 0.5"), ("longitudinal 0.5", "plain"),
          ("transverse 0.5", "plain"))
 #: Grid of trial orders (see the module docstring for the range).
-ORDERS = np.round(np.arange(1.0, 2.001, 0.05), 2)
+ORDERS = np.round(np.arange(0.5, 4.001, 0.05), 2)
 
 
 @dataclass(frozen=True)
