@@ -214,9 +214,15 @@ def plot(chosen, fits, path: Path, label: str, others: dict) -> None:
                 ax.semilogx([4 * r["n_zeta"] ** 2 for r in rows_o],
                             [r["threshold"] * 1e6 for r in rows_o], "D", mfc="none",
                             color=f"C{3 + j}", label=f"threshold, {' '.join(setting)}")
+                if len(rows_o) >= 5:
+                    fo = fit_thresholds([12 / r["n_zeta"] for r in rows_o],
+                                        [r["threshold"] * 1e6 for r in rows_o])
+                    ho = np.linspace(12 / 96, 12 / rows_o[0]["n_zeta"], 200)
+                    ax.semilogx(4 * (12 / ho) ** 2, fo.smooth(ho), "--", color=f"C{3 + j}",
+                                label=f"its fit, p = {fo.p:.2f}, T0 = {fo.t0:.4f}")
         hh = np.linspace(12 / max(r["n_zeta"] for r in rows) * 0.5, 12 / rows[0]["n_zeta"], 200)
         ax.semilogx(4 * (12 / hh) ** 2, f.smooth(hh), "-",
-                    label=f"T0 + C h^p, p = {f.p:.2f}")
+                    label=f"T0 + C h^p, p = {f.p:.2f}, T0 = {f.t0:.4f}")
         ax.axhspan(*f.t0_range, color="C2", alpha=0.2, label="T0, 95 %")
         ax.axhline(f.t0, color="C2", lw=1)
         ax.set_title(f"{key[0]:.0f} rad/s, {key[1]}")
