@@ -16,7 +16,8 @@ neighbouring speed or amplitude (see :func:`start`).  Meshes are run coarse to f
 
 Results go to a JSON file (``--output``) as each case finishes; a rerun skips the
 finished cases, so an interrupted study loses nothing finished.  The tables, the observed
-order and Richardson estimate of the 2:1 sequences are printed by ``--report``, the
+order and Richardson estimate of the 2:1 sequences are printed by ``--report`` (one row
+per speed and texture with ``--compact``), the
 least-squares fit over many meshes by ``benchmarks/mesh/threshold_fit.py``.  Reproduce
 (docs/reproduction.md, "Mesh convergence")::
 
