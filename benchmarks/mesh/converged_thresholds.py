@@ -84,16 +84,16 @@ def one_case(speed: float, texture: str, mesh: str, bracket, tolerance: float,
                        warm=None if warm is None else np.asarray(warm, dtype=float))
     result, solved = threshold_search(job)
     out = {"speed": speed, "texture": texture, "mesh": mesh,
-           "points": {f"{u:.9e}": (op.spectral_radius if op.ok else None)
+           "points": {f"{u:.9e}": (op.spectral_radius if op.success else None)
                       for u, op in sorted(solved.items())}}
     if overrides:
         out["overrides"] = list(overrides)
-    if not result.converged:
+    if not result.success:
         out.update(failure=str(result.reason), wall_s=time.perf_counter() - t0)
         return out
     lo, hi = result.bracket
     system = RotorBearingSystem.from_config(cfg)
-    ok = {u: op.spectral_radius for u, op in solved.items() if op.ok}
+    ok = {u: op.spectral_radius for u, op in solved.items() if op.success}
     below = [u for u in ok if 1 - 0.05 <= u / hi <= 1 - 0.003]
     above = [u for u in ok if 1 + 0.003 <= u / hi <= 1 + 0.05]
     if below and above:
@@ -104,7 +104,7 @@ def one_case(speed: float, texture: str, mesh: str, bracket, tolerance: float,
         trend = []
         for u in ends:
             op = solve_operating_point(system, speed, u, initial=solved[hi].harmonics)
-            trend.append(op.spectral_radius if op.ok else None)
+            trend.append(op.spectral_radius if op.success else None)
     slope = jump = None
     if None not in trend:
         slope = (trend[1] - trend[0]) / (ends[1] - ends[0])
@@ -113,7 +113,7 @@ def one_case(speed: float, texture: str, mesh: str, bracket, tolerance: float,
     lead = complex(mult[np.argmax(np.abs(mult))]) if mult.size else None
     out.update(
         threshold=hi, bracket=[lo, hi], amplitude=solved[hi].amplitudes["orbit_max"],
-        type=solved[lo].critical_type, rho_below=ok[lo], rho_above=ok[hi],
+        type=solved[lo].bifurcation, rho_below=ok[lo], rho_above=ok[hi],
         rho_trend=trend, trend_ends=list(ends), slope=slope, jump=jump,
         multiplier_deg=None if lead is None else math.degrees(abs(np.angle(lead))),
         warm=solved[hi].harmonics[:, system.nl_dofs].tolist(),

@@ -51,14 +51,14 @@ def run_case(texture: str, mesh: str | None) -> dict:
     t0 = time.perf_counter()
     result, solved = threshold_search(job)
     out = {"grid": list(cfg.bearings[0].grid), "seconds": time.perf_counter() - t0,
-           "points": len(solved), "converged": bool(result.converged)}
-    if not result.converged:
+           "points": len(solved), "converged": bool(result.success)}
+    if not result.success:
         out["reason"] = str(result.reason)
         return out
     lo, hi = result.bracket
     op = solved[hi]
     out.update(threshold_g_mm=hi * 1e6, low_g_mm=lo * 1e6, amplitude=op.amplitudes["orbit_max"],
-               type=solved[lo].critical_type, radius_low=solved[lo].spectral_radius,
+               type=solved[lo].bifurcation, radius_low=solved[lo].spectral_radius,
                radius_high=op.spectral_radius)
     return out
 

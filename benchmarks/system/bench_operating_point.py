@@ -80,7 +80,7 @@ def measure(n_theta: int, n_zeta: int, repeats: int) -> dict:
             return solve_operating_point(system, SPEED, UNBALANCE)
 
     a, b = new(), today()
-    assert a.ok and b.ok and a.stable
+    assert a.success and b.success and a.stable
     scale = np.abs(b.harmonics).max()
     assert np.abs(a.harmonics - b.harmonics).max() <= 1e-9 * scale
     assert abs(a.spectral_radius - b.spectral_radius) <= 1e-9
@@ -104,7 +104,7 @@ def measure(n_theta: int, n_zeta: int, repeats: int) -> dict:
         ratio_wall=med(x / y for x, y in zip(wall["new"], wall["today"], strict=True)),
         film_solves=a.n_film_solves,
         solves=linear_solves(new),
-        iterations=a.iterations,
+        iterations=a.nit,
         spectral_radius=a.spectral_radius,
     )
 

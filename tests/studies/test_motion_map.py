@@ -67,7 +67,7 @@ def test_motion_map_end_to_end_with_resume(tmp_path):
         assert r.scalars["whirl_ratio"] == 0.0 if op.stable else r.scalars["whirl_ratio"] > 0
         if op.stable:
             assert r.strings["motion"] == "periodic"
-            np.testing.assert_allclose(r.scalars["orbit_max"], op.amplitudes["orbit_max"],
+            np.testing.assert_allclose(r.scalars["orbit_max"], op.amplitudes.orbit_max,
                                        rtol=0.02)
         else:
             assert r.strings["motion"] != "periodic"

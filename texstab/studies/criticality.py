@@ -282,8 +282,8 @@ def _flip_evidence(job: BoundaryJob, p_star: float, side: float, delta: float):
     model = _UnbalanceOrbit(job.config, job.speed)
     op = solve_operating_point(model.system, job.speed, p_star, initial=job.warm,
                                stability=False)
-    if not op.ok:
-        raise RuntimeError(f"no orbit at the flip {p_star:.6g} kg m: {op.failure}")
+    if not op.success:
+        raise RuntimeError(f"no orbit at the flip {p_star:.6g} kg m: {op.message}")
     mus = np.array([job.multipliers_unstable, job.multipliers_stable])
     order = np.argsort([job.p_unstable, job.p_stable])
     bracket = _Bracket(p=np.array([job.p_unstable, job.p_stable])[order], multipliers=mus[order],

@@ -199,10 +199,10 @@ class RotorSection:
         if p not in self._orbits:
             speed, unbalance = self.point(p)
             op = solve_operating_point(self.system, speed, unbalance, initial=self.warm)
-            if not op.ok and self.warm is not None:
+            if not op.success and self.warm is not None:
                 op = solve_operating_point(self.system, speed, unbalance)
-            if not op.ok:
-                raise RuntimeError(f"no orbit at parameter {p:.6g}: {op.failure}")
+            if not op.success:
+                raise RuntimeError(f"no orbit at parameter {p:.6g}: {op.message}")
             self._orbits[p] = op
         return self._orbits[p]
 
@@ -271,8 +271,8 @@ class RotorSection:
                 state0=(z[:nd], z[nd:]),
             )
             self.revolutions += 1
-            if not sim.ok:
-                raise WallContact(p, sim.failure)
+            if not sim.success:
+                raise WallContact(p, sim.message)
             assert sim.final_state is not None
             out.append(np.concatenate(sim.final_state))
         return np.array(out)

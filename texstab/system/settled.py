@@ -120,11 +120,11 @@ def settled_motion(
     section = sim.poincare.reshape(sim.poincare.shape[0], -1)[-keep - 1 :] / clear
     measured = min(keep, max(n_rev, 1))
     ecc, h, orbit, whirl = _measures(system, sim, measured)
-    if not sim.ok:
-        if "film contact" not in sim.failure:  # Newton failed: not a motion, a failure
-            raise RuntimeError(f"the integration stopped: {sim.failure}")
+    if not sim.success:
+        if "film contact" not in sim.message:  # Newton failed: not a motion, a failure
+            raise RuntimeError(f"the integration stopped: {sim.message}")
         return SettledMotion("contact", 0, start, ecc, h, orbit, whirl, section, None,
-                             sim.failure, n_rev, time.perf_counter() - t0)
+                             sim.message, n_rev, time.perf_counter() - t0)
     verdict = classify_section(section, tol)
     return SettledMotion(verdict.kind, verdict.period, start, ecc, h, orbit, whirl, section,
                          verdict, "", n_rev, time.perf_counter() - t0)
