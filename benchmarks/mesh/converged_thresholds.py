@@ -89,7 +89,7 @@ def one_case(speed: float, texture: str, mesh: str, bracket, tolerance: float,
     if overrides:
         out["overrides"] = list(overrides)
     if not result.success:
-        out.update(failure=str(result.reason), wall_s=time.perf_counter() - t0)
+        out.update(failure=str(result.message), wall_s=time.perf_counter() - t0)
         return out
     lo, hi = result.bracket
     system = RotorBearingSystem.from_config(cfg)

@@ -53,7 +53,7 @@ def run_case(texture: str, mesh: str | None) -> dict:
     out = {"grid": list(cfg.bearings[0].grid), "seconds": time.perf_counter() - t0,
            "points": len(solved), "converged": bool(result.success)}
     if not result.success:
-        out["reason"] = str(result.reason)
+        out["reason"] = str(result.message)
         return out
     lo, hi = result.bracket
     op = solved[hi]

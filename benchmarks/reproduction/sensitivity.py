@@ -30,8 +30,8 @@ def threshold(path=None, overrides=(), **solver):
     job = ThresholdJob(config=cfg, speed=SPEED, bracket=(0.3e-6, 1.5e-6), tolerance=2e-3,
                        method="dichotomy")
     result, solved = threshold_search(job)
-    if not result.converged:
-        return f"failed: {result.reason}"
+    if not result.success:
+        return f"failed: {result.message}"
     lo, hi = result.bracket
     op = solved[hi]
     return (f"{hi * 1e6:.4f} g mm, amplitude {op.amplitudes['orbit_max']:.4f}, "

@@ -59,7 +59,7 @@ def compare(system, unbalance: float, revolutions: int) -> dict[str, float]:
     t0 = time.perf_counter()
     sim = simulate(system, SPEED, unbalance, revolutions=revolutions, steps_per_revolution=STEPS)
     t_sim_total = time.perf_counter() - t0
-    assert not sim.failure, sim.failure
+    assert not sim.message, sim.message
     n = sim.settled_after([op.amplitudes["orbit_A"]], 5e-3)
     if n is None:
         raise RuntimeError(f"not settled within {revolutions} revolutions")

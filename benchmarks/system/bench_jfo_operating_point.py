@@ -42,7 +42,7 @@ def main() -> None:
             t = time.perf_counter()
             op = solve_operating_point(s, SPEED, UNBALANCE)
             times[m].append(time.perf_counter() - t)
-            assert op.ok, op.failure
+            assert op.success, op.message
             t = time.perf_counter()
             solve_operating_point(s, SPEED, UNBALANCE, stability=False)
             hbm_only[m].append(time.perf_counter() - t)

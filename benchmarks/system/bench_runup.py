@@ -69,10 +69,10 @@ def main() -> None:
         sim = run.simulation
         per_step = wall / (sim.t.size - 1)
         rows.append((duration, ramp.rate, sim.angles[-1] / (2 * np.pi), sim.t.size - 1, wall,
-                     per_step / t_base, run.whirl_speed, sim.failure))
+                     per_step / t_base, run.whirl_speed, sim.message))
         print(f"ramp {duration:g} s ({ramp.rate:.0f} rad/s^2): {rows[-1][2]:.0f} revolutions, "
               f"{rows[-1][3]} steps, {wall:.1f} s ({per_step / t_base:.2f} x baseline per "
-              f"step), whirl dies out at {run.whirl_speed} rad/s {sim.failure}", flush=True)
+              f"step), whirl dies out at {run.whirl_speed} rad/s {sim.message}", flush=True)
     seg = SpeedRamp(1500.0, 1600.0, 0.1)
     fine = run_up(system, seg, UNBALANCE, 2 * STEPS, state0=settle.final_state)
     coarse = run_up(system, seg, UNBALANCE, STEPS, state0=settle.final_state)

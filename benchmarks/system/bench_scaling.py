@@ -34,7 +34,7 @@ def timed(cfg, **solver) -> float:
     settings = dataclasses.replace(cfg.solver, **solver)
     t, op = median_time(lambda: solve_operating_point(system, SPEED, UNBALANCE, settings),
                         repeats=3)
-    assert op.ok, op.failure
+    assert op.success, op.message
     return t
 
 

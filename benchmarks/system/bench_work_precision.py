@@ -66,7 +66,7 @@ def main() -> None:
         err = max(
             abs(op.amplitudes[f"orbit_{n}"] / r - 1) for n, r in zip(names, targets, strict=True)
         )
-        hbm_rows.append((f"Nh {nh}, Nt {nt}, tol {tol:.0e}", t, err, op.iterations))
+        hbm_rows.append((f"Nh {nh}, Nt {nt}, tol {tol:.0e}", t, err, op.nit))
 
     sim_rows = []
     for steps, tol in itertools.product([16, 24, 32], [1e-10, 1e-6]):
