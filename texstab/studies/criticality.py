@@ -241,17 +241,14 @@ class _UnbalanceOrbit:
         )
 
     def stability(self, subharmonic: int = 1):
-        from texstab.system.operating_point import floquet_system, orbit_floquet
+        from texstab.system.operating_point import orbit_stability
 
-        system, speed, s = self.system, self.speed, self.settings
-        model, dofs = floquet_system(system, system.linear(speed), s.floquet_modes)
+        s = self.settings
         nh = subharmonic * s.harmonics
 
         def stability(x: np.ndarray, p: float):
-            res = orbit_floquet(model, self.forces, dofs, x.reshape(2 * nh + 1, -1),
-                                speed / subharmonic,
-                                subharmonic * (s.floquet_samples or s.samples),
-                                s.stability_tolerance)
+            res = orbit_stability(self.system, self.speed, x.reshape(2 * nh + 1, -1), s,
+                                  subharmonic=subharmonic, forces=self.forces)
             return res.multipliers, res.spectral_radius, res.stable, res.bifurcation
 
         return stability

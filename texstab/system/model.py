@@ -12,12 +12,13 @@ node.  This module only assembles; :mod:`texstab.system.operating_point` and
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from texstab.config import Config, ConfigError
 from texstab.film.bearing import FilmBearing
+from texstab.hbm.reduction import craig_bampton
 from texstab.hbm.system import Excitation, LinearSystem
 from texstab.rotor.assembly import RotorModel
 from texstab.rotor.forcing import unbalance_force
@@ -76,6 +77,7 @@ class RotorBearingSystem:
     films: tuple[FilmBearing, ...]
     bearing_nodes: tuple[int, ...]
     nl_dofs: np.ndarray
+    _floquet_models: dict = field(default_factory=dict, init=False, repr=False)
 
     @classmethod
     def from_config(cls, cfg: Config) -> RotorBearingSystem:
@@ -100,6 +102,25 @@ class RotorBearingSystem:
         return LinearSystem(
             M=self.rotor.M, C=self.rotor.damping(speed), K=self.rotor.stiffness(speed)
         )
+
+    def floquet_model(self, speed: float, modes: int | None) -> tuple[LinearSystem, np.ndarray]:
+        """The Floquet model at ``speed`` (rad/s) and where the bearing DOFs sit in it:
+        the full linear system (``modes`` None) or its Craig-Bampton reduction with
+        ``modes`` fixed-interface modes, built once per speed and kept (a threshold
+        search or a branch asks for it at every point)."""
+        key = (float(speed), modes)
+        if key not in self._floquet_models:
+            if len(self._floquet_models) > 16:
+                self._floquet_models.clear()
+            linear = self.linear(speed)
+            if modes is None:
+                model = (linear, self.nl_dofs)
+            else:
+                n_interior = self.rotor.n_dof - self.nl_dofs.size
+                cb = craig_bampton(linear, self.nl_dofs, min(modes, n_interior))
+                model = (cb.system, np.arange(self.nl_dofs.size))
+            self._floquet_models[key] = model
+        return self._floquet_models[key]
 
     @property
     def cavitation(self) -> tuple[str, ...]:

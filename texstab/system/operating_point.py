@@ -24,7 +24,6 @@ from texstab.hbm.floquet import FloquetResult, floquet_hbm
 from texstab.hbm.fourier import sample_phases, synthesis_matrix
 from texstab.hbm.memory import floquet_memory
 from texstab.hbm.nonlinear import ForceEvaluationError
-from texstab.hbm.reduction import craig_bampton
 from texstab.hbm.solver import HBMResult, solve_hbm
 from texstab.hbm.system import LinearSystem
 from texstab.system.model import RotorBearingSystem
@@ -259,17 +258,6 @@ def orbit_amplitudes(
     )
 
 
-def floquet_system(
-    system: RotorBearingSystem, linear: LinearSystem, modes: int | None
-) -> tuple[LinearSystem, np.ndarray]:
-    """The model used for Floquet multipliers and where the bearing DOFs sit in it."""
-    if modes is None:
-        return linear, system.nl_dofs
-    n_interior = system.rotor.n_dof - system.nl_dofs.size
-    cb = craig_bampton(linear, system.nl_dofs, min(modes, n_interior))
-    return cb.system, np.arange(system.nl_dofs.size)
-
-
 #: Multipliers computed for an orbit on films with memory (JFO): ``None`` forms the
 #: hybrid monodromy on the ruptured support and gives all of them (a few hundred at
 #: 48 x 12); an integer ``k`` would give only the ``k`` dominant ones by Arnoldi on the
@@ -315,22 +303,21 @@ def orbit_stability(
     subharmonic: int = 1,
     samples: int | None = None,
     forces: object | None = None,
-    linear: LinearSystem | None = None,
 ) -> FloquetResult:
     """Floquet multipliers of the orbit ``harmonics_nl`` (2Nh+1, 4 nb) on the bearing DOFs.
 
     The model and samples of ``settings`` (``floquet_modes`` Craig-Bampton modes,
     ``stability_tolerance``; ``samples`` exponentials over the base period, default
     ``subharmonic * (floquet_samples or samples)``: the same time step as the
-    synchronous orbit), at base frequency ``speed / subharmonic``; ``forces`` and
-    ``linear`` (the films and the linear system at ``speed``) are built when not given.
+    synchronous orbit), at base frequency ``speed / subharmonic``; ``forces`` (the films
+    at ``speed``) are built when not given; the Floquet model is the system's, kept per
+    speed (:meth:`RotorBearingSystem.floquet_model`).
     ``wall_s`` is measured. Raises what the Floquet analysis raises
     (``ForceEvaluationError``, ``LinAlgError`` on overflow).
     """
     t0 = time.perf_counter()
-    linear = system.linear(speed) if linear is None else linear
     forces = system.forces(speed) if forces is None else forces
-    model, dofs = floquet_system(system, linear, settings.floquet_modes)
+    model, dofs = system.floquet_model(speed, settings.floquet_modes)
     if samples is None:
         samples = subharmonic * (settings.floquet_samples or settings.samples)
     fl = orbit_floquet(
@@ -416,7 +403,6 @@ def solve_operating_point(
                 subharmonic=subharmonic,
                 samples=settings.floquet_samples or settings.samples,
                 forces=forces,
-                linear=linear,
             )
         except (ForceEvaluationError, np.linalg.LinAlgError) as err:  # LinAlgError: overflow
             why = f"Floquet analysis failed: {err}"
