@@ -19,13 +19,26 @@ balance started from rest, is replaced there by rotated starts, see
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 
 import numpy as np
 
 from texstab.film.bearing import FilmBearing
 from texstab.film.errors import FilmContactError, FilmConvergenceError
 from texstab.hbm.nonlinear import ForceEvaluationError
+
+
+@contextmanager
+def film_errors(bearing: str, film: str) -> Iterator[None]:
+    """Film failures as a :class:`ForceEvaluationError` naming the ``bearing``: contact
+    as it is, non-convergence of the ``film`` solve (e.g. "film LCP") said so."""
+    try:
+        yield
+    except FilmContactError as err:
+        raise ForceEvaluationError(f"bearing {bearing}: {err}") from err
+    except FilmConvergenceError as err:
+        raise ForceEvaluationError(f"bearing {bearing}: {film} did not converge: {err}") from err
 
 
 class BearingForces:
@@ -70,14 +83,8 @@ class BearingForces:
             sl = slice(4 * i, 4 * i + 4)
             cache = self._active[i]
             warm = cache if cache is not None and cache.shape[0] == nt else None
-            try:
+            with film_errors(self.names[i], "film LCP"):
                 r = bearing.batch_full(x[:, sl], v[:, sl], self.speed, warm)
-            except FilmContactError as err:
-                raise ForceEvaluationError(f"bearing {self.names[i]}: {err}") from err
-            except FilmConvergenceError as err:
-                raise ForceEvaluationError(
-                    f"bearing {self.names[i]}: film LCP did not converge: {err}"
-                ) from err
             self.n_film_solves += int(np.count_nonzero(r.iterations))
             self._active[i] = r.active
             f[:, sl] = r.force

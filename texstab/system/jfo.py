@@ -29,13 +29,12 @@ import numpy as np
 
 from texstab.film.bearing import FilmBearing
 from texstab.film.characteristics import striated_fill_fraction
-from texstab.film.errors import FilmContactError, FilmConvergenceError
+from texstab.film.errors import FilmConvergenceError
 from texstab.film.periodic import CAVITATION_MODELS, PeriodicFilm, periodic_film
 from texstab.film.reynolds import node_film
 from texstab.film.transient import SCHEMES, journal_state, step, tangent
 from texstab.hbm.memory import PeriodicEvaluation
-from texstab.hbm.nonlinear import ForceEvaluationError
-from texstab.system.forces import _same
+from texstab.system.forces import _same, film_errors
 
 
 class FilmSteps:
@@ -253,7 +252,7 @@ class MemoryBearingForces:
                 dq, dqd = directions[0][:, sl], directions[1][:, sl]
                 cols = np.flatnonzero(np.any(dq != 0, axis=(0, 1)) | np.any(dqd != 0, axis=(0, 1)))
                 dirs = (dq[:, :, cols], dqd[:, :, cols])
-            try:
+            with film_errors(self.names[i], f"{model} film"):
                 film = periodic_film(
                     bearing,
                     self.speed,
@@ -265,12 +264,6 @@ class MemoryBearingForces:
                     start=self._start.get((i, nt)),
                     directions=dirs,
                 )
-            except FilmContactError as err:
-                raise ForceEvaluationError(f"bearing {self.names[i]}: {err}") from err
-            except FilmConvergenceError as err:
-                raise ForceEvaluationError(
-                    f"bearing {self.names[i]}: {model} film did not converge: {err}"
-                ) from err
             if model == "jfo":
                 self._start[(i, nt)] = film  # state and partitions start the next call
             self.n_film_solves += nt * max(film.periods, 1)
