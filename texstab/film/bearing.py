@@ -83,6 +83,13 @@ class _Solved(NamedTuple):
     states: FilmStates  # the same solve, one state, band order
 
 
+def lcp_budget(n_theta: int, n_zeta: int) -> int:
+    """Default active-set budget (linear solves) of a cold LCP start on a grid: 50 up to
+    10 000 cells, more on finer grids (a cold start needs 54 at 48 x 512, a
+    deterministic texture)."""
+    return max(50, n_theta * n_zeta // 200)
+
+
 @dataclass(frozen=True, eq=False)
 class FilmBearing:
     """Plain or textured hydrodynamic journal bearing with precomputed operators.
@@ -103,7 +110,8 @@ class FilmBearing:
     n_theta, n_zeta:
         Grid: nodes around the circumference, axial intervals.
     max_iter, tol:
-        Active-set LCP budget (linear solves) and relative complementarity tolerance.
+        Active-set LCP budget (linear solves) and relative complementarity tolerance;
+        ``max_iter`` None: :func:`lcp_budget` of the grid.
     """
 
     radius: float
@@ -115,7 +123,7 @@ class FilmBearing:
     texture: Texture = field(default_factory=Texture)
     n_theta: int = 48
     n_zeta: int = 12
-    max_iter: int = 50
+    max_iter: int | None = None
     tol: float = 1e-10
     mesh: FilmMesh = field(init=False, repr=False)
     operator: FaceOperator = field(init=False, repr=False)
@@ -135,6 +143,8 @@ class FilmBearing:
             )
         object.__setattr__(self, "p_ambient", pa)
         object.__setattr__(self, "p_cavitation", pc)
+        if self.max_iter is None:
+            object.__setattr__(self, "max_iter", lcp_budget(self.n_theta, self.n_zeta))
         if int(self.max_iter) < 1 or not (float(self.tol) > 0.0):
             raise ValueError(
                 f"need max_iter >= 1 and tol > 0, got max_iter={self.max_iter!r}, tol={self.tol!r}"

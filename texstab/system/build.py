@@ -248,7 +248,4 @@ def film_bearing(cfg: Config, index: int) -> FilmBearing:
         texture=film_texture(b.texture),
         n_theta=n_theta,
         n_zeta=n_zeta,
-        # a cold start needs more active-set solves on fine grids (54 at 48 x 512, a
-        # deterministic texture); unchanged (50) up to 10 000 cells
-        max_iter=max(50, n_theta * n_zeta // 200),
     )
