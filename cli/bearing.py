@@ -19,7 +19,15 @@ from texstab.plots.bearing import design_chart_figure, pressure_figure
 from texstab.plots.campbell import save
 from texstab.system.build import film_bearing
 
-from .common import Quantity, config_label, console, emit_json, range_option, set_option
+from .common import (
+    Quantity,
+    config_label,
+    console,
+    emit_json,
+    parse_range,
+    range_option,
+    set_option,
+)
 
 COEFFICIENTS = ("Kxx", "Kxy", "Kyx", "Kyy", "Cxx", "Cxy", "Cyx", "Cyy")
 
@@ -62,15 +70,9 @@ attitude_deg, load_N, kxx_N_m ... kyy_N_m, cxx_N_s_m ... cyy_N_s_m
 """
 
 
-def parse_range(text: str, option: str, lo: float, hi: float) -> np.ndarray:
+def _open_range(text: str, option: str, lo: float, hi: float) -> np.ndarray:
     """``"A:B:N"`` -> N values from A to B, all in the open interval (lo, hi)."""
-    try:
-        a, b, n = text.split(":")
-        values = np.linspace(float(a), float(b), int(n))
-        if int(n) < 1 or not np.isfinite(values).all():
-            raise ValueError
-    except ValueError:
-        raise click.BadParameter(f"{text!r}: write START:STOP:COUNT", param_hint=option) from None
+    values = parse_range(text, option)
     if not ((values > lo) & (values < hi)).all():
         raise click.BadParameter(
             f"{text!r}: every value must lie in ({lo:g}, {hi:g})", param_hint=option
@@ -313,7 +315,7 @@ def bearing(
     if sweep is not None:
         _sweep(
             film,
-            parse_range(sweep, "--sweep-eccentricity", 0.0, 1.0),
+            _open_range(sweep, "--sweep-eccentricity", 0.0, 1.0),
             omega,
             model,
             head,
@@ -360,7 +362,7 @@ def _speed_table(config, overrides, name, texture, speeds, load, eccentricity, o
             raise click.BadParameter(f"not with {what}", param_hint="--speeds")
     if as_json and as_csv:
         raise click.UsageError("give one of --json and --csv")
-    values = parse_range(speeds, "--speeds", 0.0, np.inf)
+    values = _open_range(speeds, "--speeds", 0.0, np.inf)
     if load is not None and not load > 0:
         raise click.BadParameter("must be positive", param_hint="--load")
     if eccentricity is not None and not 0.0 < eccentricity < 1.0:

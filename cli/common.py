@@ -40,6 +40,25 @@ def range_option(name: str, help: str, dest: str | None = None) -> Callable[...,
     return click.option(name, *((dest,) if dest else ()), metavar="A:B:N", help=help)
 
 
+def parse_range(text: str, option: str, min_count: int = 1) -> np.ndarray:
+    """``"A:B:N"`` -> ``N`` finite values from ``A`` to ``B`` (``N >= min_count``; with
+    ``min_count >= 2`` also ``A < B``); anything else is refused naming ``option``.
+    The command checks the interval its option may take."""
+    try:
+        a, b, n = text.split(":")
+        values = np.linspace(float(a), float(b), int(n))
+        if int(n) < min_count or not np.isfinite(values).all():
+            raise ValueError
+        if min_count >= 2 and not float(a) < float(b):
+            raise ValueError
+    except ValueError:
+        rule = f"COUNT >= {min_count}" + (" and START < STOP" if min_count >= 2 else "")
+        raise click.BadParameter(
+            f"{text!r}: write START:STOP:COUNT ({rule})", param_hint=option
+        ) from None
+    return values
+
+
 def config_options(func: Callable[..., Any]) -> Callable[..., Any]:
     """Add ``[CONFIG]`` and repeatable ``--set PATH=VALUE``; pass a loaded ``cfg``."""
 

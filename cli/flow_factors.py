@@ -19,7 +19,7 @@ from texstab.plots.bearing import flow_factor_figure
 from texstab.plots.campbell import save
 from texstab.system.build import cell_texture_params, texture_cache_dir
 
-from .common import console, emit_json, range_option
+from .common import console, emit_json, parse_range, range_option
 
 OPTION_OF_KEY = {
     "amplitude": "--amplitude",
@@ -62,16 +62,7 @@ def _h_range(text: str | None, lo: float, hi: float) -> np.ndarray | None:
     """``--h-range`` as plain films inside the table ``[lo, hi]``; ``None``: the default."""
     if text is None:
         return None
-    try:
-        a, b, n = text.split(":")
-        h = np.linspace(float(a), float(b), int(n))
-        if int(n) < 2 or not np.isfinite(h).all() or float(a) >= float(b):
-            raise ValueError
-    except ValueError:
-        raise click.BadParameter(
-            f"{text!r}: write START:STOP:COUNT with START < STOP, COUNT >= 2",
-            param_hint="--h-range",
-        ) from None
+    h = parse_range(text, "--h-range", min_count=2)
     if h[0] < lo - 1e-12 or h[-1] > hi + 1e-12:
         raise click.BadParameter(
             f"{text!r}: the table covers h0/C from {lo:.4g} (contact + margin) to {hi:.4g}",

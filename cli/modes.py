@@ -10,23 +10,21 @@ from texstab.config import Config
 from texstab.plots.campbell import campbell_figure, save
 from texstab.system.linear import SUPPORTS, campbell
 
-from .common import config_label, config_options, console, emit_json
+from .common import config_label, config_options, console, emit_json, parse_range
 
 
 def parse_speeds(text: str) -> np.ndarray:
     """``"A:B:N"`` (N evenly spaced from A to B) or ``"a,b,c"``, in rad/s, finite and >= 0."""
-    try:
-        if ":" in text:
-            a, b, n = text.split(":")
-            if int(n) < 1:
-                raise ValueError
-            speeds = np.linspace(float(a), float(b), int(n))
-        else:
+    if ":" in text:
+        speeds = parse_range(text, "--speeds")
+    else:
+        try:
             speeds = np.array([float(v) for v in text.split(",")])
-    except ValueError:
-        raise click.BadParameter(
-            f"{text!r}: write START:STOP:COUNT or a comma list, in rad/s", param_hint="--speeds"
-        ) from None
+        except ValueError:
+            raise click.BadParameter(
+                f"{text!r}: write START:STOP:COUNT or a comma list, in rad/s",
+                param_hint="--speeds",
+            ) from None
     if not np.all(np.isfinite(speeds)) or np.any(speeds < 0.0):
         raise click.BadParameter(
             f"{text!r}: speeds must be finite and >= 0 rad/s", param_hint="--speeds"
