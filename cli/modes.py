@@ -90,9 +90,14 @@ def modes(
         raise click.BadParameter(
             "--support springs needs --bearing-stiffness N_PER_M", param_hint="--bearing-stiffness"
         )
+    values = parse_speeds(speeds or ("100:3000:30" if support == "film" else "0:3000:13"))
+    if np.any(np.diff(values) <= 0.0):
+        raise click.BadParameter(
+            f"{speeds!r}: a Campbell diagram needs strictly increasing speeds",
+            param_hint="--speeds",
+        )
     try:
-        default = "100:3000:30" if support == "film" else "0:3000:13"
-        data = campbell(cfg, parse_speeds(speeds or default), support, bearing_stiffness, n_modes)
+        data = campbell(cfg, values, support, bearing_stiffness, n_modes)
     except ValueError as err:
         raise click.UsageError(str(err)) from None
     if plot:

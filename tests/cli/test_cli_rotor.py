@@ -46,6 +46,8 @@ def test_check_with_override_and_file(run):
         (("check", "--set", "bearings[0].clearance=-3um"), "must be positive"),
         (("check", "no-such-file.yaml"), "cannot read configuration file"),
         (("modes", "--set", "speed=3 m/s"), "not an angular speed"),
+        (("modes", "--speeds", "3000:0:4"), "strictly increasing speeds"),
+        (("modes", "--speeds", "0:3000:0"), "write START:STOP:COUNT"),
     ],
 )
 def test_errors_are_clean(run, args, fragment):
