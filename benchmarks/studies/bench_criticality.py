@@ -19,6 +19,7 @@ from texstab.process import configure_process
 configure_process()  # first, as the command does: one BLAS thread, heap thresholds
 
 import argparse
+import os
 import shutil
 import tempfile
 import time
@@ -46,16 +47,32 @@ def main() -> None:
             t0 = time.perf_counter()
             run_study(load_config(yaml), yaml.read_text(), path, workers=2, quiet=True)
             study_s = time.perf_counter() - t0
+        load = os.getloadavg()[0]
         t0 = time.perf_counter()
         results = run_criticality(path, workers=2)
         crit_s = time.perf_counter() - t0
+        load = (load + os.getloadavg()[0]) / 2
         if args.keep:
             shutil.copy(path, args.keep)
     print("| boundary | kind | verdict | evidence | revolutions | wall [s] |")
     print("|---|---|---|---|---|---|")
     for key, r in sorted(results.items()):
         s, sc = r.strings, r.scalars
-        if s.get("kind") == "flip":
+        if "fit_coefficient" in sc or "integration_fit_coefficient" in sc:
+            pre = "" if "fit_coefficient" in sc else "integration_"
+            ev = (f"fit ({s.get(pre + 'integration_method', '')}): |mu| "
+                  f"{sc.get(pre + 'fit_multiplier_modulus', 0):.4f} (Floquet "
+                  f"{sc.get(pre + 'modulus_1', 0):.4f}) at "
+                  f"{sc.get(pre + 'fit_multiplier_angle_deg', 0):.1f} deg, coefficient "
+                  f"{sc.get(pre + 'fit_coefficient', 0):.3g}, radius predicted "
+                  f"{sc.get(pre + 'fit_radius_predicted', float('nan')):.4f} / final "
+                  f"{sc.get(pre + 'fit_radius', float('nan')):.4f} / settled "
+                  f"{sc.get(pre + 'fit_radius_settled', float('nan')):.4f} C")
+            if s.get(pre + "integration_method") == "settled runs":
+                ev += (f"; settled runs r {sc.get(pre + 'distance_1', 0):.4f}/"
+                       f"{sc.get(pre + 'distance_2', 0):.4f} C, ratio "
+                       f"{sc.get(pre + 'ratio', 0):.2f}")
+        elif s.get("kind") == "flip":
             ev = (f"doubled branch towards {sc.get('doubled_direction', 0):+.0f}, unstable side "
                   f"{sc.get('flip_unstable_side', 0):+.0f}, stable "
                   f"{s.get('doubled_stable_at_departure', '')}")
@@ -66,7 +83,8 @@ def main() -> None:
         print(f"| {key} | {s.get('kind', '')} | {s.get('criticality', '')} {s.get('reason', '')}"
               f" | {ev} | {sc.get('revolutions', sc.get('integration_revolutions', 0)):.0f} |"
               f" {sc.get('wall_s', 0):.1f} |")
-    print(f"\ncriticality of {len(results)} boundaries on 2 workers: {crit_s:.1f} s")
+    print(f"\ncriticality of {len(results)} boundaries on 2 workers: {crit_s:.1f} s "
+          f"(load average {load:.1f})")
     if study_s is not None:
         print(f"Fig. 5 study on 2 workers: {study_s:.1f} s; ratio {crit_s / study_s:.2f} "
               "(target <= 5)")

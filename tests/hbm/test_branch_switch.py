@@ -240,3 +240,45 @@ def test_flip_criticality_and_hysteresis_match_brute_force_sweeps(primary, doubl
     assert flips and 1.72 < flips[0] < 1.74  # period 4 below: the sweep's spread jumps
     assert spread[ws_down < 1.725].min() > 0.1 and spread[ws_down > 1.735].max() < 0.01
     record_validation(err)
+
+
+@pytest.mark.parametrize(("w", "expected"), [(1.905, "subcritical"), (2.06, "supercritical")])
+def test_flip_criticality_from_the_fitted_normal_form_of_a_transient(w, expected):
+    """Just inside the tongue (unstable side) of the lower (subcritical) and upper
+    (supercritical) flip, the cubic map fitted to a transient of the shooting-free
+    ``solve_ivp`` flow, in the coordinate of the critical eigenvector (left
+    eigenvector of the shooting monodromy), gives the verdict of the brute-force
+    sweeps of :func:`test_flip_criticality_and_hysteresis_match_brute_force_sweeps`;
+    at the supercritical one the check run settles on the period-2 orbit whose split
+    the shooting of the 2T orbit gives."""
+    from texstab.hbm.criticality import transient_criticality
+
+    z_star, mus, phi = shoot([FORCE / (1 - w**2), 0.0], w, 1)
+    evals, right = np.linalg.eig(phi)
+    i = int(np.argmin(evals.real))
+    lvals, left = np.linalg.eig(phi.T)
+    q = right[:, i].real
+    p = left[:, int(np.argmin(np.abs(lvals - evals[i])))].real
+    p = p / (p @ q)
+
+    def trajectory(z0, n):
+        pts = [np.asarray(z0, float)]
+        for _ in range(n):
+            pts.append(flow(pts[-1], w, 1, variational=False)[0])
+        pts = np.array(pts)
+        return ((pts - z_star) @ p)[:, None], pts[-1]
+
+    res = transient_criticality(trajectory, z_star, 0.02 * q / np.abs(q).max(), "flip")
+    print(w, res.criticality, res.fit.coefficient, res.fit.multiplier, evals[i], res.predicted,
+          res.settled, res.note)
+    assert res.criticality == expected
+    # the stable multiplier (-0.91) decays slowly: the transient is not yet on the centre
+    # manifold everywhere, the fitted multiplier is within 0.3 % (0.01 % at 1.905)
+    assert res.fit.multiplier.real == pytest.approx(evals[i].real, abs=5e-3)
+    if expected == "supercritical":  # the period-2 orbit by shooting 2T
+        z2, _, _ = shoot(z_star + res.settled * q, w, 2)
+        pair = np.array([z2, flow(z2, w, 1, variational=False)[0]])
+        split = float(np.mean(np.abs((pair - z_star) @ p)))  # the two points' mean offset
+        print("period-2 points", (pair - z_star) @ p)
+        assert res.settled == pytest.approx(split, rel=0.1)
+        record_validation(abs(res.settled / split - 1))

@@ -120,3 +120,145 @@ def test_forced_oscillators_supercritical_and_subcritical():
     # the distant attractor is the self-excited cycle of amplitude ~6 (energy balance
     # 0.1 - A^2/4 + 0.05 A^4/8 = 0: A = 6.29), far from the forced orbit (~0.5)
     assert np.all(sub.distances > 4.0) and not sub.hysteresis_bounded
+
+
+# ---------------------------------------------------------------------------------------
+# The normal form fitted to a transient (fit_section_map, transient_criticality)
+# ---------------------------------------------------------------------------------------
+
+
+def ns_map(eps, a, b=0.0, g20=0.0, g11=0.0, g02=0.0, theta=THETA):
+    """``z -> mu z + g20/2 z^2 + g11 z zb + g02/2 zb^2 + e^{i theta} (a |z|^2 + b |z|^4) z``
+    with ``mu = (1 + eps) e^{i theta}``, on (x, y) points."""
+    mu = (1 + eps) * np.exp(1j * theta)
+
+    def step(z):
+        zb, r2 = z.conjugate(), abs(z) ** 2
+        return (mu * z + g20 / 2 * z * z + g11 * z * zb + g02 / 2 * zb * zb
+                + np.exp(1j * theta) * (a * r2 + b * r2 * r2) * z)
+
+    return step
+
+
+def flip_map(eps, a, b):
+    return lambda x: -(1 + eps) * x + a * x * x + b * x**3
+
+
+def iterate(step, z0, n):
+    out = [z0]
+    for _ in range(n):
+        out.append(step(out[-1]))
+    return np.array(out)
+
+
+def as_trajectory(step, complex_state):
+    def trajectory(z0, n):
+        z = complex(*z0) if complex_state else float(z0[0])
+        pts = iterate(step, z, n)
+        coords = np.stack([pts.real, pts.imag], 1) if complex_state else pts[:, None].real
+        return coords, coords[-1]
+
+    return trajectory
+
+
+def test_fitted_normal_form_of_a_neimark_sacker_map_in_closed_form():
+    """The first Lyapunov coefficient of z -> e^{i t} z (1 + eps + a |z|^2) is ``a`` and
+    its circle ``sqrt(eps / -a)``; with quadratic terms the multilinear formula of the
+    fit against Kuznetsov's complex closed form (his eq. for ``c1`` in ``g20, g11, g02,
+    g21``: a different expression of the same coefficient)."""
+    from texstab.hbm.criticality import fit_section_map
+
+    pts = [iterate(ns_map(0.01, -1.0), 0.01 + 0j, 30), iterate(ns_map(0.01, -1.0), 0.2 + 0j, 10)]
+    fit = fit_section_map([np.stack([p.real, p.imag], 1) for p in pts], "neimark-sacker")
+    assert fit.coefficient == pytest.approx(-1.0, rel=1e-9)
+    assert fit.radius == pytest.approx(0.1, rel=1e-9) and abs(fit.multiplier) == pytest.approx(1.01)
+    g20, g11, g02, a = 0.3 + 0.2j, -0.4 + 0.1j, 0.25 - 0.3j, -1.0
+    mu = np.exp(1j * THETA)
+    g21 = 2 * mu * a
+    c1 = (g20 * g11 * (mu.conjugate() - 3 + 2 * mu) / (2 * (mu**2 - mu) * (mu.conjugate() - 1))
+          + abs(g11) ** 2 / (1 - mu.conjugate()) + abs(g02) ** 2 / (2 * (mu**2 - mu.conjugate()))
+          + g21 / 2)
+    exact = (c1 * np.exp(-1j * THETA)).real
+    step = ns_map(0.0, a, 0.0, g20, g11, g02)
+    pts = [iterate(step, z0, 40) for z0 in (0.05 + 0j, 0.1 + 0j)]
+    fit = fit_section_map([np.stack([p.real, p.imag], 1) for p in pts], "neimark-sacker")
+    print("closed form", exact, "fit", fit.coefficient)
+    assert fit.coefficient == pytest.approx(exact, rel=1e-8)  # exact polynomial: round-off
+    record_validation(abs(fit.coefficient / exact - 1))
+
+
+@pytest.mark.parametrize(("a", "b"), [(0.5, -0.1), (0.2, -0.1), (0.0, 1.0), (0.0, -1.0)])
+def test_fitted_flip_coefficient_is_the_second_iterate(a, b):
+    """f(x) = -(1 + eps) x + a x^2 + b x^3: f(f(x)) = (1 + eps)^2 x - 2 (a^2 + b) x^3 + ...:
+    supercritical iff a^2 + b > 0 (the quadratic term can make a softening cubic
+    supercritical), period-2 amplitude ``sqrt(eps / (a^2 + b))`` to leading order."""
+    from texstab.hbm.criticality import fit_section_map
+
+    step = flip_map(0.01, a, b)
+    fit = fit_section_map([iterate(step, 0.01, 40)[:, None], iterate(step, 0.1, 10)[:, None]],
+                          "flip")
+    kappa = a * a + b
+    assert fit.criticality == ("supercritical" if kappa > 0 else "subcritical")
+    assert fit.multiplier.real == pytest.approx(-1.01, rel=1e-3)  # at the shifted fixed point
+    assert -fit.coefficient == pytest.approx(kappa, rel=0.05, abs=0.02 * abs(a))
+
+
+def test_transient_verdicts_on_normal_forms():
+    """Supercritical: the check run settles on the predicted circle / period-2 orbit
+    (closed form ``sqrt(eps / -a)``); subcritical: a positive coefficient."""
+    from texstab.hbm.criticality import transient_criticality
+
+    sup = transient_criticality(as_trajectory(ns_map(0.02, -1.0), True), np.zeros(2),
+                                np.array([0.05, 0.0]), "neimark-sacker")
+    assert sup.criticality == "supercritical"
+    assert sup.settled == pytest.approx(np.sqrt(0.02), rel=0.01)
+    assert sup.fit.radius == pytest.approx(np.sqrt(0.02), rel=1e-6)
+    sub = transient_criticality(as_trajectory(ns_map(0.02, 0.5, -1.0), True), np.zeros(2),
+                                np.array([0.02, 0.0]), "neimark-sacker")
+    assert sub.criticality == "subcritical"  # the quintic term shifts the cubic fit: sign only
+    flip = transient_criticality(as_trajectory(flip_map(0.02, 0.5, -0.1), False), np.zeros(1),
+                                 np.array([0.05]), "flip")
+    assert flip.criticality == "supercritical"
+    assert flip.settled == pytest.approx(np.sqrt(0.02 / 0.15), rel=0.1)
+    flip_sub = transient_criticality(as_trajectory(flip_map(0.02, 0.2, -0.1), False),
+                                     np.zeros(1), np.array([0.05]), "flip")
+    assert flip_sub.criticality == "subcritical"
+
+
+def ivp_trajectory(fixed, poincare, p):
+    z = fixed(p)
+
+    def trajectory(z0, n):
+        pts = poincare(p, z0, n)
+        return pts - z, pts[-1]
+
+    return z, trajectory
+
+
+def test_transient_verdicts_on_the_forced_oscillators():
+    """The forced van der Pol (supercritical Neimark-Sacker, the torus radius growing like
+    ``sqrt(delta)``) and the bistable oscillator (subcritical) of
+    :func:`test_forced_oscillators_supercritical_and_subcritical`, integrated by
+    ``solve_ivp``: the fitted normal form gives the same verdicts as following the
+    motion to the small torus or the distant cycle."""
+    from texstab.hbm.criticality import transient_criticality
+
+    mu = 0.2
+    fixed, pm = forced(-mu, [[-mu]], [[2]], [[1]], lambda x: -mu * (1 - x * x), 0.8)
+    radii = []
+    for delta in (0.005, 0.02):
+        z, traj = ivp_trajectory(fixed, pm, 0.519602 - delta)
+        res = transient_criticality(traj, z, np.array([0.05, 0.0]), "neimark-sacker")
+        print("van der Pol", delta, res.criticality, res.fit.coefficient, res.predicted,
+              res.settled, res.fit.multiplier)
+        assert res.criticality == "supercritical"
+        radii.append(res.settled)
+    assert radii[1] / radii[0] == pytest.approx(2.0, rel=0.05)  # sqrt(4)
+    a, b = 0.1, 0.05
+    fixed, pm = forced(mu * a, [[mu], [-mu * b]], [[2], [4]], [[1], [1]],
+                       lambda x: mu * (a - x * x + b * x**4), 0.9)
+    for delta, kick in ((0.004, 0.05), (0.01, 0.2)):
+        z, traj = ivp_trajectory(fixed, pm, 0.085383 + delta)
+        res = transient_criticality(traj, z, np.array([kick, 0.0]), "neimark-sacker")
+        print("bistable", delta, res.criticality, res.fit.coefficient, res.note)
+        assert res.criticality == "subcritical"

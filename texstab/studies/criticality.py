@@ -371,12 +371,12 @@ def boundary_record(task: Task) -> PointRecord:
     section = RotorSection(system, job.parameter, job.speed, job.unbalance,
                            job.settings.steps_per_revolution, job.warm)
     rc = rotor_ns_criticality(section, p_star, side, delta, job.settings,
-                              hysteresis=job.hysteresis)
+                              hysteresis=job.hysteresis, kind=job.kind)
     pre = "" if job.kind == "neimark-sacker" else "integration_"
     strings |= _integration_strings(rc, pre)
     if job.kind == "neimark-sacker" or branch_verdict == "undetermined":
         strings["criticality"] = rc.criticality
-        strings["method"] = "time integration, Poincare sections" + (
+        strings["method"] = f"time integration, Poincare sections: {rc.method}" + (
             " (period-doubled branch undetermined)" if branch_verdict else "")
     scalars |= _integration_scalars(rc, pre)
     arrays |= {f"{pre}section_{i + 1}": s for i, s in enumerate(rc.sections)}
@@ -385,15 +385,32 @@ def boundary_record(task: Task) -> PointRecord:
 
 
 def _integration_strings(rc: RotorCriticality, pre: str) -> dict[str, str]:
-    out = {pre + "criticality": rc.criticality, pre + "note": rc.note}
+    out = {pre + "criticality": rc.criticality, pre + "note": rc.note,
+           pre + "integration_method": rc.method}
+    if rc.fit is not None:
+        out[pre + "fit_criticality"] = rc.fit.criticality
+        out[pre + "fit_note"] = rc.fit.note
     if rc.result is not None and rc.result.hysteresis is not None:
         out[pre + "hysteresis_bounded"] = str(rc.result.hysteresis_bounded)
     return out
 
 
 def _integration_scalars(rc: RotorCriticality, pre: str) -> dict[str, float]:
-    out = {pre + "modulus_1": float(rc.moduli[0]), pre + "modulus_2": float(rc.moduli[1]),
-           pre + "revolutions": float(rc.revolutions)}
+    out = {f"{pre}modulus_{i + 1}": float(m) for i, m in enumerate(rc.moduli)}
+    out[pre + "revolutions"] = float(rc.revolutions)
+    if rc.fit is not None:
+        f = rc.fit.fit
+        out |= {pre + "fit_coefficient": f.coefficient,
+                pre + "fit_multiplier_modulus": abs(f.multiplier),
+                pre + "fit_multiplier_angle_deg": float(np.degrees(np.angle(f.multiplier))),
+                pre + "fit_residual": f.residual,
+                pre + "fit_revolutions": float(rc.fit.revolutions)}
+        if np.isfinite(rc.fit.predicted):
+            out[pre + "fit_radius_predicted"] = rc.fit.predicted
+        if np.isfinite(f.radius):
+            out[pre + "fit_radius"] = f.radius
+        if np.isfinite(rc.fit.settled):
+            out[pre + "fit_radius_settled"] = rc.fit.settled
     if rc.result is not None:
         res = rc.result
         out |= {pre + "parameter_1": float(res.parameters[0]),

@@ -35,7 +35,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from texstab.hbm.criticality import NSCriticality, ns_criticality
+from texstab.hbm.criticality import (
+    NSCriticality,
+    TransientCriticality,
+    ns_criticality,
+    transient_criticality,
+)
 from texstab.hbm.floquet import floquet_hbm
 from texstab.hbm.fourier import nabla_matrix, synthesis_matrix
 from texstab.hbm.reduction import craig_bampton
@@ -65,6 +70,12 @@ class IntegrationSettings:
             :func:`~texstab.hbm.criticality.ns_criticality` (revolutions).
         hysteresis_steps: steps of ``delta`` into the stable side (subcritical only).
         collapse: the distant motion has collapsed below this fraction of its size.
+        fit: decide first from the normal form fitted to a transient
+            (:func:`~texstab.hbm.criticality.transient_criticality`, one continuous run
+            of ``n_fit`` revolutions kicked by ``fit_kick`` clearances and one check run
+            of ``n_check`` at the predicted radius, its last ``check_keep`` within
+            ``check_tol``); the settled runs above decide only where it does not
+            confirm a supercritical boundary (and measure the hysteresis).
     """
 
     steps_per_revolution: int = 32
@@ -77,6 +88,12 @@ class IntegrationSettings:
     max_periods: int = 400
     hysteresis_steps: int = 6
     collapse: float = 0.1
+    fit: bool = True
+    fit_kick: float = 0.04
+    n_fit: int = 40
+    n_check: int = 30
+    check_keep: int = 10
+    check_tol: float = 0.2
 
 
 class WallContact(RuntimeError):
@@ -95,9 +112,14 @@ class RotorCriticality:
         criticality: ``'supercritical'``, ``'subcritical'`` or ``'undetermined'``.
         parameter: ``'speed'`` (rad/s) or ``'unbalance'`` (kg m).
         boundary: ``p*``; side: ``+1``/``-1``, the unstable side; delta: first offset.
-        result: the section classifier's result (None after a wall contact).
-        moduli: (2,) ``|mu|`` of the critical multiplier at the two probing parameters.
-        sections: (2,) journal Poincare points ``(n, 2 nb)`` / C of the two runs.
+        result: the settled runs' classifier's result (None after a wall contact or
+            where the fitted normal form decided).
+        moduli: ``|mu|`` of the critical multiplier at the probing parameters (two for
+            the settled runs, one for the fit).
+        sections: journal Poincare points ``(n, 2 nb)`` / C of the runs (fit and check
+            run, or the two settled runs).
+        fit: the transient's normal-form verdict (None if not tried).
+        method: ``'normal form of the transient'`` or ``'settled runs'``.
         revolutions: revolutions integrated in all; wall_s: wall time (s).
         note: why the verdict is what it is when it is not the ratio (contact, ...).
     """
@@ -113,6 +135,8 @@ class RotorCriticality:
     revolutions: int = 0
     wall_s: float = 0.0
     note: str = ""
+    fit: TransientCriticality | None = None
+    method: str = "settled runs"
 
     @property
     def hysteresis(self) -> float | None:
@@ -142,6 +166,14 @@ def offset_for_growth(
     width = abs(p_unstable - p_stable)
     delta = float(np.clip(growth / abs(slope), 0.1 * width, 5.0 * width))
     return float(p_star), float(np.sign(p_unstable - p_stable)), delta
+
+
+def kick_along(mode: np.ndarray, journal: np.ndarray, scale: np.ndarray,
+               amplitude: float) -> np.ndarray:
+    """``Re mode`` (2N,) scaled so that its largest journal entry ``/ scale`` is
+    ``amplitude``."""
+    z = mode.real
+    return amplitude * z / np.max(np.abs(z[journal] / scale[journal]))
 
 
 class RotorSection:
@@ -188,7 +220,10 @@ class RotorSection:
         for node, film in zip(system.bearing_nodes, system.films, strict=True):
             scale[4 * node : 4 * node + 2] = film.clearance
         self.scale = scale
-        self._journal = np.flatnonzero(np.isfinite(scale))
+        # journal (u_x, u_y) of every bearing, in the order of the films (the order of
+        # the simulation's sections)
+        self._journal = np.array([4 * node + k for node in system.bearing_nodes for k in (0, 1)])
+        self._modes: dict[float, tuple[complex, np.ndarray]] = {}
 
     def point(self, p: float) -> tuple[float, float | None]:
         """(speed, unbalance) at parameter ``p``."""
@@ -221,7 +256,12 @@ class RotorSection:
         the full state ``(x, v)``, scaled so that its largest entry is real and 1.
 
         From the monodromy of the Craig-Bampton model (:data:`KICK_SAMPLES`
-        exponentials; its eigenvector is the state at ``-T / (2 n)``), expanded."""
+        exponentials; its eigenvector is the state at ``-T / (2 n)``), expanded; cached."""
+        if p not in self._modes:
+            self._modes[p] = self._critical_mode(p)
+        return self._modes[p]
+
+    def _critical_mode(self, p: float) -> tuple[complex, np.ndarray]:
         system = self.system
         op = self.orbit(p)
         speed, _ = self.point(p)
@@ -247,9 +287,7 @@ class RotorSection:
     def critical_kick(self, p: float, amplitude: float) -> np.ndarray:
         """State offset (2N,) along the critical Floquet eigenvector at ``p`` (its real
         part), its largest journal displacement ``amplitude`` clearances."""
-        z = self.critical_mode(p)[1].real
-        size = np.max(np.abs(z[self._journal] / self.scale[self._journal]))
-        return amplitude * z / size
+        return kick_along(self.critical_mode(p)[1], self._journal, self.scale, amplitude)
 
     def poincare(self, p: float, z0: np.ndarray, n: int) -> np.ndarray:
         """``n`` revolutions from ``z0``: the states (n + 1, 2N) at ``t = k T``.
@@ -277,6 +315,25 @@ class RotorSection:
             out.append(np.concatenate(sim.final_state))
         return np.array(out)
 
+    def trajectory(self, p: float, z0: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """``n`` revolutions from ``z0`` in one continuous integration: the journal
+        section points (n + 1, 2 nb) / C and the final state (2N,).
+
+        Raises:
+            WallContact: the run touched the bearing wall.
+        """
+        speed, unbalance = self.point(p)
+        nd = self.system.rotor.n_dof
+        sim = simulate(self.system, speed, unbalance, revolutions=n,
+                       steps_per_revolution=self.steps, state0=(z0[:nd], z0[nd:]))
+        if not sim.success:
+            raise WallContact(p, sim.message)
+        self.revolutions += n
+        assert sim.final_state is not None
+        clear = np.repeat(sim.clearances, 2)
+        points = sim.poincare.reshape(sim.poincare.shape[0], -1) / clear
+        return points, np.concatenate(sim.final_state)
+
     def journals(self, points: np.ndarray) -> np.ndarray:
         """Journal displacements / C of section states, (n, 2N) -> (n, 2 nb)."""
         return points[:, self._journal] / self.scale[self._journal]
@@ -290,8 +347,14 @@ def rotor_ns_criticality(
     settings: IntegrationSettings | None = None,
     *,
     hysteresis: bool = True,
+    kind: str = "neimark-sacker",
 ) -> RotorCriticality:
     """Classify the boundary ``boundary`` of ``section``'s parameter by time integration.
+
+    With ``settings.fit`` the normal form fitted to a transient at ``p* + side delta``
+    decides a supercritical boundary (:func:`rotor_transient_criticality`); anything
+    else (a positive coefficient, a check run that disagrees, a fit that fails) goes
+    to the settled runs at ``delta`` and ``4 delta``, which also give the hysteresis.
 
     Args:
         section: the rotor's Poincare map.
@@ -299,15 +362,33 @@ def rotor_ns_criticality(
         delta: the first offset (e.g. from :func:`offset_for_growth`).
         settings: integration and decision settings.
         hysteresis: step back into the stable side when subcritical.
+        kind: ``'neimark-sacker'`` or ``'flip'`` (the normal form fitted).
     """
     s = settings or IntegrationSettings()
     t0 = time.perf_counter()
     p1 = boundary + side * delta
+    common = dict(parameter=section.parameter, boundary=boundary, side=side, delta=delta)
+    fit, fit_note = None, ""
+    if s.fit:
+        try:
+            fit, journals = rotor_transient_criticality(section, p1, kind, s)
+        except WallContact as err:
+            fit_note = f"fit run: left for the bearing wall ({err}); "
+        except ValueError as err:  # e.g. a real critical multiplier at a Neimark-Sacker
+            fit_note = f"normal-form fit failed: {err}; "
+        else:
+            if fit.criticality == "supercritical":
+                return RotorCriticality(
+                    criticality="supercritical", result=None,
+                    moduli=np.array([abs(section.critical_mode(p1)[0])]),
+                    sections=journals, revolutions=section.revolutions,
+                    wall_s=time.perf_counter() - t0, fit=fit,
+                    method="normal form of the transient", **common)
+            fit_note = f"normal form of the transient {fit.criticality}: {fit.note}; "
     kick = section.critical_kick(p1, s.kick)
     moduli = np.array(
         [section.orbit(boundary + side * k * delta).spectral_radius for k in (1.0, 4.0)]
     )
-    common = dict(parameter=section.parameter, boundary=boundary, side=side, delta=delta)
     try:
         res = ns_criticality(
             section.poincare,
@@ -333,7 +414,8 @@ def rotor_ns_criticality(
             moduli=moduli,
             revolutions=section.revolutions,
             wall_s=time.perf_counter() - t0,
-            note=f"left for the bearing wall: {err}",
+            note=f"{fit_note}left for the bearing wall: {err}",
+            fit=fit,
             **common,
         )
     return RotorCriticality(
@@ -343,9 +425,46 @@ def rotor_ns_criticality(
         sections=tuple(section.journals(sec) for sec in res.sections),
         revolutions=section.revolutions,
         wall_s=time.perf_counter() - t0,
-        note="" if res.criticality != "undetermined" else _why_undetermined(res, s),
+        note=fit_note + ("" if res.criticality != "undetermined" else _why_undetermined(res, s)),
+        fit=fit,
         **common,
     )
+
+
+def rotor_transient_criticality(
+    section: RotorSection, p: float, kind: str, settings: IntegrationSettings
+) -> tuple[TransientCriticality, tuple[np.ndarray, ...]]:
+    """The normal form of the rotor's section map at ``p`` fitted to a transient.
+
+    The centre-manifold coordinates are the least-squares coefficients of the journal
+    section offsets ``(u - u*) / C`` (2 nb) on ``Re v``, ``Im v`` (Neimark-Sacker) or
+    ``Re v`` (flip) of the critical Floquet eigenvector ``v``, scaled so that the
+    largest journal entry of ``Re v`` is 1 (the radius is then about the largest
+    journal offset, clearances).  Each run is one continuous integration.
+
+    Returns:
+        the verdict and the journal section points (n + 1, 2 nb) / C of its runs.
+    """
+    _, v = section.critical_mode(p)
+    j = section._journal
+    vj = v[j] / section.scale[j]
+    basis = np.stack([vj.real, vj.imag], axis=1) if kind == "neimark-sacker" else vj.real[:, None]
+    basis = basis / np.max(np.abs(vj.real))
+    project = np.linalg.pinv(basis)
+    z_star = section.fixed_point(p)
+    u_star = section.journals(z_star[None])[0]
+    runs: list[np.ndarray] = []
+
+    def trajectory(z0: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+        points, z_end = section.trajectory(p, z0, n)
+        runs.append(points)
+        return (points - u_star) @ project.T, z_end
+
+    kick = kick_along(v, j, section.scale, settings.fit_kick)
+    res = transient_criticality(
+        trajectory, z_star, kick, kind, n_fit=settings.n_fit, n_check=settings.n_check,
+        n_keep=settings.check_keep, check_tol=settings.check_tol)
+    return res, tuple(runs)
 
 
 def _why_undetermined(res: NSCriticality, s: IntegrationSettings) -> str:
