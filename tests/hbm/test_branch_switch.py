@@ -253,7 +253,7 @@ def test_flip_criticality_from_the_fitted_normal_form_of_a_transient(w, expected
     the shooting of the 2T orbit gives."""
     from texstab.hbm.criticality import transient_criticality
 
-    z_star, mus, phi = shoot([FORCE / (1 - w**2), 0.0], w, 1)
+    z_star, _, phi = shoot([FORCE / (1 - w**2), 0.0], w, 1)
     evals, right = np.linalg.eig(phi)
     i = int(np.argmin(evals.real))
     lvals, left = np.linalg.eig(phi.T)

@@ -6,9 +6,10 @@ Independent references:
 * the Poincare map of the time integration against the Floquet analysis of the
   harmonic balance (a different algorithm): one revolution maps a small offset
   along the critical eigenvector of the flip onto ``mu`` times itself;
-* (slow) the verdict on one rotor boundary against a brute-force bifurcation
-  diagram: a quasi-static sweep of the unbalance down through the boundary and
-  back up, each step restarting from the previous end state, long runs; a
+* (slow) the verdict on one rotor boundary, by the normal form fitted to a transient
+  and by the settled runs, against a brute-force bifurcation diagram: a quasi-static
+  sweep of the unbalance down through the boundary and back up, each step
+  restarting from the previous end state, long runs; a
   supercritical boundary has no hysteresis (the same settled distances both ways,
   vanishing at the boundary), a subcritical one keeps the large motion on the way
   back.
@@ -82,7 +83,16 @@ def test_transverse_boundary_verdict_against_a_quasi_static_sweep_both_ways():
     p_star, side, delta = offset_for_growth(0.792927e-6, 0.995993, 0.788931e-6, 1.003101, 0.03)
     section = RotorSection(system, "unbalance", 2500.0, None, 32)
     verdict = rotor_ns_criticality(section, p_star, side, delta, IntegrationSettings())
-    print(verdict.criticality, verdict.moduli, verdict.result.distances, verdict.revolutions)
+    settled = rotor_ns_criticality(section, p_star, side, delta,
+                                   IntegrationSettings(fit=False))
+    print(verdict.criticality, verdict.method, verdict.moduli, verdict.revolutions)
+    print("settled runs:", settled.criticality, settled.result.distances)
+    assert verdict.method == "normal form of the transient"
+    fit = verdict.fit.fit  # the fitted map's multiplier against the harmonic balance's Floquet
+    print("fit", fit.multiplier, abs(fit.multiplier), "Floquet", verdict.moduli, fit.coefficient,
+          verdict.fit.predicted, verdict.fit.settled)
+    assert abs(fit.multiplier) == pytest.approx(verdict.moduli[0], abs=2e-3)
+    assert settled.criticality == verdict.criticality
     # brute force: from the orbit at p* - delta down to p* - 4 delta, back up and across
     # the boundary to p* + delta (stable side), 200 revolutions a step from the end state
     offsets = np.array([1.0, 2.0, 4.0, 2.0, 1.0, -1.0])

@@ -341,6 +341,16 @@ def boundary_record(task: Task) -> PointRecord:
     arrays: dict[str, np.ndarray] = {}
     system = RotorBearingSystem.from_config(job.config)
     branch_verdict = ""
+    section = RotorSection(system, job.parameter, job.speed, job.unbalance,
+                           job.settings.steps_per_revolution, job.warm)
+    if job.kind == "flip" and job.settings.fit:
+        # the normal form of a transient first (cheap); the period-doubled branch and the
+        # settled runs only where it does not confirm a supercritical flip
+        rc = rotor_ns_criticality(section, p_star, side, delta, job.settings,
+                                  kind="flip", settle=False)
+        if rc.criticality == "supercritical":
+            return _with_integration(task, job, strings, scalars, arrays, rc, "")
+        strings["fit_before_branch"] = rc.note
     if job.kind == "flip":
         try:
             pd = _flip_evidence(job, p_star, side, delta)
@@ -368,13 +378,20 @@ def boundary_record(task: Task) -> PointRecord:
     # Neimark-Sacker; a flip whose doubled branch is subcritical (its hysteresis) or did
     # not decide (the film is only piecewise smooth at the threshold: the branch can
     # stall at its branch point): time integration, both verdicts kept
-    section = RotorSection(system, job.parameter, job.speed, job.unbalance,
-                           job.settings.steps_per_revolution, job.warm)
-    rc = rotor_ns_criticality(section, p_star, side, delta, job.settings,
+    settings = job.settings
+    if job.kind == "flip":  # its transient was fitted above
+        settings = dataclasses.replace(settings, fit=False)
+    rc = rotor_ns_criticality(section, p_star, side, delta, settings,
                               hysteresis=job.hysteresis, kind=job.kind)
+    return _with_integration(task, job, strings, scalars, arrays, rc, branch_verdict)
+
+
+def _with_integration(task: Task, job: BoundaryJob, strings: dict, scalars: dict,
+                      arrays: dict, rc: RotorCriticality, branch_verdict: str) -> PointRecord:
+    """The record of a boundary decided (or not) by time integration."""
     pre = "" if job.kind == "neimark-sacker" else "integration_"
     strings |= _integration_strings(rc, pre)
-    if job.kind == "neimark-sacker" or branch_verdict == "undetermined":
+    if job.kind == "neimark-sacker" or branch_verdict in ("undetermined", ""):
         strings["criticality"] = rc.criticality
         strings["method"] = f"time integration, Poincare sections: {rc.method}" + (
             " (period-doubled branch undetermined)" if branch_verdict else "")

@@ -75,7 +75,10 @@ class IntegrationSettings:
             of ``n_fit`` revolutions kicked by ``fit_kick`` clearances and one check run
             of ``n_check`` at the predicted radius, its last ``check_keep`` within
             ``check_tol``); the settled runs above decide only where it does not
-            confirm a supercritical boundary (and measure the hysteresis).
+            confirm a supercritical boundary (and measure the hysteresis).  The fit is
+            not tried where the transient would not reach the centre manifold within
+            its run: the largest non-critical multiplier ``rho_2`` has
+            ``rho_2 ** n_fit > manifold_decay``.
     """
 
     steps_per_revolution: int = 32
@@ -94,6 +97,7 @@ class IntegrationSettings:
     n_check: int = 30
     check_keep: int = 10
     check_tol: float = 0.2
+    manifold_decay: float = 0.1
 
 
 class WallContact(RuntimeError):
@@ -348,6 +352,7 @@ def rotor_ns_criticality(
     *,
     hysteresis: bool = True,
     kind: str = "neimark-sacker",
+    settle: bool = True,
 ) -> RotorCriticality:
     """Classify the boundary ``boundary`` of ``section``'s parameter by time integration.
 
@@ -363,6 +368,8 @@ def rotor_ns_criticality(
         settings: integration and decision settings.
         hysteresis: step back into the stable side when subcritical.
         kind: ``'neimark-sacker'`` or ``'flip'`` (the normal form fitted).
+        settle: go on to the settled runs where the fit does not decide (else the
+            verdict is ``'undetermined'`` with the fit's evidence).
     """
     s = settings or IntegrationSettings()
     t0 = time.perf_counter()
@@ -385,6 +392,12 @@ def rotor_ns_criticality(
                     wall_s=time.perf_counter() - t0, fit=fit,
                     method="normal form of the transient", **common)
             fit_note = f"normal form of the transient {fit.criticality}: {fit.note}; "
+    if not settle:
+        return RotorCriticality(
+            criticality="undetermined", result=None,
+            moduli=np.array([abs(section.critical_mode(p1)[0])]), revolutions=section.revolutions,
+            wall_s=time.perf_counter() - t0, note=fit_note.removesuffix("; "), fit=fit,
+            method="normal form of the transient", **common)
     kick = section.critical_kick(p1, s.kick)
     moduli = np.array(
         [section.orbit(boundary + side * k * delta).spectral_radius for k in (1.0, 4.0)]
@@ -444,7 +457,19 @@ def rotor_transient_criticality(
 
     Returns:
         the verdict and the journal section points (n + 1, 2 nb) / C of its runs.
+
+    Raises:
+        ValueError: no spectral gap (see :class:`IntegrationSettings`), or the fit failed.
+        WallContact: a run touched the wall.
     """
+    n_crit = 2 if kind == "neimark-sacker" else 1
+    rho = np.sort(np.abs(np.asarray(section.orbit(p).multipliers)))[::-1]
+    rho2 = float(rho[n_crit]) if rho.size > n_crit else 0.0
+    if rho2**settings.n_fit > settings.manifold_decay:
+        raise ValueError(
+            f"no spectral gap for a fit: the next multiplier's modulus {rho2:.4f} leaves "
+            f"{rho2**settings.n_fit:.2g} of the off-manifold transient after {settings.n_fit} "
+            f"revolutions (> {settings.manifold_decay:g})")
     _, v = section.critical_mode(p)
     j = section._journal
     vj = v[j] / section.scale[j]
