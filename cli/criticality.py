@@ -49,19 +49,22 @@ def verdict_table(results: list[StudyResult]) -> Table:
               help="Time steps per revolution of the probing integrations.")
 @click.option("--growth", type=click.FloatRange(1e-3, 0.5), default=0.03, show_default=True,
               help="|mu| - 1 aimed at on the unstable side.")
+@click.option("--settled", is_flag=True,
+              help="Decide every boundary by settled runs at delta and 4 delta (no fitted "
+              "normal form of a transient first).")
 @click.option("--no-hysteresis", is_flag=True,
               help="Do not sweep back into the stable side at a subcritical boundary.")
 @click.option("--retry-failed", is_flag=True,
               help="Classify again the boundaries stored as failed.")
 def criticality(results: str, workers: int, backend: str, steps: int, growth: float,
-                no_hysteresis: bool, retry_failed: bool) -> None:
+                settled: bool, no_hysteresis: bool, retry_failed: bool) -> None:
     """Classify every flip and Neimark-Sacker boundary of RESULTS as sub- or supercritical.
 
     RESULTS is a bisect-unbalance, texture-sweep or continuation study; the verdicts and
     their evidence are written into it (results `criticality <point>`); boundaries
     already classified are skipped, so an interrupted run continues where it stopped.
     """
-    settings = IntegrationSettings(steps_per_revolution=steps, growth=growth)
+    settings = IntegrationSettings(steps_per_revolution=steps, growth=growth, fit=not settled)
 
     def show(result: StudyResult) -> None:
         row = verdict_row(result)

@@ -19,14 +19,24 @@ def sections_figure(results: list[StudyResult], title: str) -> plt.Figure:
     fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 4.0 * rows), squeeze=False)
     for ax, r in zip(axes.ravel(), shown, strict=False):
         pre = "" if "section_1" in r.arrays else "integration_"
-        for i, (style, label) in enumerate((("o", "delta"), (".", "4 delta"))):
+        fitted = r.strings.get(f"{pre}integration_method") == "normal form of the transient"
+        runs = (("o", "transient"), (".", "check run")) if fitted else (
+            ("o", "delta"), (".", "4 delta"))
+        for i, (style, label) in enumerate(runs):
+            if f"{pre}section_{i + 1}" not in r.arrays:
+                continue
             sec = np.asarray(r.arrays[f"{pre}section_{i + 1}"])
             keep = sec[-max(sec.shape[0] // 3, 1):]
             ax.plot(sec[:, 0], sec[:, 1], "-", lw=0.3, alpha=0.5)
-            mu = r.scalars.get(f"{pre}modulus_{i + 1}", np.nan)
-            d = r.scalars.get(f"{pre}distance_{i + 1}", np.nan)
-            ax.plot(keep[:, 0], keep[:, 1], style, ms=3,
-                    label=f"{label}: |mu| {mu:.3f}, r {d:.3f} C")
+            if fitted:
+                radius = r.scalars.get(f"{pre}fit_radius_settled" if i else
+                                       f"{pre}fit_radius_predicted", np.nan)
+                text = f"{label}: radius {radius:.3f} C"
+            else:
+                mu = r.scalars.get(f"{pre}modulus_{i + 1}", np.nan)
+                d = r.scalars.get(f"{pre}distance_{i + 1}", np.nan)
+                text = f"{label}: |mu| {mu:.3f}, r {d:.3f} C"
+            ax.plot(keep[:, 0], keep[:, 1], style, ms=3, label=text)
         ax.plot(*np.asarray(r.arrays[f"{pre}section_1"])[0, :2], "k+", ms=10, label="orbit")
         name = r.name.removeprefix("criticality ")
         ax.set_title(f"{name}\n{r.strings.get('criticality', '')}", fontsize=8)
