@@ -438,7 +438,8 @@ def rotor_ns_criticality(
         sections=tuple(section.journals(sec) for sec in res.sections),
         revolutions=section.revolutions,
         wall_s=time.perf_counter() - t0,
-        note=fit_note + ("" if res.criticality != "undetermined" else _why_undetermined(res, s)),
+        note=fit_note + ("" if res.criticality != "undetermined"
+                         else _why_undetermined(res, s, section.journals(kick[None])[0])),
         fit=fit,
         **common,
     )
@@ -492,9 +493,12 @@ def rotor_transient_criticality(
     return res, tuple(runs)
 
 
-def _why_undetermined(res: NSCriticality, s: IntegrationSettings) -> str:
+def _why_undetermined(res: NSCriticality, s: IntegrationSettings, kick: np.ndarray) -> str:
+    """Why :func:`~texstab.hbm.criticality.ns_criticality` said undetermined (``kick``:
+    the journal offsets / C of the kick, the size its departure test uses)."""
     if max(sec.shape[0] for sec in res.sections) - 1 >= s.max_periods:
         return f"a run did not settle within {s.max_periods} revolutions"
-    if np.min(res.distances) <= s.departure * s.kick:
-        return "a run did not leave the orbit (distance below departure x kick)"
+    if np.min(res.distances) <= s.departure * float(np.linalg.norm(kick)):
+        return (f"a run did not leave the orbit (settled distance {np.min(res.distances):.3g} "
+                f"C <= {s.departure:g} x the kick {float(np.linalg.norm(kick)):.3g} C)")
     return f"ratio {res.ratio:.3g} above the supercritical range (small torus, then a jump)"
