@@ -104,3 +104,35 @@ def test_refuses_a_grid_study(tmp_path):
     with pytest.raises(ValueError, match="criticality needs"):
         crit.run_criticality(shutil.copy(REFERENCE / "quick-grid.h5", tmp_path / "g.h5"),
                              backend="serial")
+
+
+def test_a_continuation_flip_the_doubled_branch_did_not_decide_is_integrated(monkeypatch):
+    """Regression of the machinery (stand-in classifier): a continuation flip whose stored
+    doubled-branch verdict is undetermined goes to the time integration (the fit first,
+    then the settled runs), and the record keeps both verdicts."""
+    import dataclasses
+
+    from texstab.system.criticality import RotorCriticality
+
+    with ResultStore.open_read(REFERENCE / "quick-fig4.h5") as store:
+        tasks = crit.boundary_tasks(store, IntegrationSettings())
+    task = next(t for t in tasks if t.payload.kind == "flip")
+    job = dataclasses.replace(task.payload, copied=(("criticality", "undetermined"),
+                                                    ("method", "period-doubled branch")),
+                              rho_stable=0.99, rho_unstable=1.01)
+    calls = []
+
+    def stand_in(section, boundary, side, delta, settings, *, hysteresis=True,
+                 kind="neimark-sacker", settle=True):
+        calls.append((kind, settle, settings.fit))
+        return RotorCriticality(
+            criticality="supercritical" if settle else "undetermined", parameter="speed",
+            boundary=boundary, side=side, delta=delta, result=None,
+            moduli=np.array([1.02]), method="settled runs" if settle else "normal form")
+
+    monkeypatch.setattr(crit, "rotor_ns_criticality", stand_in)
+    record = crit.boundary_record(dataclasses.replace(task, payload=job))
+    assert calls == [("flip", False, True), ("flip", True, False)]
+    assert record.strings["criticality"] == "supercritical"
+    assert record.strings["branch_criticality"] == "undetermined"
+    assert record.strings["method"].startswith("time integration")

@@ -321,10 +321,13 @@ def boundary_record(task: Task) -> PointRecord:
     job: BoundaryJob = task.payload
     t0 = time.perf_counter()
     strings = {"kind": job.kind, "parameter": job.parameter}
-    if job.copied:
+    if job.copied:  # a continuation flip: its doubled branch was followed by the study
         strings |= dict(job.copied)
-        return PointRecord(key=task.key, index=task.index, params=dict(task.params),
-                           strings=strings, scalars={}, wall_s=time.perf_counter() - t0)
+        if strings.get("criticality") not in ("undetermined", "subcritical"):
+            return PointRecord(key=task.key, index=task.index, params=dict(task.params),
+                               strings=strings, scalars={}, wall_s=time.perf_counter() - t0)
+        # the branch did not decide (or says subcritical: the hysteresis): time integration
+        strings["branch_criticality"] = strings["criticality"]
     if min(job.rho_stable, job.rho_unstable) > 1.0 + job.config.solver.stability_tolerance:
         strings |= {"criticality": "not a loss of stability",
                     "note": "the orbit is unstable on both sides (a further multiplier leaves "
@@ -351,7 +354,9 @@ def boundary_record(task: Task) -> PointRecord:
         if rc.criticality == "supercritical":
             return _with_integration(task, job, strings, scalars, arrays, rc, "")
         strings["fit_before_branch"] = rc.note
-    if job.kind == "flip":
+    if job.copied:
+        branch_verdict = strings["branch_criticality"]
+    elif job.kind == "flip":
         try:
             pd = _flip_evidence(job, p_star, side, delta)
         except (RuntimeError, ValueError) as err:
