@@ -23,7 +23,8 @@ so that the critical multiplier at ``delta`` has modulus ``1 + growth``
 (default 1.03): the departure is measurable in tens of revolutions.
 
 A run that touches the bearing wall has left for a distant motion: the verdict
-is subcritical (no hysteresis width: the integration cannot go on past contact).
+is subcritical (no hysteresis width: the integration cannot go on past contact),
+unless the orbit itself is within ``contact_margin`` of contact (undetermined).
 Only memoryless (Reynolds) films: the film of a mass-conserving bearing has a
 state of its own that a restart from ``(x, v)`` would not carry.
 """
@@ -45,7 +46,11 @@ from texstab.hbm.floquet import floquet_hbm
 from texstab.hbm.fourier import nabla_matrix, synthesis_matrix
 from texstab.hbm.reduction import craig_bampton
 from texstab.system.model import RotorBearingSystem
-from texstab.system.operating_point import OperatingPoint, solve_operating_point
+from texstab.system.operating_point import (
+    OperatingPoint,
+    orbit_amplitudes,
+    solve_operating_point,
+)
 from texstab.system.simulate import simulate
 
 PARAMETERS = ("speed", "unbalance")
@@ -79,6 +84,10 @@ class IntegrationSettings:
             not tried where the transient would not reach the centre manifold within
             its run: the largest non-critical multiplier ``rho_2`` has
             ``rho_2 ** n_fit > manifold_decay``.
+        contact_margin: a run that touches the wall has left for a distant motion
+            (subcritical) only if the orbit's own smallest film is at least this many
+            clearances above the contact gap (else undetermined: the orbit is next to
+            the wall, a small departure touches it).
     """
 
     steps_per_revolution: int = 32
@@ -98,6 +107,7 @@ class IntegrationSettings:
     check_keep: int = 10
     check_tol: float = 0.2
     manifold_decay: float = 0.1
+    contact_margin: float = 0.25
 
 
 class WallContact(RuntimeError):
@@ -338,6 +348,14 @@ class RotorSection:
         points = sim.poincare.reshape(sim.poincare.shape[0], -1) / clear
         return points, np.concatenate(sim.final_state)
 
+    def contact_margin(self, p: float) -> float:
+        """Smallest film of the orbit at ``p`` above the contact gap (plain film minus
+        the texture's contact gap), over the bearings, clearances."""
+        op = self.orbit(p)
+        amps = orbit_amplitudes(self.system, op.harmonics, self.point(p)[0])
+        return min(b.h_min - film.texture.contact_gap
+                   for b, film in zip(amps.bearings, self.system.films, strict=True))
+
     def journals(self, points: np.ndarray) -> np.ndarray:
         """Journal displacements / C of section states, (n, 2N) -> (n, 2 nb)."""
         return points[:, self._journal] / self.scale[self._journal]
@@ -421,13 +439,17 @@ def rotor_ns_criticality(
             departure=s.departure,
         )
     except WallContact as err:
+        margin = section.contact_margin(err.p)
+        far = margin >= s.contact_margin
         return RotorCriticality(
-            criticality="subcritical",
+            criticality="subcritical" if far else "undetermined",
             result=None,
             moduli=moduli,
             revolutions=section.revolutions,
             wall_s=time.perf_counter() - t0,
-            note=f"{fit_note}left for the bearing wall: {err}",
+            note=f"{fit_note}left for the bearing wall: {err}" + (
+                "" if far else f"; but the orbit itself is only {margin:.3g} C from contact "
+                f"(< {s.contact_margin:g} C): reaching it is no evidence of a distant motion"),
             fit=fit,
             **common,
         )
