@@ -26,6 +26,7 @@ from texstab.config import load_config
 from texstab.system.criticality import (
     IntegrationSettings,
     RotorSection,
+    WallContact,
     offset_for_growth,
     rotor_ns_criticality,
 )
@@ -110,3 +111,41 @@ def test_transverse_boundary_verdict_against_a_quasi_static_sweep_both_ways():
     if not persists:  # no hysteresis: the same small torus both ways, growing with delta
         np.testing.assert_allclose(down, up, rtol=0.25)
         assert dist[0] < dist[1] < dist[2]
+
+
+class _TouchingSection:
+    """Stand-in Poincare map whose every run touches the wall (the machinery only)."""
+
+    parameter = "unbalance"
+    revolutions = 0
+    scale = np.ones(4)
+
+    def __init__(self, margin):
+        self.margin = margin
+
+    def orbit(self, p):
+        return type("Op", (), {"spectral_radius": 1.02, "multipliers": np.array([1.02, 0.5])})
+
+    def critical_mode(self, p):
+        return 1.02 + 0j, np.array([1.0, 0.0, 0.0, 0.0])
+
+    def critical_kick(self, p, amplitude):
+        return amplitude * np.array([1.0, 0.0, 0.0, 0.0])
+
+    def fixed_point(self, p):
+        return np.zeros(4)
+
+    def poincare(self, p, z0, n):
+        raise WallContact(p, "film contact")
+
+    trajectory = poincare
+
+    def contact_margin(self, p):
+        return self.margin
+
+
+@pytest.mark.parametrize(("margin", "verdict"), [(0.6, "subcritical"), (0.06, "undetermined")])
+def test_a_wall_contact_is_a_distant_motion_only_far_from_the_orbit(margin, verdict):
+    s = IntegrationSettings(fit=False)
+    res = rotor_ns_criticality(_TouchingSection(margin), 1.0, -1.0, 0.01, s)
+    assert res.criticality == verdict and "bearing wall" in res.note
