@@ -136,3 +136,20 @@ def test_a_continuation_flip_the_doubled_branch_did_not_decide_is_integrated(mon
     assert record.strings["criticality"] == "supercritical"
     assert record.strings["branch_criticality"] == "undetermined"
     assert record.strings["method"].startswith("time integration")
+
+
+def test_the_settled_flag_turns_the_fit_off(tmp_path, monkeypatch):
+    import cli.criticality as cmd
+
+    seen = {}
+
+    def capture(results, **kw):
+        seen.update(kw)
+        return {}
+
+    monkeypatch.setattr(cmd, "run_criticality", capture)
+    path = shutil.copy(REFERENCE / "quick-fig5.h5", tmp_path / "f.h5")
+    for args, fit in (([], True), (["--settled"], False)):
+        out = CliRunner().invoke(main, ["criticality", str(path), "--backend", "serial", *args])
+        assert out.exit_code == 0, out.output
+        assert seen["settings"].fit is fit
