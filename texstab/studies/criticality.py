@@ -321,10 +321,13 @@ def boundary_record(task: Task) -> PointRecord:
     job: BoundaryJob = task.payload
     t0 = time.perf_counter()
     strings = {"kind": job.kind, "parameter": job.parameter}
-    if job.copied:
+    if job.copied:  # a continuation flip: its doubled branch was followed by the study
         strings |= dict(job.copied)
-        return PointRecord(key=task.key, index=task.index, params=dict(task.params),
-                           strings=strings, scalars={}, wall_s=time.perf_counter() - t0)
+        if strings.get("criticality") not in ("undetermined", "subcritical"):
+            return PointRecord(key=task.key, index=task.index, params=dict(task.params),
+                               strings=strings, scalars={}, wall_s=time.perf_counter() - t0)
+        # the branch did not decide (or says subcritical: the hysteresis): time integration
+        strings["branch_criticality"] = strings["criticality"]
     if min(job.rho_stable, job.rho_unstable) > 1.0 + job.config.solver.stability_tolerance:
         strings |= {"criticality": "not a loss of stability",
                     "note": "the orbit is unstable on both sides (a further multiplier leaves "
@@ -341,7 +344,19 @@ def boundary_record(task: Task) -> PointRecord:
     arrays: dict[str, np.ndarray] = {}
     system = RotorBearingSystem.from_config(job.config)
     branch_verdict = ""
-    if job.kind == "flip":
+    section = RotorSection(system, job.parameter, job.speed, job.unbalance,
+                           job.settings.steps_per_revolution, job.warm)
+    if job.kind == "flip" and job.settings.fit:
+        # the normal form of a transient first (cheap); the period-doubled branch and the
+        # settled runs only where it does not confirm a supercritical flip
+        rc = rotor_ns_criticality(section, p_star, side, delta, job.settings,
+                                  kind="flip", settle=False)
+        if rc.criticality == "supercritical":
+            return _with_integration(task, job, strings, scalars, arrays, rc, "")
+        strings["fit_before_branch"] = rc.note
+    if job.copied:
+        branch_verdict = strings["branch_criticality"]
+    elif job.kind == "flip":
         try:
             pd = _flip_evidence(job, p_star, side, delta)
         except (RuntimeError, ValueError) as err:
@@ -368,15 +383,22 @@ def boundary_record(task: Task) -> PointRecord:
     # Neimark-Sacker; a flip whose doubled branch is subcritical (its hysteresis) or did
     # not decide (the film is only piecewise smooth at the threshold: the branch can
     # stall at its branch point): time integration, both verdicts kept
-    section = RotorSection(system, job.parameter, job.speed, job.unbalance,
-                           job.settings.steps_per_revolution, job.warm)
-    rc = rotor_ns_criticality(section, p_star, side, delta, job.settings,
-                              hysteresis=job.hysteresis)
+    settings = job.settings
+    if job.kind == "flip":  # its transient was fitted above
+        settings = dataclasses.replace(settings, fit=False)
+    rc = rotor_ns_criticality(section, p_star, side, delta, settings,
+                              hysteresis=job.hysteresis, kind=job.kind)
+    return _with_integration(task, job, strings, scalars, arrays, rc, branch_verdict)
+
+
+def _with_integration(task: Task, job: BoundaryJob, strings: dict, scalars: dict,
+                      arrays: dict, rc: RotorCriticality, branch_verdict: str) -> PointRecord:
+    """The record of a boundary decided (or not) by time integration."""
     pre = "" if job.kind == "neimark-sacker" else "integration_"
     strings |= _integration_strings(rc, pre)
-    if job.kind == "neimark-sacker" or branch_verdict == "undetermined":
+    if job.kind == "neimark-sacker" or branch_verdict in ("undetermined", ""):
         strings["criticality"] = rc.criticality
-        strings["method"] = "time integration, Poincare sections" + (
+        strings["method"] = f"time integration, Poincare sections: {rc.method}" + (
             " (period-doubled branch undetermined)" if branch_verdict else "")
     scalars |= _integration_scalars(rc, pre)
     arrays |= {f"{pre}section_{i + 1}": s for i, s in enumerate(rc.sections)}
@@ -385,15 +407,32 @@ def boundary_record(task: Task) -> PointRecord:
 
 
 def _integration_strings(rc: RotorCriticality, pre: str) -> dict[str, str]:
-    out = {pre + "criticality": rc.criticality, pre + "note": rc.note}
+    out = {pre + "criticality": rc.criticality, pre + "note": rc.note,
+           pre + "integration_method": rc.method}
+    if rc.fit is not None:
+        out[pre + "fit_criticality"] = rc.fit.criticality
+        out[pre + "fit_note"] = rc.fit.note
     if rc.result is not None and rc.result.hysteresis is not None:
         out[pre + "hysteresis_bounded"] = str(rc.result.hysteresis_bounded)
     return out
 
 
 def _integration_scalars(rc: RotorCriticality, pre: str) -> dict[str, float]:
-    out = {pre + "modulus_1": float(rc.moduli[0]), pre + "modulus_2": float(rc.moduli[1]),
-           pre + "revolutions": float(rc.revolutions)}
+    out = {f"{pre}modulus_{i + 1}": float(m) for i, m in enumerate(rc.moduli)}
+    out[pre + "revolutions"] = float(rc.revolutions)
+    if rc.fit is not None:
+        f = rc.fit.fit
+        out |= {pre + "fit_coefficient": f.coefficient,
+                pre + "fit_multiplier_modulus": abs(f.multiplier),
+                pre + "fit_multiplier_angle_deg": float(np.degrees(np.angle(f.multiplier))),
+                pre + "fit_residual": f.residual,
+                pre + "fit_revolutions": float(rc.fit.revolutions)}
+        if np.isfinite(rc.fit.predicted):
+            out[pre + "fit_radius_predicted"] = rc.fit.predicted
+        if np.isfinite(f.radius):
+            out[pre + "fit_radius"] = f.radius
+        if np.isfinite(rc.fit.settled):
+            out[pre + "fit_radius_settled"] = rc.fit.settled
     if rc.result is not None:
         res = rc.result
         out |= {pre + "parameter_1": float(res.parameters[0]),
