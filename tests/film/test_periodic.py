@@ -2,7 +2,8 @@
 
 References: the Reynolds film (full film), the steady JFO film in the whirling frame
 (circular whirl), the discrete mass balance, central finite differences of the
-periodic forces, and the public one-step function marching one more period.
+periodic forces, the public one-step function marching one more period, and for the
+compressed step maps of the periodic period the step tangent on full vectors.
 """
 
 from __future__ import annotations
@@ -11,6 +12,8 @@ import numpy as np
 import pytest
 
 from texstab.film import FilmBearing, jfo_step, periodic_film, solve_jfo
+from texstab.film.step_map import march_maps
+from texstab.film.transient import tangent
 from texstab.testing import record_validation
 
 R, L, C, MU, OM = 2.5e-3, 5e-3, 1e-5, 0.002, 2500.0
@@ -265,3 +268,67 @@ def test_reversed_rotation_mirrors_the_periodic_film() -> None:
     assert err < 1e-10
     mirrored = plus.fill_fraction[:, :, (-np.arange(24)) % 24]
     np.testing.assert_allclose(minus.fill_fraction, mirrored, rtol=0, atol=1e-12)
+
+
+# compressed step maps (texstab.film.step_map) against the step tangent of
+# texstab.film.transient.tangent (forward solves on full vectors)
+
+
+def _film():
+    b = bearing(24, 6)
+    Q, Qd, T = orbit(16, **ELLIPSE)
+    return b, periodic_film(b, OM, T, Q, Qd, "jfo")
+
+
+def test_step_map_equals_the_step_tangent() -> None:
+    """Random void tangents on the previous steps' ruptured nodes and random motion
+    (e, de/dtau, dtau): the map's force and new-void tangents equal ``tangent``'s, and
+    the new void vanishes off the step's ruptured nodes."""
+    b, pf = _film()
+    rng = np.random.default_rng(3)
+    steps, maps = pf.steps, pf.step_maps
+    assert maps is not None and len(maps) == len(steps)
+    n, k, nt = b.operator.n, 5, len(steps)
+    worst = 0.0
+    for j in range(nt):
+        r1, r2 = maps[j - 1].rows, maps[(j - 2) % nt].rows
+        assert np.array_equal(r1, np.flatnonzero(~steps[j - 1].solved.active))
+        dv1, dv2 = np.zeros((n, k)), np.zeros((n, k))
+        dv1[r1] = rng.standard_normal((r1.size, k))
+        dv2[r2] = rng.standard_normal((r2.size, k))
+        mo = rng.standard_normal((9, k))
+        df, dv = tangent(b, steps[j], dv1, dv2, k, de=mo[:4], dedot=mo[4:8], ddtau=mo[8])
+        g1, g2 = maps[j].previous(r1, r2)
+        y = g1 @ dv1[r1] + g2 @ dv2[r2] + maps[j].motion @ mo
+        rows = maps[j].rows
+        off = np.setdiff1d(np.arange(n), rows)
+        assert np.all(dv[off] == 0.0)
+        worst = max(
+            worst,
+            np.abs(y[rows.size :] - df).max() / np.abs(df).max(),
+            np.abs(y[: rows.size] - dv[rows]).max() / np.abs(dv).max(),
+        )
+    assert worst < 1e-11
+
+
+def test_step_maps_march_the_period_map() -> None:
+    """The film's period map (its memory; from the maps) against unit state columns
+    marched through the period by ``tangent`` on full vectors, with the force tangents."""
+    b, pf = _film()
+    maps, steps, n = list(pf.step_maps), pf.steps, b.operator.n
+    s1, s2 = maps[-1].rows, maps[-2].rows
+    m1, m = s1.size, s1.size + s2.size
+    dv1, dv2 = np.zeros((n, m)), np.zeros((n, m))
+    dv1[s1, np.arange(m1)] = 1.0
+    dv2[s2, m1 + np.arange(s2.size)] = 1.0
+    w1, w2 = dv1[s1].copy(), dv2[s2].copy()
+    forces = []
+    for st in steps:
+        df, dv = tangent(b, st, dv1, dv2, m)
+        forces.append(df)
+        dv2, dv1 = dv1, dv
+    mm = np.concatenate([dv1[s1], dv2[s2]])
+    assert np.abs(mm - pf.period_map).max() <= 1e-12 * np.abs(mm).max()
+    _, _, f_maps = march_maps(maps, w1, w2)
+    f_ref = np.array(forces)
+    assert np.abs(np.array(f_maps) - f_ref).max() <= 1e-11 * np.abs(f_ref).max()

@@ -57,7 +57,8 @@ from texstab.film.characteristics import striated_fill_fraction
 from texstab.film.errors import FilmConvergenceError
 from texstab.film.jfo import mixed_solve_again
 from texstab.film.reynolds import edge_outflow, face_flux, node_film
-from texstab.film.transient import SCHEMES, StepData, step, tangent
+from texstab.film.step_map import StepMap, march_maps, step_maps, with_state
+from texstab.film.transient import SCHEMES, StepData, step
 
 CAVITATION_MODELS: tuple[str, ...] = ("reynolds", "jfo")
 
@@ -120,6 +121,10 @@ class PeriodicFilm:
         JFO with derivatives: the tangent of the periodic state along the directions
         (:class:`StateSensitivity`); a later ``start=`` with this film predicts from
         it the periodic state of the new motion.
+    step_maps:
+        JFO with derivatives: the compressed linear maps of the periodic period's steps
+        on their ruptured nodes (:class:`~texstab.film.step_map.StepMap`), for tangents
+        through it without further solves (the Floquet analysis); ``None`` otherwise.
     """
 
     cavitation: str
@@ -139,6 +144,7 @@ class PeriodicFilm:
     steps: tuple[StepData, ...] | None = None
     dF_ddirections: NDArray[np.float64] | None = None
     sensitivity: StateSensitivity | None = None
+    step_maps: tuple[StepMap, ...] | None = None
 
     @cached_property
     def memory(self) -> float | None:
@@ -336,62 +342,53 @@ def _march(
 
 
 def _state_tangent(
-    bearing: FilmBearing,
-    steps: list[StepData],
-    support: tuple[NDArray[np.intp], NDArray[np.intp]],
+    maps: list[StepMap],
+    state: bool,
     dirs: tuple[NDArray, NDArray] | None,
 ) -> tuple[NDArray, NDArray, list[NDArray]]:
-    """Tangent march over one period (fixed partitions) with the columns: unit
-    perturbations of ``v^{-1}`` on ``support[0]`` and of ``v^{-2}`` on ``support[1]``,
-    then (``dirs``) the ``K`` journal-motion directions ``dirs = (dE, dEdot)``
-    (Nt, 4, K) (dimensionless ``e`` and ``de/dtau`` at every sample) and a unit change
-    of the time step ``dtau`` (last column).
+    """Tangent march over one period (fixed partitions, compressed step maps
+    :mod:`~texstab.film.step_map`) with the columns: (``state``) unit perturbations of
+    ``v^{-1}`` and ``v^{-2}`` on the support (the ruptured nodes of the last two steps),
+    then (``dirs``) the ``K`` journal-motion directions ``dirs = (dE, dEdot)`` (Nt, 4,
+    K) (dimensionless ``e`` and ``de/dtau`` at every sample) and a unit change of the
+    time step ``dtau`` (last column).
 
-    Returns the end-state tangents ``(dv^{Nt-1}, dv^{Nt-2})`` (n, K') each and the force
-    tangents of every step (4, K')."""
-    op = bearing.operator
-    n = op.n
-    s1, s2 = support
-    m = s1.size + s2.size
+    Returns the end-state tangents ``(dv^{Nt-1}, dv^{Nt-2})`` on the support (m1, K'),
+    (m2, K') and the force tangents of every step (4, K')."""
+    m1, m2 = maps[-1].rows.size, maps[-2].rows.size
+    m = m1 + m2 if state else 0
     k_dirs = 0 if dirs is None else dirs[0].shape[2]
     k_cols = m + (k_dirs + 1 if dirs is not None else 0)
-    ddtau = de = dedot = None
+    w1 = np.zeros((m1, k_cols))
+    w2 = np.zeros((m2, k_cols))
+    if state:
+        w1[:, :m1] = np.eye(m1)
+        w2[:, m1:m] = np.eye(m2)
+    motion = None
     if dirs is not None:
-        ddtau = np.zeros(k_cols)
-        ddtau[-1] = 1.0
-        de = np.zeros((4, k_cols))
-        dedot = np.zeros((4, k_cols))
-    dv1 = np.zeros((n, k_cols))
-    dv2 = np.zeros((n, k_cols))
-    dv1[s1, np.arange(s1.size)] = 1.0
-    dv2[s2, s1.size + np.arange(s2.size)] = 1.0
-    dforces = []
-    for k, st in enumerate(steps):
-        if dirs is not None:
-            de[:, m : m + k_dirs] = dirs[0][k]
-            dedot[:, m : m + k_dirs] = dirs[1][k]
-        df, dv = tangent(bearing, st, dv1, dv2, k_cols, de=de, dedot=dedot, ddtau=ddtau)
-        dforces.append(df)
-        dv2, dv1 = dv1, dv
-    return dv1, dv2, dforces
+        motion = np.zeros((len(maps), 9, k_cols))
+        motion[:, :4, m : m + k_dirs] = dirs[0]
+        motion[:, 4:8, m : m + k_dirs] = dirs[1]
+        motion[:, 8, -1] = 1.0
+    return march_maps(maps, w1, w2, motion)
 
 
-def _restricted_map(
-    dv1: NDArray, dv2: NDArray, support: tuple[NDArray[np.intp], NDArray[np.intp]]
-) -> NDArray[np.float64]:
+def _restricted_map(dv1: NDArray, dv2: NDArray) -> NDArray[np.float64]:
     """Rows of the end-state tangent on the support: ``[M | Psi]`` (m, K)."""
-    return np.concatenate([dv1[support[0]], dv2[support[1]]])
+    return np.concatenate([dv1, dv2])
 
 
 class _Closure(NamedTuple):
     """The state part of a period's tangent map with fixed partitions: the end-state
     rows ``M`` (m, m) on the ``support`` and the force tangents (Nt, 4, m) of the unit
-    state perturbations. Neither depends on the state (the step matrices depend on the
-    motion and the partitions only, the state enters the right-hand sides)."""
+    state perturbations, and the compressed step ``maps``. None depends on the state
+    (the step matrices depend on the motion and the partitions only, the state enters
+    the right-hand sides); the maps' motion responses do (:func:`with_state`)."""
 
     support: tuple[NDArray[np.intp], NDArray[np.intp]]
     M: NDArray[np.float64]
     forces: NDArray[np.float64]
+    maps: list[StepMap]
 
 
 def _support(parts: NDArray[np.bool_]) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
@@ -402,10 +399,11 @@ def _support(parts: NDArray[np.bool_]) -> tuple[NDArray[np.intp], NDArray[np.int
 
 def _closure(bearing: FilmBearing, steps: list[StepData], parts: NDArray[np.bool_]) -> _Closure:
     support = _support(parts)
-    dv1, dv2, dforces = _state_tangent(bearing, steps, support, None)
+    maps = step_maps(bearing, steps)
+    dv1, dv2, dforces = _state_tangent(maps, True, None)
     m = support[0].size + support[1].size
     forces = np.array(dforces) if m else np.zeros((len(steps), 4, 0))
-    return _Closure(support, _restricted_map(dv1, dv2, support), forces)
+    return _Closure(support, _restricted_map(dv1, dv2), forces, maps)
 
 
 def _affine_fixed_point(
@@ -632,7 +630,7 @@ def _jfo(
         )
     unit = bearing.force_unit(om)
     force = np.array([st.fint for st in steps]) * unit
-    jq = jd = jt = jdir = sens = None
+    jq = jd = jt = jdir = sens = maps = None
     if derivatives:
         if directions is None:  # every sample state: 8 unit directions per sample
             eye = np.eye(8 * nt).reshape(nt, 8, 8 * nt)
@@ -644,17 +642,19 @@ def _jfo(
         if closure is None:  # one tangent period with the state and motion columns
             support = _support(np.array([st.solved.active for st in steps]))
             m = support[0].size + support[1].size
-            dv1, dv2, dforces = _state_tangent(bearing, steps, support, dirs)
-            tan = _restricted_map(dv1, dv2, support)
+            maps = step_maps(bearing, steps)
+            dv1, dv2, dforces = _state_tangent(maps, True, dirs)
+            tan = _restricted_map(dv1, dv2)
             mm, psi = tan[:, :m], tan[:, m:]
             a_state = np.array([df[:, :m] for df in dforces])
             b_dirs = np.array([df[:, m:] for df in dforces])
         else:  # the state part is the jump's: only the motion columns
             support = closure.support
             m = support[0].size + support[1].size
-            empty = (np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp))
-            dv1, dv2, dforces = _state_tangent(bearing, steps, empty, dirs)
-            mm, psi = closure.M, _restricted_map(dv1, dv2, support)
+            # same step matrices as the closure's period, another solution
+            maps = [with_state(bearing, mp, st) for mp, st in zip(closure.maps, steps, strict=True)]
+            dv1, dv2, dforces = _state_tangent(maps, False, dirs)
+            mm, psi = closure.M, _restricted_map(dv1, dv2)
             a_state, b_dirs = closure.forces, np.array(dforces)
         z = np.linalg.solve(np.eye(m) - mm, psi) if m else np.zeros((0, k_dirs + 1))
         d = b_dirs + a_state @ z  # (Nt, 4, K + 1)
@@ -698,4 +698,5 @@ def _jfo(
         tuple(steps),
         jdir,
         sens,
+        None if maps is None else tuple(maps),
     )

@@ -8,11 +8,12 @@ samples.  :class:`MemoryBearingForces` implements
 of every bearing: the periodic forces, their exact derivatives along the motion
 directions asked for (the harmonic balance's harmonics; each bearing's film is
 differentiated only along the directions that move its journal: bearings do not
-share a film, and a tangent column costs a back-substitution per step), and for
-the Floquet analysis the per-step linearisation of the films
+share a film), and for the Floquet analysis the per-step linearisation of the films
 (:class:`FilmSteps`), matrix-free: the film state of a JFO bearing is its BDF2 pair
-of void contents ``(v^j, v^{j-1})`` (``2 n`` per bearing) and its tangents are
-back-substitutions on the factorised steps of the periodic film.
+of void contents ``(v^j, v^{j-1})`` (``2 n`` per bearing) and its tangents are small
+dense products with the compressed step maps of the periodic film
+(:mod:`texstab.film.step_map`: the steps' outputs on their ruptured nodes, formed once
+by the harmonic balance's last evaluation; no further solves).
 
 Bearings with Reynolds cavitation in the same rotor keep their memoryless film
 (block-diagonal in time, no state).
@@ -64,6 +65,10 @@ class FilmSteps:
             else:
                 self._offsets.append(None)
         self.n_states = offset
+        # the compressed step maps of the JFO films (their tangents without solves)
+        self._maps = [f.step_maps if f.cavitation == "jfo" else None for f in self.films]
+        if any(f.cavitation == "jfo" and f.step_maps is None for f in self.films):
+            raise ValueError("FilmSteps needs JFO films solved with derivatives (step_maps)")
         nt, nd = self.n_samples, self.n_dofs
         self._fx = np.zeros((nt, nd, nd))
         self._fv = np.zeros((nt, nd, nd))
@@ -90,14 +95,14 @@ class FilmSteps:
                 continue
             sl = slice(4 * i, 4 * i + 4)
             unit, sq = self._units(bearing)
-            st = film.steps[j]
-            df, dv = tangent(
-                bearing, st, None, None, 8, de=np.eye(4, 8), dedot=np.eye(4, 8, 4)
-            )
+            mp = self._maps[i][j]
+            mk = mp.rows.size
+            df, dv = mp.motion[mk:, :8], mp.motion[:mk, :8]
             rate = sq / abs(self.speed)
             self._fx[j, sl, sl] = unit[:, None] * df[:, :4] * sq[None, :]
             self._fv[j, sl, sl] = unit[:, None] * df[:, 4:] * rate[None, :]
-            # the new content's response to the motion, per SI unit of q and qdot
+            # the new content's response to the motion (on the step's ruptured nodes),
+            # per SI unit of q and qdot
             self._dv_motion[(i, j)] = (dv[:, :4] * sq[None, :], dv[:, 4:] * rate[None, :])
         self._done[j] = True
 
@@ -105,12 +110,11 @@ class FilmSteps:
         """State entries that can be nonzero entering the period: the void contents
         ``v^{-1}``, ``v^{-2}`` live on the nodes ruptured at the last two steps."""
         out = []
-        for bearing, film, offset in zip(self.bearings, self.films, self._offsets, strict=True):
+        for bearing, maps, offset in zip(self.bearings, self._maps, self._offsets, strict=True):
             if offset is None:
                 continue
-            n = bearing.operator.n
-            out.append(offset + np.flatnonzero(~film.steps[-1].solved.active))
-            out.append(offset + n + np.flatnonzero(~film.steps[-2].solved.active))
+            out.append(offset + maps[-1].rows)
+            out.append(offset + bearing.operator.n + maps[-2].rows)
         return np.concatenate(out) if out else np.zeros(0, dtype=int)
 
     def _units(self, bearing: FilmBearing) -> tuple[np.ndarray, np.ndarray]:
@@ -121,45 +125,48 @@ class FilmSteps:
         self._step_derivatives(j)
         return self._fx[j], self._fv[j]
 
-    def _split(self, bearing: FilmBearing, offset: int, dy: np.ndarray):
-        n = bearing.operator.n
-        return dy[offset : offset + n], dy[offset + n : offset + 2 * n]
-
     def memory_force(self, j: int, dy: np.ndarray) -> np.ndarray:
-        """Force (4 nb, k) of the previous-content perturbations ``dy`` (m, k) at step ``j``."""
+        """Force (4 nb, k) of the previous-content perturbations ``dy`` (m, k) at step ``j``.
+
+        ``dy`` must vanish off the nodes ruptured at the steps ``j - 1`` and ``j - 2``
+        (cyclically), as every state of the hybrid monodromy does (:meth:`support`,
+        :meth:`advance`): the step maps read it there only."""
         out = np.zeros((self.n_dofs, dy.shape[1]))
         responses: dict[int, np.ndarray] = {}
-        for i, (bearing, film, offset) in enumerate(
-            zip(self.bearings, self.films, self._offsets, strict=True)
+        nt = self.n_samples
+        for i, (bearing, maps, offset) in enumerate(
+            zip(self.bearings, self._maps, self._offsets, strict=True)
         ):
             if offset is None:
                 continue
-            dv1, dv2 = self._split(bearing, offset, dy)
-            dfint, responses[i] = tangent(bearing, film.steps[j], dv1, dv2, dy.shape[1])
-            out[4 * i : 4 * i + 4] = bearing.force_unit(self.speed)[:, None] * dfint
+            mp, n = maps[j], bearing.operator.n
+            prev1, prev2 = maps[j - 1].rows, maps[(j - 2) % nt].rows
+            g1, g2 = mp.previous(prev1, prev2)
+            y = g1 @ dy[offset + prev1] + g2 @ dy[offset + n + prev2]
+            mk = mp.rows.size
+            out[4 * i : 4 * i + 4] = bearing.force_unit(self.speed)[:, None] * y[mk:]
+            responses[i] = y[:mk]
         self._dv_memory = (j, dy, responses)
         return out
 
     def advance(self, j: int, dx: np.ndarray, dv: np.ndarray, dy: np.ndarray) -> np.ndarray:
         """New state (m, k) after step ``j`` from ``dq_j, dqdot_j`` (4 nb, k) and ``dy``."""
-        out = np.empty_like(dy)  # every row is a JFO bearing's, all set below
+        out = np.zeros_like(dy)
         cached = self._dv_memory
         if cached is None or cached[0] != j or cached[1] is not dy:
             self.memory_force(j, dy)
             cached = self._dv_memory
         assert cached is not None
+        self._step_derivatives(j)
         for i, (bearing, offset) in enumerate(zip(self.bearings, self._offsets, strict=True)):
             if offset is None:
                 continue
-            dv1, _ = self._split(bearing, offset, dy)
             sl = slice(4 * i, 4 * i + 4)
-            self._step_derivatives(j)
             dv_q, dv_qdot = self._dv_motion[(i, j)]
             n = bearing.operator.n
-            new = out[offset : offset + n]
-            np.add(cached[2][i], dv_q @ dx[sl], out=new)
-            new += dv_qdot @ dv[sl]
-            out[offset + n : offset + 2 * n] = dv1
+            rows = offset + self._maps[i][j].rows
+            out[rows] = cached[2][i] + dv_q @ dx[sl] + dv_qdot @ dv[sl]
+            out[offset + n : offset + 2 * n] = dy[offset : offset + n]
         return out
 
 

@@ -1,0 +1,124 @@
+"""Compressed linear map of one solved transient JFO step on the ruptured nodes.
+
+With its partition fixed, a step of :mod:`~texstab.film.transient` is affine in the
+previous void contents ``v^n``, ``v^{n-1}`` and the journal motion ``(e, de/dtau)`` and
+the time step ``dtau`` (the 9 motion entries ``mo``)::
+
+    dy = A^-1 (vol a1 dv^n + vol a2 dv^{n-1} - C mo),
+    dF = F_act dy,      dv^{n+1} = h0 (1 - act) dy + r dh0/de de,
+
+(:func:`~texstab.film.transient.tangent`: ``A`` the final mixed matrix, ``C = [dres/de |
+dres/dedot | dres/ddtau]``, ``F_act`` the pressure integrals of the pressurised nodes).
+The new void content vanishes on the pressurised nodes, so a tangent lives on the
+``m_k`` ruptured nodes ``R_k`` of its step; only the ``m_k + 4`` outputs (the new void on
+``R_k``, the four pressure integrals) are needed.  :func:`step_map` forms them by one
+*transposed* solve with ``m_k + 4`` right-hand sides, ``L = [diag(h0) E_R ; F_act]
+A^-1`` (``(m_k + 4, n)``), independently of how many directions are later carried: a
+period of tangents with ``K`` columns is then small dense products on the ruptured
+nodes (``(m_k + 4) x m_{k-1}`` times ``m_{k-1} x K``) instead of ``K`` banded
+back-substitutions per step, and the same maps serve the harmonic balance's tangent
+period, the periodic closure and the Floquet analysis (:mod:`texstab.system.jfo`).
+Exact: the same linear algebra re-associated (round-off only).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+from texstab.film.bearing import FilmBearing
+from texstab.film.jfo import mixed_solve_again
+from texstab.film.transient import StepData, balance_sensitivity
+
+
+class StepMap(NamedTuple):
+    """The outputs of one solved step as linear functionals (band order, dimensionless).
+
+    ``rows`` (m_k,): the ruptured nodes of the step (where its new void content can be
+    nonzero); ``out`` ((m_k + 4), n): ``[diag(h0) E_R ; F_act] A^-1``, the new void on
+    ``rows`` and the pressure integrals per unit of the right-hand side of the step;
+    ``motion`` ((m_k + 4), 9): their response to ``[de; dedot; ddtau]`` (the ``r
+    dh0/de`` term of the void included); ``scale`` ``(vol a1, vol a2)``: the right-hand
+    side per unit of ``dv^n`` and of ``dv^{n-1}``.
+    """
+
+    rows: NDArray[np.intp]
+    out: NDArray[np.float64]
+    motion: NDArray[np.float64]
+    scale: tuple[float, float]
+
+    def previous(
+        self, prev1: NDArray[np.intp], prev2: NDArray[np.intp]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Response ((m_k + 4), |prev|) to ``dv^n`` on ``prev1`` and ``dv^{n-1}`` on
+        ``prev2`` (the ruptured nodes of the two previous steps)."""
+        return self.out[:, prev1] * self.scale[0], self.out[:, prev2] * self.scale[1]
+
+
+def step_map(bearing: FilmBearing, st: StepData) -> StepMap:
+    """The compressed map of the solved step ``st`` (one transposed solve with the
+    ``m_k + 4`` output rows as right-hand sides)."""
+    op = bearing.operator
+    act = st.solved.active
+    rows = np.flatnonzero(~act)
+    mk = rows.size
+    rhs = np.zeros((op.n, mk + 4))
+    rhs[rows, np.arange(mk)] = st.h[rows]
+    rhs[:, mk:] = (op.forces * act).T
+    out = np.ascontiguousarray(mixed_solve_again(op, st.solved, rhs, transpose=True).T)
+    _, a1, a2 = st.alpha
+    vol = op.volume / st.dtau
+    return StepMap(rows, out, _motion(bearing, st, rows, out), (vol * a1, vol * a2))
+
+
+def _motion(
+    bearing: FilmBearing, st: StepData, rows: NDArray[np.intp], out: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    op = bearing.operator
+    c = np.hstack([balance_sensitivity(bearing, st), op.rate.T, st.dres_ddtau[:, None]])
+    motion = -(out @ c)
+    motion[: rows.size, :4] += st.solved.r[rows, None] * op.dh_node.T[rows]
+    return motion
+
+
+def with_state(bearing: FilmBearing, mp: StepMap, st: StepData) -> StepMap:
+    """The map of ``st``, a step with the same matrix (partition, journal state and time
+    step) as ``mp``'s but another solution (the same period marched from another state
+    by linearity): only the motion response changes, no solve."""
+    return mp._replace(motion=_motion(bearing, st, mp.rows, mp.out))
+
+
+def step_maps(bearing: FilmBearing, steps: list[StepData] | tuple[StepData, ...]) -> list[StepMap]:
+    """:func:`step_map` of every step of a period."""
+    return [step_map(bearing, st) for st in steps]
+
+
+def march_maps(
+    maps: list[StepMap],
+    w1: NDArray[np.float64],
+    w2: NDArray[np.float64],
+    motion: NDArray[np.float64] | None = None,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], list[NDArray[np.float64]]]:
+    """Carry ``K`` tangent columns through one periodic period of steps.
+
+    ``w1``, ``w2`` (m, K): the tangents of the void contents entering the period on the
+    ruptured nodes of its last and second-to-last steps (``maps[-1].rows``,
+    ``maps[-2].rows``); ``motion`` (Nt, 9, K) or ``None``: the motion entries ``[de;
+    dedot; ddtau]`` of every step. Returns the leaving tangents (on the same nodes) and
+    the pressure-integral tangents (4, K) of every step.
+    """
+    nt = len(maps)
+    forces = []
+    for k, mp in enumerate(maps):
+        g1, g2 = mp.previous(maps[k - 1].rows, maps[(k - 2) % nt].rows)
+        y = g1 @ w1
+        if mp.scale[1] != 0.0:
+            y += g2 @ w2
+        if motion is not None:
+            y += mp.motion @ motion[k]
+        mk = mp.rows.size
+        forces.append(y[mk:])
+        w2, w1 = w1, y[:mk]
+    return w1, w2, forces
