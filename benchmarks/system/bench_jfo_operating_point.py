@@ -1,61 +1,132 @@
 """A JFO operating point against the Reynolds one (issue 10 target: <= 3 x).
 
 Reference rotor at 2500 rad/s and 1 g mm, default settings (Nh 5, Nt 32, 48 x 12
-films, 16 Craig-Bampton modes), the same mesh and Nt for both models; the two
-runs alternate, the medians of each are compared (ratio in one process).  Also
-reports the split between the harmonic balance and the Floquet analysis.
+films, 16 Craig-Bampton modes), the same mesh and Nt for both models; each repeat
+solves the point (harmonic balance + Floquet) with Reynolds films, then with JFO
+films, then each again without the Floquet analysis, in this process, after one
+warm-up of each.  Timed in process CPU time (single-threaded: the process is
+configured as the ``texstab`` command configures it, one BLAS thread) and in wall
+time; ratios are the medians of the per-repeat ratios.  The load average is printed
+with the table.  Also reports the split of the JFO point's CPU time (marched
+periods, linear periods, step maps, Floquet) from wrapped functions.
 
-    python benchmarks/system/bench_jfo_operating_point.py
+    python benchmarks/system/bench_jfo_operating_point.py [--repeats 5]
 """
 
 from __future__ import annotations
 
 # isort: skip_file
-import texstab  # noqa: F401
+from texstab.process import configure_process
 
-import sys
+configure_process()  # first, as the command does: one BLAS thread, heap thresholds
+
+import argparse
+import os
+import statistics
 import time
-from pathlib import Path
+from collections import defaultdict
 
-import numpy as np
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
+import texstab.film.periodic as periodic
+import texstab.system.operating_point as operating_point
 from texstab.config import load_config
 from texstab.system.model import RotorBearingSystem
 from texstab.system.operating_point import solve_operating_point
 
 SPEED = 2500.0
 UNBALANCE = 1.0e-6
-REPEATS = 3
+#: (module, function, label) of the JFO point's parts timed by :func:`_split`
+PARTS = (
+    (periodic, "_march", "marched periods"),
+    (periodic, "_settle", "linear periods (and closure)"),
+    (periodic, "step_maps", "step maps (tangent solves)"),
+    (periodic, "_state_tangent", "tangent period (dense products)"),
+    (operating_point, "orbit_stability", "Floquet analysis"),
+)
+
+
+def _timed(
+    points: dict[str, RotorBearingSystem], stability: bool
+) -> dict[str, tuple[float, float]]:
+    out = {}
+    for m, s in points.items():
+        c, w = time.process_time(), time.perf_counter()
+        op = solve_operating_point(s, SPEED, UNBALANCE, stability=stability)
+        out[m] = (time.process_time() - c, time.perf_counter() - w)
+        assert op.success, op.message
+    return out
+
+
+def _split(system: RotorBearingSystem) -> tuple[float, dict[str, float]]:
+    """CPU time of one JFO point and of its parts (outermost calls only)."""
+    acc: dict[str, float] = defaultdict(float)
+    depth = [0]
+    saved = []
+    for mod, name, label in PARTS:
+        f = getattr(mod, name)
+        saved.append((mod, name, f))
+
+        def wrapped(*a, _f=f, _label=label, **k):
+            if depth[0]:
+                return _f(*a, **k)
+            depth[0] += 1
+            t = time.process_time()
+            try:
+                return _f(*a, **k)
+            finally:
+                acc[_label] += time.process_time() - t
+                depth[0] -= 1
+
+        setattr(mod, name, wrapped)
+    try:
+        t = time.process_time()
+        solve_operating_point(system, SPEED, UNBALANCE)
+        total = time.process_time() - t
+    finally:
+        for mod, name, f in saved:
+            setattr(mod, name, f)
+    return total, dict(acc)
 
 
 def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=5)
+    args = ap.parse_args()
     systems = {
         m: RotorBearingSystem.from_config(load_config(None, [f"bearings[*].cavitation={m}"]))
         for m in ("reynolds", "jfo")
     }
-    times: dict[str, list[float]] = {m: [] for m in systems}
-    hbm_only: dict[str, list[float]] = {m: [] for m in systems}
-    for _ in range(REPEATS):
-        for m, s in systems.items():
-            t = time.perf_counter()
-            op = solve_operating_point(s, SPEED, UNBALANCE)
-            times[m].append(time.perf_counter() - t)
-            assert op.success, op.message
-            t = time.perf_counter()
-            solve_operating_point(s, SPEED, UNBALANCE, stability=False)
-            hbm_only[m].append(time.perf_counter() - t)
-    med = {m: float(np.median(v)) for m, v in times.items()}
-    med_h = {m: float(np.median(v)) for m, v in hbm_only.items()}
+    _timed(systems, True)  # warm-up: Floquet models, compiled kernels
+    load0 = os.getloadavg()[0]
+    full: list[dict[str, tuple[float, float]]] = []
+    hbm: list[dict[str, tuple[float, float]]] = []
+    for _ in range(args.repeats):
+        full.append(_timed(systems, True))
+        hbm.append(_timed(systems, False))
+    load1 = os.getloadavg()[0]
+
+    def med(rows, m, i):
+        return statistics.median(r[m][i] for r in rows)
+
+    def rat(rows, i):
+        return statistics.median(r["jfo"][i] / r["reynolds"][i] for r in rows)
+
+    print(f"load average {load0:.2f} -> {load1:.2f}, {args.repeats} repeats, medians")
     print("| quantity | Reynolds | JFO | ratio |")
     print("|---|---|---|---|")
-    print(f"| solve + Floquet, median of {REPEATS} | {med['reynolds']:.2f} s | {med['jfo']:.2f} s "
-          f"| {med['jfo'] / med['reynolds']:.1f} |")
-    print(f"| harmonic balance only | {med_h['reynolds']:.2f} s | {med_h['jfo']:.2f} s "
-          f"| {med_h['jfo'] / med_h['reynolds']:.1f} |")
-    ratio = med["jfo"] / med["reynolds"]
-    print(f"| target <= 3 x | | | {'met' if ratio <= 3 else 'MISSED'} |")
+    for name, rows in (("solve + Floquet", full), ("harmonic balance only", hbm)):
+        for i, clock in ((0, "CPU"), (1, "wall")):
+            print(f"| {name}, {clock} | {med(rows, 'reynolds', i):.3f} s | "
+                  f"{med(rows, 'jfo', i):.3f} s | {rat(rows, i):.1f} |")
+    ratio = rat(full, 0)
+    print(f"target <= 3 x (solve + Floquet, CPU): {'met' if ratio <= 3 else 'MISSED'} "
+          f"({ratio:.1f} x)")
+    total, parts = _split(systems["jfo"])
+    print(f"\nJFO point, CPU {total:.3f} s:")
+    for label, t in parts.items():
+        print(f"  {label}: {t:.3f} s ({100 * t / total:.0f} %)")
+    rest = total - sum(parts.values())
+    print(f"  rest (harmonic balance algebra, film set-up): {rest:.3f} s "
+          f"({100 * rest / total:.0f} %)")
 
 
 if __name__ == "__main__":
