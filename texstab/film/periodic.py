@@ -325,16 +325,27 @@ def _march(
     state: tuple[NDArray, NDArray],
     active: NDArray[np.bool_],
     starts: NDArray[np.bool_] | None,
+    cold: bool = False,
 ) -> list[StepData]:
     """One period of BDF2 steps from ``state = (v^{-1}, v^{-2})`` (band order); each step
     starts from the partition of the same sample in ``starts`` (Nt, n) (the previous
-    period's: exact once periodic) or else from the previous step's (first ``active``)."""
+    period's: exact once periodic) or else from the previous step's (first ``active``).
+    ``cold``: ``starts`` are the Swift-Stieber sets of the samples, whose ruptured zones
+    are smaller than the film's; a step after the first then starts from the nodes
+    pressurised in both its sample's set and the previous step's partition (the
+    ruptured zone carried along: 92 instead of 144 solves in the first period of the
+    reference point's first cavitating orbit)."""
     alpha = SCHEMES["bdf2"]
     v1, v2 = state
     act = active
     steps = []
     for k in range(E.shape[0]):
-        start = act if starts is None else starts[k]
+        if starts is None:
+            start = act
+        elif cold and k > 0:
+            start = act & starts[k]
+        else:
+            start = starts[k]
         st = step(bearing, om, dtau, alpha, E[k], Ed[k], v1, v2, start)
         steps.append(st)
         v2, v1, act = v1, st.void, st.solved.active
@@ -572,6 +583,7 @@ def _jfo(
     dtau = abs(om) * period / nt
     prev_parts: NDArray[np.bool_] | None = None
     guess: NDArray[np.bool_] | None = None  # starting partitions of the next period
+    cold = False  # guess: the Swift-Stieber sets (the first period of a film)
     if isinstance(start, PeriodicFilm):
         if start.cavitation != "jfo" or start.content.shape != (nt, *mesh.pos.shape):
             raise ValueError(
@@ -600,13 +612,15 @@ def _jfo(
         # film that has not yet cavitated would otherwise grow its ruptured zone node by
         # node from the previous step's, several factorisations a step)
         guess = bearing.batch_full(Q, Qd, om).active.reshape(nt, -1)[:, mesh.perm]
+        cold = True
     mm: NDArray[np.float64] | None = None
     periodicity = np.inf
     steps: list[StepData] = []
     closure: _Closure | None = None  # of the final period, when its partitions were fixed
     periods = 0
     for periods in range(1, max_periods + 1):  # noqa: B007 (reported)
-        steps = _march(bearing, om, dtau, E, Ed, state, act, guess)
+        steps = _march(bearing, om, dtau, E, Ed, state, act, guess, cold)
+        cold = False
         parts = np.array([st.solved.active for st in steps])
         end = (steps[-1].void, steps[-2].void)
         periodicity = _periodicity(state, end)
