@@ -94,3 +94,55 @@ def test_jfo_equals_reynolds_in_full_film() -> None:
     sol = solve_jfo(b, q, OM)
     assert sol.active.all()
     np.testing.assert_allclose(sol.force, b.force(q, np.zeros(4), OM), rtol=1e-10, atol=1e-12)
+
+
+def _numpy_active_set(op, coef, rhs, storage, active, max_iter):
+    """The active-set loop in numpy (numpy band assembly ``mixed_band``, scipy's LAPACK
+    wrappers): what the compiled loop of ``texstab.film.jfo_kernels`` must reproduce."""
+    from scipy.linalg import get_lapack_funcs
+
+    from texstab.film.reynolds import mixed_band
+
+    gbtrf, gbtrs = get_lapack_funcs(("gbtrf", "gbtrs"), dtype=np.float64)
+    act = np.array(active, dtype=bool)
+    for it in range(1, max_iter + 1):
+        lu, piv, info = gbtrf(mixed_band(op, coef, act, storage), op.kd, op.kd)
+        assert info == 0
+        x, info = gbtrs(lu, op.kd, op.kd, rhs, piv)
+        p, r = np.where(act, x, 0.0), np.where(act, 0.0, x)
+        tol = 1e-10 * max(float(np.max(np.abs(p), initial=0.0)), 1e-300)
+        leave, join = act & (p < -tol), ~act & (r < -1e-10)
+        if not (leave.any() or join.any()):
+            return x, act, lu, piv, it
+        act = (act & ~leave) | join
+    raise AssertionError("reference loop did not converge")
+
+
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_compiled_active_set_equals_the_numpy_loop(sign: float) -> None:
+    """The compiled active-set loop (``solve_mixed``) against the numpy loop, from the
+    Swift-Stieber set of a cavitating state with an implicit void storage (a time step):
+    same partition, iterations, unknowns and factors (the tangents' solves)."""
+    from texstab.film.jfo import mixed_solve_again, solve_mixed
+
+    b = FilmBearing(R, L, C, MU, 0.0, -1e5, n_theta=48, n_zeta=12)
+    op, om = b.operator, sign * OM
+    q = np.array([0.5 * C, 0.2 * C, 0.1 * C / L, 0.0])
+    e = b.eccentricity_state(q)
+    coef = b.coefficients(e[None], np.array([[0.02, -0.01, 0.0, 0.0]]), om, derivatives=False)
+    start = b.mesh.to_vector(b.solve(q, np.zeros(4), om).active)
+    storage = 0.02 * np.linspace(1.0, 2.0, op.n)
+    rhs = coef.rhs[0] - storage * 0.3  # the history of a time step
+    x, act, lu, piv, it = _numpy_active_set(op, coef, rhs, storage, start, 100)
+    sol = solve_mixed(op, coef, rhs, storage, start, 100)
+    assert sol.converged and it > 1 and sol.iterations == it
+    assert np.array_equal(sol.active, act) and (~act).sum() > 20
+    assert np.abs(sol.p - np.maximum(np.where(act, x, 0.0), 0.0)).max() <= 1e-14 * x.max()
+    assert np.abs(sol.r - np.clip(np.where(act, 0.0, x), 0.0, None)).max() <= 1e-14
+    rhs2 = np.random.default_rng(0).standard_normal((op.n, 3))
+    for trans in (False, True):
+        ref = mixed_solve_again(op, sol._replace(lu=lu, piv=piv), rhs2, trans)
+        got = mixed_solve_again(op, sol, rhs2, trans)
+        assert np.abs(got - ref).max() <= 1e-13 * np.abs(ref).max()
+    short = solve_mixed(op, coef, rhs, storage, start, 1)
+    assert not short.converged and "not converged after 1 solves" in short.message

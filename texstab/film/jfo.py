@@ -35,15 +35,15 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import get_lapack_funcs
 
 from texstab.film.bearing import FilmBearing
+from texstab.film.jfo_kernels import CONVERGED, LU_FAILED, SOLVE_FAILED, mixed_active_set
 from texstab.film.reynolds import (
     FaceCoefficients,
     FaceOperator,
     edge_outflow,
     face_flux,
-    mixed_band,
 )
 
-_GBTRF, _GBTRS = get_lapack_funcs(("gbtrf", "gbtrs"), dtype=np.float64)
+_GBTRS = get_lapack_funcs(("gbtrs",), dtype=np.float64)[0]
 
 
 class MixedSolve(NamedTuple):
@@ -79,33 +79,42 @@ def solve_mixed(
     Never raises on non-convergence: check ``converged`` (a void fraction above 1, i.e. a
     negative liquid content, is reported as not converged).
     """
-    act = np.array(active, dtype=bool, copy=True)
-    kd = op.kd
-    p = r = np.zeros(op.n)
-    lu = np.empty((0, 0))
-    piv = np.empty(0, dtype=np.int32)
-    converged = False
-    message = ""
-    it = 0
-    for it in range(1, max_iter + 1):
-        lu, piv, info = _GBTRF(mixed_band(op, coef, act, storage), kd, kd, overwrite_ab=1)
-        if info != 0:
-            message = f"JFO banded LU failed (dgbtrf info={info})"
-            break
-        x, info = _GBTRS(lu, kd, kd, rhs, piv)
-        if info != 0:
-            message = f"JFO banded solve failed (dgbtrs info={info})"
-            break
-        p = np.where(act, x, 0.0)
-        r = np.where(act, 0.0, x)
-        tol = 1e-10 * max(float(np.max(np.abs(p), initial=0.0)), 1e-300)
-        leave = act & (p < -tol)
-        join = ~act & (r < -1e-10)
-        if not (leave.any() or join.any()):
-            converged = True
-            message = f"converged in {it} solve(s)"
-            break
-        act = (act & ~leave) | join
+    nt = op.n_tf
+    b0 = coef.b[0]
+    b_abs = np.abs(b0)
+    sign = coef.sign
+    d_self = b_abs.take(op.east if sign > 0 else op.west)
+    diag_r = np.broadcast_to(-(d_self + storage), (op.n)).astype(float)
+    x, act, ab, piv, it, status, info = mixed_active_set(
+        op.kd,
+        op.gb_diag,
+        op.gb_ab,
+        op.gb_ba,
+        op.gb_ba[:nt] if sign > 0 else op.gb_ab[:nt],
+        op.upstream(sign),
+        coef.diag[0],
+        diag_r,
+        coef.t[0][op.inner],
+        op.face_a[op.inner],
+        op.face_b[op.inner],
+        b_abs,
+        np.ascontiguousarray(rhs, dtype=float),
+        np.array(active, dtype=bool),
+        max_iter,
+    )
+    lu = ab.T  # LAPACK's (3 kd + 1, n) Fortran layout
+    piv -= 1  # scipy's wrappers take 0-based pivots
+    converged = status == CONVERGED
+    if status in (LU_FAILED, SOLVE_FAILED):
+        x = np.zeros(op.n)
+    p = np.where(act, x, 0.0)
+    r = np.where(act, 0.0, x)
+    if status == CONVERGED:
+        message = f"converged in {it} solve(s)"
+    elif status == LU_FAILED:
+        message = f"JFO banded LU failed (dgbtrf info={info})"
+    elif status == SOLVE_FAILED:
+        message = f"JFO banded solve failed (dgbtrs info={info})"
     else:
         message = f"JFO active set not converged after {max_iter} solves"
     if converged and (r > 1.0 + 1e-9).any():

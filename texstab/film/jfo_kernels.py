@@ -1,0 +1,118 @@
+"""Compiled active-set loop of the mixed (JFO) complementarity problem of one film state.
+
+:func:`mixed_active_set` is :func:`texstab.film.jfo.solve_mixed`'s iteration in one
+compiled call (numba ``@njit(cache=True)``): per iteration it assembles the mixed band
+matrix of the current partition (the scatter of :func:`texstab.film.reynolds.mixed_band`
+from its partition-independent parts, which are computed once per state), factorises
+it with LAPACK ``dgbtrf``, solves with ``dgbtrs`` (scipy's own LAPACK, called through
+its Cython addresses) and applies the same complementarity test; the Python overhead
+of an iteration (assembly, the LAPACK wrappers, the tests: about a third of it at
+48 x 12) goes. Same operations in the same order as the numpy loop, so the same
+factors and iterates.
+
+numba is a runtime dependency (as for :mod:`texstab.film.kernels`).
+"""
+
+from __future__ import annotations
+
+import llvmlite.binding as llvm
+import numpy as np
+from numba import njit, types
+from numba.extending import get_cython_function_address
+
+
+def _lapack(name: str, n_args: int) -> types.ExternalFunction:
+    """LAPACK routine ``name`` of ``scipy.linalg.cython_lapack`` as an external symbol
+    callable from compiled code with pointer arguments (bound in every process, so the
+    cached machine code stays valid)."""
+    symbol = f"texstab_jfo_{name}"
+    llvm.add_symbol(symbol, get_cython_function_address("scipy.linalg.cython_lapack", name))
+    return types.ExternalFunction(symbol, types.void(*([types.voidptr] * n_args)))
+
+
+_DGBTRF = _lapack("dgbtrf", 8)  # m, n, kl, ku, ab, ldab, ipiv, info
+_DGBTRS = _lapack("dgbtrs", 11)  # trans, n, kl, ku, nrhs, ab, ldab, ipiv, b, ldb, info
+
+#: :func:`mixed_active_set` status codes
+CONVERGED, NOT_CONVERGED, LU_FAILED, SOLVE_FAILED = 0, 1, 2, 3
+
+
+@njit(cache=True)
+def mixed_active_set(
+    kd, gb_diag, gb_ab, gb_ba, target, up, diag_p, diag_r, t_in, a_in, b_in, b_abs, rhs,
+    active, max_iter,
+):  # fmt: skip
+    """Active-set iteration of ``H p - (D + diag(storage)) r = rhs`` (band order).
+
+    ``kd``: half bandwidth; ``gb_diag`` (n,), ``gb_ab``, ``gb_ba`` (Fi,) and ``target``
+    (n_tf,): flat indices in the ``(3 kd + 1, n)`` Fortran band of the diagonal, of the
+    inner faces' (row a, column b) and (row b, column a) entries and of the theta faces'
+    (downstream, upstream) entries; ``up`` (n_tf,) upstream nodes of the theta faces;
+    ``diag_p``, ``diag_r`` (n,) the diagonal of a pressurised and of a ruptured node;
+    ``t_in``, ``a_in``, ``b_in`` (Fi,) the inner faces' transmissibilities and nodes;
+    ``b_abs`` (n_tf,) ``|B_f|``; ``rhs`` (n,); ``active`` (n,) the starting partition.
+
+    Returns ``(x, act, ab, piv, iterations, status, info)``: the unknowns of the last
+    solve (``p`` on ``act``, ``r`` elsewhere), the partition (that of the factors when
+    converged), the LU factors in Fortran band layout ``(n, 3 kd + 1)`` C order (its
+    transpose is LAPACK's ``(3 kd + 1, n)``), the pivots (LAPACK, 1-based), the
+    number of solves, a status code and LAPACK's ``info``.
+    """
+    n = rhs.size
+    ld = 3 * kd + 1
+    ab = np.empty((n, ld))
+    flat = ab.ravel()
+    piv = np.empty(n, dtype=np.int32)
+    x = np.empty(n)
+    act = active.copy()
+    ints = np.empty(8, dtype=np.int32)  # n, kd, ld, info, nrhs = 1, 'N'
+    ints[0] = n
+    ints[1] = kd
+    ints[2] = ld
+    ints[3] = 0
+    ints[4] = 1
+    ints[5] = ord("N")
+    status = NOT_CONVERGED
+    it = 0
+    for it in range(1, max_iter + 1):  # noqa: B007 (returned)
+        flat[:] = 0.0
+        for i in range(n):
+            flat[gb_diag[i]] = diag_p[i] if act[i] else diag_r[i]
+        for f in range(t_in.size):
+            flat[gb_ab[f]] = -t_in[f] * (1.0 if act[b_in[f]] else 0.0)
+            flat[gb_ba[f]] = -t_in[f] * (1.0 if act[a_in[f]] else 0.0)
+        for f in range(up.size):
+            if not act[up[f]]:
+                flat[target[f]] = b_abs[f]
+        _DGBTRF(ints[0:].ctypes, ints[0:].ctypes, ints[1:].ctypes, ints[1:].ctypes,
+                ab.ctypes, ints[2:].ctypes, piv.ctypes, ints[3:].ctypes)  # fmt: skip
+        if ints[3] != 0:
+            status = LU_FAILED
+            break
+        x[:] = rhs
+        _DGBTRS(ints[5:].ctypes, ints[0:].ctypes, ints[1:].ctypes, ints[1:].ctypes,
+                ints[4:].ctypes, ab.ctypes, ints[2:].ctypes, piv.ctypes, x.ctypes,
+                ints[0:].ctypes, ints[3:].ctypes)  # fmt: skip
+        if ints[3] != 0:
+            status = SOLVE_FAILED
+            break
+        pmax = 0.0
+        for i in range(n):
+            if act[i] and abs(x[i]) > pmax:
+                pmax = abs(x[i])
+        tol = 1e-10 * max(pmax, 1e-300)
+        changed = False
+        new = act.copy()
+        for i in range(n):
+            if act[i]:
+                if x[i] < -tol:
+                    new[i] = False
+                    changed = True
+            elif x[i] < -1e-10:
+                new[i] = True
+                changed = True
+        if not changed:
+            status = CONVERGED
+            break
+        act = new
+    return x, act, ab, piv, it, status, ints[3]
