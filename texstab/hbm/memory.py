@@ -225,18 +225,15 @@ def aft_memory(
     return AFTResult(force=basis.to_harmonics(out.force), jacobian=jac, d_force_dw=d_force_dw)
 
 
-def _exp_and_integral(a: np.ndarray, dts: tuple[float, ...]) -> list[tuple[np.ndarray, ...]]:
-    """``(expm(a t), int_0^t expm(a s) ds)`` for each ``t`` in ``dts`` (one batched expm).
-
-    Uses ``expm([[a, I], [0, 0]] t) = [[expm(a t), int_0^t expm(a s) ds], [0, I]]``.
-    """
-    d = a.shape[0]
-    big = np.zeros((len(dts), 2 * d, 2 * d))
-    for i, t in enumerate(dts):
-        big[i, :d, :d] = a * t
-        big[i, :d, d:] = np.eye(d) * t
+def _exp_and_integral_batch(a: np.ndarray, t: float) -> list[tuple[np.ndarray, np.ndarray]]:
+    """``(expm(a_j t), int_0^t expm(a_j s) ds)`` of every matrix of the stack ``a``
+    (k, d, d), one batched expm (as :func:`_exp_and_integral`)."""
+    k, d, _ = a.shape
+    big = np.zeros((k, 2 * d, 2 * d))
+    big[:, :d, :d] = a * t
+    big[:, :d, d:] = np.eye(d) * t
     e = sla.expm(big)
-    return [(e[i, :d, :d], e[i, :d, d:]) for i in range(len(dts))]
+    return [(e[i, :d, :d], e[i, :d, d:]) for i in range(k)]
 
 
 class HybridMonodromy:
@@ -271,13 +268,15 @@ class HybridMonodromy:
         a0, minv = state_matrix_constant(system)
         self._m_nl = minv[:, nl]
         dt = self.period / steps.n_samples
-        self._exps = []
+        mats = []
         for j in range(steps.n_samples):
             fx, fv = steps.instantaneous(j)
             a = a0.copy()
             a[self.n :, nl] += self._m_nl @ fx
             a[self.n :, self.n + nl] += self._m_nl @ fv
-            half = _exp_and_integral(a, (0.5 * dt,))[0]
+            mats.append(a)
+        self._exps = []
+        for half in _exp_and_integral_batch(np.array(mats), 0.5 * dt):
             # the full step is the half step twice: expm(a dt) = expm(a dt/2)^2 and
             # int_0^dt = (I + expm(a dt/2)) int_0^dt/2
             full = (half[0] @ half[0], half[1] + half[0] @ half[1])
