@@ -332,3 +332,35 @@ def test_step_maps_march_the_period_map() -> None:
     _, _, f_maps = march_maps(maps, w1, w2)
     f_ref = np.array(forces)
     assert np.abs(np.array(f_maps) - f_ref).max() <= 1e-11 * np.abs(f_ref).max()
+
+
+def test_linear_period_equals_marching_the_same_partitions() -> None:
+    """The compiled linear period (a period marched from a perturbed state by
+    back-substitutions on the steps' factors) against marching the steps again with
+    ``transient.step`` from that state: same partitions, unknowns to round-off; a
+    perturbation that breaks the complementarity conditions is refused."""
+    from texstab.film.periodic import _march, _shifted_period
+    from texstab.film.transient import SCHEMES, step
+
+    b = bearing(24, 6)
+    Q, Qd, T = orbit(16, **ELLIPSE)
+    pf = periodic_film(b, OM, T, Q, Qd, "jfo", derivatives=False)
+    sq, nt = b.state_scale, 16
+    E, Ed, dtau = Q * sq, Qd * sq / OM, OM * T / nt
+    parts = np.array([st.solved.active for st in pf.steps])
+    state = (pf.steps[-1].void, pf.steps[-2].void)
+    steps, factors = _march(b, OM, dtau, E, Ed, state, parts[-1], parts)
+    rng = np.random.default_rng(5)
+    new = tuple(v * (1.0 + 0.01 * rng.random(v.size)) for v in state)
+    shifted = _shifted_period(b, steps, factors, state, new)
+    assert shifted is not None
+    v1, v2 = new
+    for k in range(nt):
+        ref = step(b, OM, dtau, SCHEMES["bdf2"], E[k], Ed[k], v1, v2, parts[k])
+        assert ref.solved.iterations == 1 and np.array_equal(ref.solved.active, parts[k])
+        got = shifted[k]
+        assert np.abs(got.solved.p - ref.solved.p).max() <= 1e-12 * ref.solved.p.max()
+        assert np.abs(got.void - ref.void).max() <= 1e-12 * max(ref.void.max(), 1e-300)
+        assert np.abs(got.fint - ref.fint).max() <= 1e-12 * np.abs(ref.fint).max()
+        v2, v1 = v1, ref.void
+    assert _shifted_period(b, steps, factors, state, (state[0] + 0.5, state[1])) is None

@@ -72,9 +72,13 @@ def solve_mixed(
     storage: NDArray[np.float64] | float,
     active: NDArray[np.bool_],
     max_iter: int,
+    factors: tuple[NDArray[np.float64], NDArray[np.int32]] | None = None,
 ) -> MixedSolve:
     """Mixed complementarity problem ``H p - (D + diag(storage)) r = rhs`` of one state
     (``coef`` with S = 1), ``rhs`` (n,), from the starting partition ``active`` (n,).
+    ``factors``: buffers ``(n, 3 kd + 1)`` float and ``(n,)`` int32 to hold the LU
+    factors and LAPACK's (1-based) pivots (e.g. rows of a period's stacks, for
+    :func:`~texstab.film.jfo_kernels.linear_period`); allocated when not given.
 
     Never raises on non-convergence: check ``converged`` (a void fraction above 1, i.e. a
     negative liquid content, is reported as not converged).
@@ -85,7 +89,10 @@ def solve_mixed(
     sign = coef.sign
     d_self = b_abs.take(op.east if sign > 0 else op.west)
     diag_r = np.broadcast_to(-(d_self + storage), (op.n)).astype(float)
-    x, act, ab, piv, it, status, info = mixed_active_set(
+    if factors is None:
+        factors = (np.empty((op.n, 3 * op.kd + 1)), np.empty(op.n, dtype=np.int32))
+    ab, piv_1 = factors
+    x, act, it, status, info = mixed_active_set(
         op.kd,
         op.gb_diag,
         op.gb_ab,
@@ -101,9 +108,11 @@ def solve_mixed(
         np.ascontiguousarray(rhs, dtype=float),
         np.array(active, dtype=bool),
         max_iter,
+        ab,
+        piv_1,
     )
     lu = ab.T  # LAPACK's (3 kd + 1, n) Fortran layout
-    piv -= 1  # scipy's wrappers take 0-based pivots
+    piv = piv_1 - 1  # scipy's wrappers take 0-based pivots
     converged = status == CONVERGED
     if status in (LU_FAILED, SOLVE_FAILED):
         x = np.zeros(op.n)

@@ -40,7 +40,7 @@ CONVERGED, NOT_CONVERGED, LU_FAILED, SOLVE_FAILED = 0, 1, 2, 3
 @njit(cache=True)
 def mixed_active_set(
     kd, gb_diag, gb_ab, gb_ba, target, up, diag_p, diag_r, t_in, a_in, b_in, b_abs, rhs,
-    active, max_iter,
+    active, max_iter, ab, piv,
 ):  # fmt: skip
     """Active-set iteration of ``H p - (D + diag(storage)) r = rhs`` (band order).
 
@@ -50,19 +50,18 @@ def mixed_active_set(
     (downstream, upstream) entries; ``up`` (n_tf,) upstream nodes of the theta faces;
     ``diag_p``, ``diag_r`` (n,) the diagonal of a pressurised and of a ruptured node;
     ``t_in``, ``a_in``, ``b_in`` (Fi,) the inner faces' transmissibilities and nodes;
-    ``b_abs`` (n_tf,) ``|B_f|``; ``rhs`` (n,); ``active`` (n,) the starting partition.
+    ``b_abs`` (n_tf,) ``|B_f|``; ``rhs`` (n,); ``active`` (n,) the starting partition;
+    ``ab`` (n, 3 kd + 1) (C order: its transpose is LAPACK's Fortran ``(3 kd + 1, n)``
+    band) and ``piv`` (n,) int32: filled with the LU factors of the last matrix and its
+    pivots (LAPACK's, 1-based).
 
-    Returns ``(x, act, ab, piv, iterations, status, info)``: the unknowns of the last
-    solve (``p`` on ``act``, ``r`` elsewhere), the partition (that of the factors when
-    converged), the LU factors in Fortran band layout ``(n, 3 kd + 1)`` C order (its
-    transpose is LAPACK's ``(3 kd + 1, n)``), the pivots (LAPACK, 1-based), the
-    number of solves, a status code and LAPACK's ``info``.
+    Returns ``(x, act, iterations, status, info)``: the unknowns of the last solve
+    (``p`` on ``act``, ``r`` elsewhere), the partition (that of the factors when
+    converged), the number of solves, a status code and LAPACK's ``info``.
     """
     n = rhs.size
     ld = 3 * kd + 1
-    ab = np.empty((n, ld))
     flat = ab.ravel()
-    piv = np.empty(n, dtype=np.int32)
     x = np.empty(n)
     act = active.copy()
     ints = np.empty(8, dtype=np.int32)  # n, kd, ld, info, nrhs = 1, 'N'
@@ -115,4 +114,67 @@ def mixed_active_set(
             status = CONVERGED
             break
         act = new
-    return x, act, ab, piv, it, status, ints[3]
+    return x, act, it, status, ints[3]
+
+
+@njit(cache=True)
+def linear_period(kd, lu, piv, active, p0, r0, h, void0, vol, a1, a2, d1, d2):
+    """A period of solved steps marched from another state with the same partitions
+    (:func:`texstab.film.periodic._shifted_period`): step ``k``'s unknowns move by
+    ``A_k^-1 vol (a1 d1 + a2 d2)`` with ``d1``, ``d2`` (n,) the changes of its two
+    previous void contents (those entering the period, then the steps' own).
+
+    ``lu`` (Nt, n, 3 kd + 1), ``piv`` (Nt, n) (1-based): the steps' factors as filled by
+    :func:`mixed_active_set`; ``active``, ``p0``, ``r0``, ``h``, ``void0`` (Nt, n): the
+    steps' partitions, solutions, plain films and void contents. Returns ``(k, p, r)``:
+    the new pressures and void fractions (Nt, n), clipped as the solver clips them, and
+    ``k = Nt`` if every step keeps its complementarity conditions, else the first step
+    that does not (its rows and the later ones are not set).
+    """
+    nt, n = active.shape
+    ld = 3 * kd + 1
+    p = np.zeros((nt, n))
+    r = np.zeros((nt, n))
+    x = np.empty(n)
+    d1 = d1.copy()
+    d2 = d2.copy()
+    ints = np.empty(6, dtype=np.int32)  # n, kd, ld, info, nrhs = 1, 'N'
+    ints[0] = n
+    ints[1] = kd
+    ints[2] = ld
+    ints[3] = 0
+    ints[4] = 1
+    ints[5] = ord("N")
+    for k in range(nt):
+        for i in range(n):
+            x[i] = vol * (a1 * d1[i] + a2 * d2[i])
+        lu_k = lu[k]
+        piv_k = piv[k]
+        _DGBTRS(ints[5:].ctypes, ints[0:].ctypes, ints[1:].ctypes, ints[1:].ctypes,
+                ints[4:].ctypes, lu_k.ctypes, ints[2:].ctypes, piv_k.ctypes, x.ctypes,
+                ints[0:].ctypes, ints[3:].ctypes)  # fmt: skip
+        if ints[3] != 0:
+            return k, p, r
+        pmax = 0.0
+        for i in range(n):
+            if active[k, i]:
+                p[k, i] = p0[k, i] + x[i]
+                if abs(p[k, i]) > pmax:
+                    pmax = abs(p[k, i])
+            else:
+                r[k, i] = r0[k, i] + x[i]
+        tol = 1e-10 * max(pmax, 1e-300)
+        for i in range(n):
+            if active[k, i]:
+                if p[k, i] < -tol:
+                    return k, p, r
+            elif r[k, i] < -1e-10 or r[k, i] > 1.0 + 1e-9:
+                return k, p, r
+        for i in range(n):
+            if p[k, i] < 0.0:
+                p[k, i] = 0.0
+            if r[k, i] < 0.0:
+                r[k, i] = 0.0
+            d2[i] = d1[i]
+            d1[i] = r[k, i] * h[k, i] - void0[k, i]
+    return nt, p, r

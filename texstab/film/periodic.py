@@ -55,7 +55,7 @@ from numpy.typing import ArrayLike, NDArray
 from texstab.film.bearing import FilmBearing
 from texstab.film.characteristics import striated_fill_fraction
 from texstab.film.errors import FilmConvergenceError
-from texstab.film.jfo import mixed_solve_again
+from texstab.film.jfo_kernels import linear_period
 from texstab.film.reynolds import edge_outflow, face_flux, node_film
 from texstab.film.step_map import StepMap, march_maps, step_maps, with_state
 from texstab.film.transient import SCHEMES, StepData, step
@@ -326,7 +326,7 @@ def _march(
     active: NDArray[np.bool_],
     starts: NDArray[np.bool_] | None,
     cold: bool = False,
-) -> list[StepData]:
+) -> tuple[list[StepData], _Factors]:
     """One period of BDF2 steps from ``state = (v^{-1}, v^{-2})`` (band order); each step
     starts from the partition of the same sample in ``starts`` (Nt, n) (the previous
     period's: exact once periodic) or else from the previous step's (first ``active``).
@@ -334,22 +334,40 @@ def _march(
     are smaller than the film's; a step after the first then starts from the nodes
     pressurised in both its sample's set and the previous step's partition (the
     ruptured zone carried along: 92 instead of 144 solves in the first period of the
-    reference point's first cavitating orbit)."""
+    reference point's first cavitating orbit).
+
+    Returns the steps and their LU factors, stacked (:class:`_Factors`; each step's
+    ``solved.lu`` is a view of its row)."""
     alpha = SCHEMES["bdf2"]
     v1, v2 = state
     act = active
     steps = []
-    for k in range(E.shape[0]):
+    op = bearing.operator
+    nt = E.shape[0]
+    factors = _Factors(np.empty((nt, op.n, 3 * op.kd + 1)), np.empty((nt, op.n), dtype=np.int32))
+    for k in range(nt):
         if starts is None:
             start = act
         elif cold and k > 0:
             start = act & starts[k]
         else:
             start = starts[k]
-        st = step(bearing, om, dtau, alpha, E[k], Ed[k], v1, v2, start)
+        st = step(
+            bearing, om, dtau, alpha, E[k], Ed[k], v1, v2, start,
+            factors=(factors.lu[k], factors.piv[k]),
+        )  # fmt: skip
         steps.append(st)
         v2, v1, act = v1, st.void, st.solved.active
-    return steps
+    return steps, factors
+
+
+class _Factors(NamedTuple):
+    """LU factors of a marched period's steps: ``lu`` (Nt, n, 3 kd + 1) (row ``k`` the
+    C-order transpose of step ``k``'s LAPACK band), ``piv`` (Nt, n) LAPACK's 1-based
+    pivots (:func:`~texstab.film.jfo_kernels.linear_period`)."""
+
+    lu: NDArray[np.float64]
+    piv: NDArray[np.int32]
 
 
 def _state_tangent(
@@ -438,29 +456,41 @@ def _affine_fixed_point(
 def _shifted_period(
     bearing: FilmBearing,
     steps: list[StepData],
+    factors: _Factors,
     state: tuple[NDArray, NDArray],
     new_state: tuple[NDArray, NDArray],
 ) -> list[StepData] | None:
     """The period of ``steps`` (from ``state``) marched instead from ``new_state`` with
     the same partitions: exact by linearity (same step matrices, one back-substitution
-    per step on their LU factors), or ``None`` where the complementarity conditions of
-    :func:`~texstab.film.jfo.solve_mixed` fail (the partitions would change)."""
+    per step on their LU ``factors``, compiled:
+    :func:`~texstab.film.jfo_kernels.linear_period`), or ``None`` where the
+    complementarity conditions of :func:`~texstab.film.jfo.solve_mixed` fail (the
+    partitions would change)."""
     op = bearing.operator
     a0, a1, a2 = steps[0].alpha
     dtau = steps[0].dtau
     vol = op.volume / dtau
     d1, d2 = new_state[0] - state[0], new_state[1] - state[1]
+    k, p_all, r_all = linear_period(
+        op.kd,
+        factors.lu,
+        factors.piv,
+        np.array([st.solved.active for st in steps]),
+        np.array([st.solved.p for st in steps]),
+        np.array([st.solved.r for st in steps]),
+        np.array([st.h for st in steps]),
+        np.array([st.void for st in steps]),
+        vol,
+        a1,
+        a2,
+        d1,
+        d2,
+    )
+    if k < len(steps):
+        return None
     v1, v2 = new_state
     out = []
-    for st in steps:
-        dy = mixed_solve_again(op, st.solved, vol * (a1 * d1 + a2 * d2))
-        act = st.solved.active
-        p = np.where(act, st.solved.p + dy, 0.0)
-        r = np.where(act, 0.0, st.solved.r + dy)
-        tol = 1e-10 * max(float(np.max(np.abs(p), initial=0.0)), 1e-300)
-        if (act & (p < -tol)).any() or (~act & (r < -1e-10)).any() or (r > 1.0 + 1e-9).any():
-            return None
-        p, r = np.maximum(p, 0.0), np.clip(r, 0.0, None)
+    for st, p, r in zip(steps, p_all, r_all, strict=True):
         void = r * st.h
         storage = a0 * void + a1 * v1 + a2 * v2
         out.append(
@@ -471,7 +501,6 @@ def _shifted_period(
                 dres_ddtau=(vol / dtau) * storage,
             )
         )
-        d2, d1 = d1, void - st.void
         v2, v1 = v1, void
     return out
 
@@ -479,6 +508,7 @@ def _shifted_period(
 def _settle(
     bearing: FilmBearing,
     steps: list[StepData],
+    factors: _Factors,
     state: tuple[NDArray, NDArray],
     end: tuple[NDArray, NDArray],
     periodicity: float,
@@ -497,7 +527,7 @@ def _settle(
     last state reached with these partitions)."""
     current, last = end, periodicity
     for _ in range(50):
-        shifted = _shifted_period(bearing, steps, state, current)
+        shifted = _shifted_period(bearing, steps, factors, state, current)
         if shifted is None:
             return None, current, None
         new_end = (shifted[-1].void, shifted[-2].void)
@@ -509,7 +539,7 @@ def _settle(
         current, last = new_end, per
     closure = _closure(bearing, steps, np.array([st.solved.active for st in steps]))
     fixed = _affine_fixed_point(closure, state, end)
-    shifted = _shifted_period(bearing, steps, state, fixed)
+    shifted = _shifted_period(bearing, steps, factors, state, fixed)
     if shifted is not None:
         per = _periodicity(fixed, (shifted[-1].void, shifted[-2].void))
         if per <= tol:
@@ -619,7 +649,7 @@ def _jfo(
     closure: _Closure | None = None  # of the final period, when its partitions were fixed
     periods = 0
     for periods in range(1, max_periods + 1):  # noqa: B007 (reported)
-        steps = _march(bearing, om, dtau, E, Ed, state, act, guess, cold)
+        steps, factors = _march(bearing, om, dtau, E, Ed, state, act, guess, cold)
         cold = False
         parts = np.array([st.solved.active for st in steps])
         end = (steps[-1].void, steps[-2].void)
@@ -631,7 +661,7 @@ def _jfo(
             break  # (a full film without void is periodic after one period)
         # whether or not the partitions repeated, the next periods with this period's
         # partitions follow by linearity; that checks the partitions exactly
-        settled, state, closure = _settle(bearing, steps, state, end, periodicity, tol)
+        settled, state, closure = _settle(bearing, steps, factors, state, end, periodicity, tol)
         if settled is not None:
             steps, periodicity = settled
             break

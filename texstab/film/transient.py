@@ -84,10 +84,12 @@ def step(
     v2: NDArray[np.float64] | None,
     active: NDArray[np.bool_],
     max_iter: int = 100,
+    factors: tuple[NDArray[np.float64], NDArray[np.int32]] | None = None,
 ) -> StepData:
     """One step at the new journal state ``e`` (4,) with rate ``edot = de/dtau`` (4,)
     from the void contents ``v1 = v^n``, ``v2 = v^{n-1}`` (n,) (``v2`` unused when
-    ``alpha_2 = 0``), starting partition ``active`` (n,). Band order, dimensionless;
+    ``alpha_2 = 0``), starting partition ``active`` (n,); ``factors``: buffers for the
+    LU factors (:func:`~texstab.film.jfo.solve_mixed`). Band order, dimensionless;
     raises :class:`FilmConvergenceError` (contact is the caller's check)."""
     op = bearing.operator
     coef = bearing.coefficients(e[None], edot[None], omega, derivatives=True)
@@ -97,7 +99,7 @@ def step(
     rhs = coef.rhs[0] + (vol * a1) * v1
     if a2 != 0.0:
         rhs += (vol * a2) * v2
-    solved = solve_mixed(op, coef, rhs, (vol * a0) * h, active, max_iter)
+    solved = solve_mixed(op, coef, rhs, (vol * a0) * h, active, max_iter, factors)
     if not solved.converged:
         raise FilmConvergenceError(f"transient JFO step: {solved.message}")
     p, r = solved.p, solved.r
