@@ -17,6 +17,11 @@ synchronous elliptic orbit offset from the centre (cavitating): the harmonic bal
 
 from __future__ import annotations
 
+# isort: skip_file
+from texstab.process import configure_process
+
+configure_process()  # first, before numpy: one BLAS thread, as the command runs
+
 import argparse
 
 import numpy as np
