@@ -225,13 +225,17 @@ def aft_memory(
     return AFTResult(force=basis.to_harmonics(out.force), jacobian=jac, d_force_dw=d_force_dw)
 
 
-def _exp_and_integral_batch(a: np.ndarray, t: float) -> list[tuple[np.ndarray, np.ndarray]]:
-    """``(expm(a_j t), int_0^t expm(a_j s) ds)`` of every matrix of the stack ``a``
-    (k, d, d), one batched expm (as :func:`_exp_and_integral`)."""
+def _exp_and_integral_batch(
+    a: np.ndarray, t: float, b: np.ndarray
+) -> list[tuple[np.ndarray, np.ndarray]]:
+    """``(expm(a_j t), int_0^t expm(a_j s) ds b)`` of every matrix of the stack ``a``
+    (k, d, d) and the input matrix ``b`` (d, c), in one batched expm, by
+    ``expm([[a, b], [0, 0]] t) = [[expm(a t), int_0^t expm(a s) ds b], [0, I]]``."""
     k, d, _ = a.shape
-    big = np.zeros((k, 2 * d, 2 * d))
+    c = b.shape[1]
+    big = np.zeros((k, d + c, d + c))
     big[:, :d, :d] = a * t
-    big[:, :d, d:] = np.eye(d) * t
+    big[:, :d, d:] = b * t
     e = sla.expm(big)
     return [(e[i, :d, :d], e[i, :d, d:]) for i in range(k)]
 
@@ -275,8 +279,12 @@ class HybridMonodromy:
             a[self.n :, nl] += self._m_nl @ fx
             a[self.n :, self.n + nl] += self._m_nl @ fv
             mats.append(a)
+        # the memory force enters as g = [0; M^-1 f_nl]: only the integral applied to
+        # that input, int_0^t expm(a s) ds [0; M^-1 P_nl] (2N, n_nl), is needed
+        g_in = np.zeros((2 * self.n, nl.size))
+        g_in[self.n :] = self._m_nl
         self._exps = []
-        for half in _exp_and_integral_batch(np.array(mats), 0.5 * dt):
+        for half in _exp_and_integral_batch(np.array(mats), 0.5 * dt, g_in):
             # the full step is the half step twice: expm(a dt) = expm(a dt/2)^2 and
             # int_0^dt = (I + expm(a dt/2)) int_0^dt/2
             full = (half[0] @ half[0], half[1] + half[0] @ half[1])
@@ -288,11 +296,10 @@ class HybridMonodromy:
         block = np.asarray(block, dtype=float)
         z, y = block[: 2 * n], block[2 * n :]
         for j, ((e_half, i_half), (e_full, i_full)) in enumerate(self._exps):
-            g = np.zeros_like(z)
-            g[n:] = self._m_nl @ steps.memory_force(j, y)  # held over the interval
-            z_mid = e_half @ z + i_half @ g
+            f = steps.memory_force(j, y)  # held over the interval
+            z_mid = e_half @ z + i_half @ f
             y = steps.advance(j, z_mid[nl], z_mid[n + nl], y)
-            z = e_full @ z + i_full @ g
+            z = e_full @ z + i_full @ f
         return np.vstack([z, y])
 
     @property
