@@ -118,7 +118,7 @@ def mixed_active_set(
 
 
 @njit(cache=True)
-def linear_period(kd, lu, piv, active, p0, r0, h, void0, vol, a1, a2, d1, d2):
+def linear_period(kd, lu, piv, active, p0, r0, h, void0, vol, a1, a2, d1, d2, check=True):
     """A period of solved steps marched from another state with the same partitions
     (:func:`texstab.film.periodic._shifted_period`): step ``k``'s unknowns move by
     ``A_k^-1 vol (a1 d1 + a2 d2)`` with ``d1``, ``d2`` (n,) the changes of its two
@@ -129,7 +129,9 @@ def linear_period(kd, lu, piv, active, p0, r0, h, void0, vol, a1, a2, d1, d2):
     steps' partitions, solutions, plain films and void contents. Returns ``(k, p, r)``:
     the new pressures and void fractions (Nt, n), clipped as the solver clips them, and
     ``k = Nt`` if every step keeps its complementarity conditions, else the first step
-    that does not (its rows and the later ones are not set).
+    that does not (its rows and the later ones are not set). With ``check`` false the
+    conditions are not tested (every step is taken, clipped; ``k = Nt``): the affine
+    map of these partitions, applied where they no longer hold.
     """
     nt, n = active.shape
     ld = 3 * kd + 1
@@ -164,7 +166,7 @@ def linear_period(kd, lu, piv, active, p0, r0, h, void0, vol, a1, a2, d1, d2):
             else:
                 r[k, i] = r0[k, i] + x[i]
         tol = 1e-10 * max(pmax, 1e-300)
-        for i in range(n):
+        for i in range(n if check else 0):
             if active[k, i]:
                 if p[k, i] < -tol:
                     return k, p, r

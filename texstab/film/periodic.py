@@ -470,22 +470,7 @@ def _shifted_period(
     a0, a1, a2 = steps[0].alpha
     dtau = steps[0].dtau
     vol = op.volume / dtau
-    d1, d2 = new_state[0] - state[0], new_state[1] - state[1]
-    k, p_all, r_all = linear_period(
-        op.kd,
-        factors.lu,
-        factors.piv,
-        np.array([st.solved.active for st in steps]),
-        np.array([st.solved.p for st in steps]),
-        np.array([st.solved.r for st in steps]),
-        np.array([st.h for st in steps]),
-        np.array([st.void for st in steps]),
-        vol,
-        a1,
-        a2,
-        d1,
-        d2,
-    )
+    k, p_all, r_all = _linear(bearing, steps, factors, state, new_state, True)
     if k < len(steps):
         return None
     v1, v2 = new_state
@@ -503,6 +488,34 @@ def _shifted_period(
         )
         v2, v1 = v1, void
     return out
+
+
+def _linear(
+    bearing: FilmBearing,
+    steps: list[StepData],
+    factors: _Factors,
+    state: tuple[NDArray, NDArray],
+    new_state: tuple[NDArray, NDArray],
+    check: bool,
+) -> tuple[int, NDArray, NDArray]:
+    """:func:`~texstab.film.jfo_kernels.linear_period` of ``steps`` from ``new_state``."""
+    _, a1, a2 = steps[0].alpha
+    return linear_period(
+        bearing.operator.kd,
+        factors.lu,
+        factors.piv,
+        np.array([st.solved.active for st in steps]),
+        np.array([st.solved.p for st in steps]),
+        np.array([st.solved.r for st in steps]),
+        np.array([st.h for st in steps]),
+        np.array([st.void for st in steps]),
+        bearing.operator.volume / steps[0].dtau,
+        a1,
+        a2,
+        new_state[0] - state[0],
+        new_state[1] - state[1],
+        check,
+    )
 
 
 def _settle(
@@ -523,13 +536,18 @@ def _settle(
 
     Returns ``((final steps, periodicity), state, closure)`` when periodic to ``tol``
     with these partitions, every step's complementarity conditions checked
-    (``closure`` if it was formed), else ``(None, state to march from, None)`` (the
-    last state reached with these partitions)."""
+    (``closure`` if it was formed), else ``(None, state to march from, None)``: the
+    last state reached with these partitions, moved on by one more period of their
+    affine map without the checks (clipped to ``0 <= r <= 1``; only a start, closer to
+    the periodic state: the first cavitating orbit of the reference point then needs
+    two marched periods instead of three)."""
     current, last = end, periodicity
     for _ in range(50):
         shifted = _shifted_period(bearing, steps, factors, state, current)
         if shifted is None:
-            return None, current, None
+            _, _, r_all = _linear(bearing, steps, factors, state, current, False)
+            return None, (np.minimum(r_all[-1], 1.0) * steps[-1].h,
+                          np.minimum(r_all[-2], 1.0) * steps[-2].h), None  # fmt: skip
         new_end = (shifted[-1].void, shifted[-2].void)
         per = _periodicity(current, new_end)
         if per <= tol:
