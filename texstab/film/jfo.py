@@ -114,7 +114,7 @@ def solve_mixed(
     lu = ab.T  # LAPACK's (3 kd + 1, n) Fortran layout
     piv = piv_1 - 1  # scipy's wrappers take 0-based pivots
     converged = status == CONVERGED
-    if status in (LU_FAILED, SOLVE_FAILED):
+    if status in (LU_FAILED, SOLVE_FAILED) or it == 0:  # no solve to report
         x = np.zeros(op.n)
     p = np.where(act, x, 0.0)
     r = np.where(act, 0.0, x)
