@@ -108,6 +108,60 @@ def test_film_part_of_the_hybrid_monodromy_is_the_films_memory(cavitating):
     assert rho < 0.05  # short memory: transported liquid is absorbed where the film reforms
 
 
+def test_film_steps_equal_the_step_tangents(cavitating):
+    """The Floquet analysis's film steps (compressed step maps) against the step tangent
+    of ``texstab.film.transient.tangent`` on full vectors: the force of previous-content
+    perturbations and the new state after a step with journal motion, for random
+    perturbations on the ruptured nodes of the two previous steps."""
+    from texstab.film.transient import tangent
+
+    system, op = cavitating
+    nt = system.config.solver.samples
+    forces = system.forces(SPEED)
+    harm = op.harmonics[:, system.nl_dofs]
+    nh = (harm.shape[0] - 1) // 2
+    e = synthesis_matrix(nh, sample_phases(nt))
+    out = forces.evaluate_periodic(e @ harm, SPEED * (e @ nabla_matrix(nh)) @ harm, SPEED)
+    steps, films = out.steps, forces.last
+    rng = np.random.default_rng(2)
+    k = 3
+    worst = 0.0
+    for j in (0, 5, nt - 1):
+        dy = np.zeros((steps.n_states, k))
+        offset = 0
+        for film in films:
+            n = film.steps[0].h.size
+            r1 = np.flatnonzero(~film.steps[j - 1].solved.active)
+            r2 = np.flatnonzero(~film.steps[(j - 2) % nt].solved.active)
+            dy[offset + r1] = rng.standard_normal((r1.size, k))
+            dy[offset + n + r2] = rng.standard_normal((r2.size, k))
+            offset += 2 * n
+        dx = rng.standard_normal((steps.n_dofs, k)) * 1e-7
+        dv = rng.standard_normal((steps.n_dofs, k)) * 1e-4
+        f = steps.memory_force(j, dy)
+        y = steps.advance(j, dx, dv, dy)
+        fx, fv = steps.instantaneous(j)
+        offset = 0
+        for i, (bearing, film) in enumerate(zip(forces.bearings, films, strict=True)):
+            n, sl = film.steps[0].h.size, slice(4 * i, 4 * i + 4)
+            sq, unit = bearing.state_scale, bearing.force_unit(SPEED)
+            dv1, dv2 = dy[offset : offset + n], dy[offset + n : offset + 2 * n]
+            df, dnew = tangent(bearing, film.steps[j], dv1, dv2, k, de=dx[sl] * sq[:, None],
+                               dedot=dv[sl] * (sq / SPEED)[:, None])  # fmt: skip
+            df_mem, _ = tangent(bearing, film.steps[j], dv1, dv2, k)
+            ref_f = unit[:, None] * df_mem
+            worst = max(
+                worst,
+                np.abs(f[sl] - ref_f).max() / np.abs(ref_f).max(),
+                np.abs(f[sl] + fx[sl, sl] @ dx[sl] + fv[sl, sl] @ dv[sl] - unit[:, None] * df).max()
+                / np.abs(unit[:, None] * df).max(),
+                np.abs(y[offset : offset + n] - dnew).max() / np.abs(dnew).max(),
+            )
+            assert np.array_equal(y[offset + n : offset + 2 * n], dv1)
+            offset += 2 * n
+    assert worst < 1e-10
+
+
 def test_jfo_orbit_is_stable_with_its_multipliers_and_differs_from_reynolds(cavitating):
     """Regression (values of this run's first implementation, 2026-12-18, Nh 3, Nt 16):
     the JFO orbit at 1 g mm is stable and its orbit differs from Reynolds' by a few %."""
