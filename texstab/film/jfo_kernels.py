@@ -131,12 +131,15 @@ def linear_period(kd, lu, piv, active, p0, r0, h, void0, vol, a1, a2, d1, d2, ch
     ``k = Nt`` if every step keeps its complementarity conditions, else the first step
     that does not (its rows and the later ones are not set). With ``check`` false the
     conditions are not tested (every step is taken, clipped; ``k = Nt``): the affine
-    map of these partitions, applied where they no longer hold.
+    map of these partitions, applied where they no longer hold; the fourth output
+    ``pred`` (Nt, n) is then the partition each step's test would move to (the
+    active-set iteration's next partition), a start for marching that period again.
     """
     nt, n = active.shape
     ld = 3 * kd + 1
     p = np.zeros((nt, n))
     r = np.zeros((nt, n))
+    pred = active.copy()
     x = np.empty(n)
     d1 = d1.copy()
     d2 = d2.copy()
@@ -156,7 +159,7 @@ def linear_period(kd, lu, piv, active, p0, r0, h, void0, vol, a1, a2, d1, d2, ch
                 ints[4:].ctypes, lu_k.ctypes, ints[2:].ctypes, piv_k.ctypes, x.ctypes,
                 ints[0:].ctypes, ints[3:].ctypes)  # fmt: skip
         if ints[3] != 0:
-            return k, p, r
+            return k, p, r, pred
         pmax = 0.0
         for i in range(n):
             if active[k, i]:
@@ -169,9 +172,14 @@ def linear_period(kd, lu, piv, active, p0, r0, h, void0, vol, a1, a2, d1, d2, ch
         for i in range(n if check else 0):
             if active[k, i]:
                 if p[k, i] < -tol:
-                    return k, p, r
+                    return k, p, r, pred
             elif r[k, i] < -1e-10 or r[k, i] > 1.0 + 1e-9:
-                return k, p, r
+                return k, p, r, pred
+        for i in range(n):
+            if active[k, i]:
+                pred[k, i] = p[k, i] >= -tol
+            else:
+                pred[k, i] = r[k, i] < -1e-10
         for i in range(n):
             if p[k, i] < 0.0:
                 p[k, i] = 0.0
@@ -179,4 +187,4 @@ def linear_period(kd, lu, piv, active, p0, r0, h, void0, vol, a1, a2, d1, d2, ch
                 r[k, i] = 0.0
             d2[i] = d1[i]
             d1[i] = r[k, i] * h[k, i] - void0[k, i]
-    return nt, p, r
+    return nt, p, r, pred

@@ -470,7 +470,7 @@ def _shifted_period(
     a0, a1, a2 = steps[0].alpha
     dtau = steps[0].dtau
     vol = op.volume / dtau
-    k, p_all, r_all = _linear(bearing, steps, factors, state, new_state, True)
+    k, p_all, r_all, _ = _linear(bearing, steps, factors, state, new_state, True)
     if k < len(steps):
         return None
     v1, v2 = new_state
@@ -497,7 +497,7 @@ def _linear(
     state: tuple[NDArray, NDArray],
     new_state: tuple[NDArray, NDArray],
     check: bool,
-) -> tuple[int, NDArray, NDArray]:
+) -> tuple[int, NDArray, NDArray, NDArray[np.bool_]]:
     """:func:`~texstab.film.jfo_kernels.linear_period` of ``steps`` from ``new_state``."""
     _, a1, a2 = steps[0].alpha
     return linear_period(
@@ -526,7 +526,12 @@ def _settle(
     end: tuple[NDArray, NDArray],
     periodicity: float,
     tol: float,
-) -> tuple[tuple[list[StepData], float] | None, tuple[NDArray, NDArray], _Closure | None]:
+) -> tuple[
+    tuple[list[StepData], float] | None,
+    tuple[NDArray, NDArray],
+    _Closure | None,
+    NDArray[np.bool_] | None,
+]:
     """Periodic state from a marched period (``steps`` took ``state`` to ``end``): the
     period map with its partitions is affine, so the next periods follow by linearity
     (:func:`_shifted_period`, one back-substitution per step instead of a marched
@@ -536,22 +541,24 @@ def _settle(
 
     Returns ``((final steps, periodicity), state, closure)`` when periodic to ``tol``
     with these partitions, every step's complementarity conditions checked
-    (``closure`` if it was formed), else ``(None, state to march from, None)``: the
-    last state reached with these partitions, moved on by one more period of their
-    affine map without the checks (clipped to ``0 <= r <= 1``; only a start, closer to
-    the periodic state: the first cavitating orbit of the reference point then needs
-    two marched periods instead of three)."""
+    (``closure`` if it was formed; the fourth element ``None``), else ``(None, state
+    to march from, None, partitions to start from or None)``: the last state reached
+    with these partitions, moved on by one more period of their affine map without
+    the checks (clipped to ``0 <= r <= 1``), and the partitions that period's tests
+    point to (only starts, closer to the periodic film: the first cavitating orbit of
+    the reference point then needs two marched periods instead of three, and the
+    second one a third fewer active-set solves)."""
     current, last = end, periodicity
     for _ in range(50):
         shifted = _shifted_period(bearing, steps, factors, state, current)
         if shifted is None:
-            _, _, r_all = _linear(bearing, steps, factors, state, current, False)
+            _, _, r_all, pred = _linear(bearing, steps, factors, state, current, False)
             return None, (np.minimum(r_all[-1], 1.0) * steps[-1].h,
-                          np.minimum(r_all[-2], 1.0) * steps[-2].h), None  # fmt: skip
+                          np.minimum(r_all[-2], 1.0) * steps[-2].h), None, pred  # fmt: skip
         new_end = (shifted[-1].void, shifted[-2].void)
         per = _periodicity(current, new_end)
         if per <= tol:
-            return (shifted, per), current, None
+            return (shifted, per), current, None, None
         if per > 0.3 * last:
             break
         current, last = new_end, per
@@ -561,8 +568,8 @@ def _settle(
     if shifted is not None:
         per = _periodicity(fixed, (shifted[-1].void, shifted[-2].void))
         if per <= tol:
-            return (shifted, per), fixed, closure
-    return None, fixed, None
+            return (shifted, per), fixed, closure, None
+    return None, fixed, None, None
 
 
 @dataclass(frozen=True, eq=False)
@@ -679,11 +686,14 @@ def _jfo(
             break  # (a full film without void is periodic after one period)
         # whether or not the partitions repeated, the next periods with this period's
         # partitions follow by linearity; that checks the partitions exactly
-        settled, state, closure = _settle(bearing, steps, factors, state, end, periodicity, tol)
+        settled, state, closure, predicted = _settle(
+            bearing, steps, factors, state, end, periodicity, tol
+        )
         if settled is not None:
             steps, periodicity = settled
             break
-        prev_parts = guess = parts
+        prev_parts = parts
+        guess = parts if predicted is None else predicted
         act = parts[-1]
     else:
         raise FilmConvergenceError(
