@@ -55,9 +55,10 @@ from numpy.typing import ArrayLike, NDArray
 from texstab.film.bearing import FilmBearing
 from texstab.film.characteristics import striated_fill_fraction
 from texstab.film.errors import FilmConvergenceError
-from texstab.film.jfo import mixed_solve_again
+from texstab.film.jfo_kernels import linear_period
 from texstab.film.reynolds import edge_outflow, face_flux, node_film
-from texstab.film.transient import SCHEMES, StepData, step, tangent
+from texstab.film.step_map import StepMap, march_maps, step_maps, with_state
+from texstab.film.transient import SCHEMES, StepData, step
 
 CAVITATION_MODELS: tuple[str, ...] = ("reynolds", "jfo")
 
@@ -120,6 +121,10 @@ class PeriodicFilm:
         JFO with derivatives: the tangent of the periodic state along the directions
         (:class:`StateSensitivity`); a later ``start=`` with this film predicts from
         it the periodic state of the new motion.
+    step_maps:
+        JFO with derivatives: the compressed linear maps of the periodic period's steps
+        on their ruptured nodes (:class:`~texstab.film.step_map.StepMap`), for tangents
+        through it without further solves (the Floquet analysis); ``None`` otherwise.
     """
 
     cavitation: str
@@ -139,6 +144,7 @@ class PeriodicFilm:
     steps: tuple[StepData, ...] | None = None
     dF_ddirections: NDArray[np.float64] | None = None
     sensitivity: StateSensitivity | None = None
+    step_maps: tuple[StepMap, ...] | None = None
 
     @cached_property
     def memory(self) -> float | None:
@@ -319,79 +325,99 @@ def _march(
     state: tuple[NDArray, NDArray],
     active: NDArray[np.bool_],
     starts: NDArray[np.bool_] | None,
-) -> list[StepData]:
+    cold: bool = False,
+) -> tuple[list[StepData], _Factors]:
     """One period of BDF2 steps from ``state = (v^{-1}, v^{-2})`` (band order); each step
     starts from the partition of the same sample in ``starts`` (Nt, n) (the previous
-    period's: exact once periodic) or else from the previous step's (first ``active``)."""
+    period's: exact once periodic) or else from the previous step's (first ``active``).
+    ``cold``: ``starts`` are the Swift-Stieber sets of the samples, whose ruptured zones
+    are smaller than the film's; a step after the first then starts from the nodes
+    pressurised in both its sample's set and the previous step's partition (the
+    ruptured zone carried along: 92 instead of 144 solves in the first period of the
+    reference point's first cavitating orbit).
+
+    Returns the steps and their LU factors, stacked (:class:`_Factors`; each step's
+    ``solved.lu`` is a view of its row)."""
     alpha = SCHEMES["bdf2"]
     v1, v2 = state
     act = active
     steps = []
-    for k in range(E.shape[0]):
-        start = act if starts is None else starts[k]
-        st = step(bearing, om, dtau, alpha, E[k], Ed[k], v1, v2, start)
+    op = bearing.operator
+    nt = E.shape[0]
+    factors = _Factors(np.empty((nt, op.n, 3 * op.kd + 1)), np.empty((nt, op.n), dtype=np.int32))
+    for k in range(nt):
+        if starts is None:
+            start = act
+        elif cold and k > 0:
+            start = act & starts[k]
+        else:
+            start = starts[k]
+        st = step(
+            bearing, om, dtau, alpha, E[k], Ed[k], v1, v2, start,
+            factors=(factors.lu[k], factors.piv[k]),
+        )  # fmt: skip
         steps.append(st)
         v2, v1, act = v1, st.void, st.solved.active
-    return steps
+    return steps, factors
+
+
+class _Factors(NamedTuple):
+    """LU factors of a marched period's steps: ``lu`` (Nt, n, 3 kd + 1) (row ``k`` the
+    C-order transpose of step ``k``'s LAPACK band), ``piv`` (Nt, n) LAPACK's 1-based
+    pivots (:func:`~texstab.film.jfo_kernels.linear_period`)."""
+
+    lu: NDArray[np.float64]
+    piv: NDArray[np.int32]
 
 
 def _state_tangent(
-    bearing: FilmBearing,
-    steps: list[StepData],
-    support: tuple[NDArray[np.intp], NDArray[np.intp]],
+    maps: list[StepMap],
+    state: bool,
     dirs: tuple[NDArray, NDArray] | None,
 ) -> tuple[NDArray, NDArray, list[NDArray]]:
-    """Tangent march over one period (fixed partitions) with the columns: unit
-    perturbations of ``v^{-1}`` on ``support[0]`` and of ``v^{-2}`` on ``support[1]``,
-    then (``dirs``) the ``K`` journal-motion directions ``dirs = (dE, dEdot)``
-    (Nt, 4, K) (dimensionless ``e`` and ``de/dtau`` at every sample) and a unit change
-    of the time step ``dtau`` (last column).
+    """Tangent march over one period (fixed partitions, compressed step maps
+    :mod:`~texstab.film.step_map`) with the columns: (``state``) unit perturbations of
+    ``v^{-1}`` and ``v^{-2}`` on the support (the ruptured nodes of the last two steps),
+    then (``dirs``) the ``K`` journal-motion directions ``dirs = (dE, dEdot)`` (Nt, 4,
+    K) (dimensionless ``e`` and ``de/dtau`` at every sample) and a unit change of the
+    time step ``dtau`` (last column).
 
-    Returns the end-state tangents ``(dv^{Nt-1}, dv^{Nt-2})`` (n, K') each and the force
-    tangents of every step (4, K')."""
-    op = bearing.operator
-    n = op.n
-    s1, s2 = support
-    m = s1.size + s2.size
+    Returns the end-state tangents ``(dv^{Nt-1}, dv^{Nt-2})`` on the support (m1, K'),
+    (m2, K') and the force tangents of every step (4, K')."""
+    m1, m2 = maps[-1].rows.size, maps[-2].rows.size
+    m = m1 + m2 if state else 0
     k_dirs = 0 if dirs is None else dirs[0].shape[2]
     k_cols = m + (k_dirs + 1 if dirs is not None else 0)
-    ddtau = de = dedot = None
+    w1 = np.zeros((m1, k_cols))
+    w2 = np.zeros((m2, k_cols))
+    if state:
+        w1[:, :m1] = np.eye(m1)
+        w2[:, m1:m] = np.eye(m2)
+    motion = None
     if dirs is not None:
-        ddtau = np.zeros(k_cols)
-        ddtau[-1] = 1.0
-        de = np.zeros((4, k_cols))
-        dedot = np.zeros((4, k_cols))
-    dv1 = np.zeros((n, k_cols))
-    dv2 = np.zeros((n, k_cols))
-    dv1[s1, np.arange(s1.size)] = 1.0
-    dv2[s2, s1.size + np.arange(s2.size)] = 1.0
-    dforces = []
-    for k, st in enumerate(steps):
-        if dirs is not None:
-            de[:, m : m + k_dirs] = dirs[0][k]
-            dedot[:, m : m + k_dirs] = dirs[1][k]
-        df, dv = tangent(bearing, st, dv1, dv2, k_cols, de=de, dedot=dedot, ddtau=ddtau)
-        dforces.append(df)
-        dv2, dv1 = dv1, dv
-    return dv1, dv2, dforces
+        motion = np.zeros((len(maps), 9, k_cols))
+        motion[:, :4, m : m + k_dirs] = dirs[0]
+        motion[:, 4:8, m : m + k_dirs] = dirs[1]
+        motion[:, 8, -1] = 1.0
+    return march_maps(maps, w1, w2, motion)
 
 
-def _restricted_map(
-    dv1: NDArray, dv2: NDArray, support: tuple[NDArray[np.intp], NDArray[np.intp]]
-) -> NDArray[np.float64]:
+def _restricted_map(dv1: NDArray, dv2: NDArray) -> NDArray[np.float64]:
     """Rows of the end-state tangent on the support: ``[M | Psi]`` (m, K)."""
-    return np.concatenate([dv1[support[0]], dv2[support[1]]])
+    return np.concatenate([dv1, dv2])
 
 
 class _Closure(NamedTuple):
     """The state part of a period's tangent map with fixed partitions: the end-state
     rows ``M`` (m, m) on the ``support`` and the force tangents (Nt, 4, m) of the unit
-    state perturbations. Neither depends on the state (the step matrices depend on the
-    motion and the partitions only, the state enters the right-hand sides)."""
+    state perturbations, and the compressed step ``maps``. None depends on the state
+    (the step matrices depend on the motion and the partitions only, the state enters
+    the right-hand sides); the maps' motion responses do (:func:`with_state`)."""
 
     support: tuple[NDArray[np.intp], NDArray[np.intp]]
     M: NDArray[np.float64]
     forces: NDArray[np.float64]
+    maps: list[StepMap]
 
 
 def _support(parts: NDArray[np.bool_]) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
@@ -402,10 +428,11 @@ def _support(parts: NDArray[np.bool_]) -> tuple[NDArray[np.intp], NDArray[np.int
 
 def _closure(bearing: FilmBearing, steps: list[StepData], parts: NDArray[np.bool_]) -> _Closure:
     support = _support(parts)
-    dv1, dv2, dforces = _state_tangent(bearing, steps, support, None)
+    maps = step_maps(bearing, steps)
+    dv1, dv2, dforces = _state_tangent(maps, True, None)
     m = support[0].size + support[1].size
     forces = np.array(dforces) if m else np.zeros((len(steps), 4, 0))
-    return _Closure(support, _restricted_map(dv1, dv2, support), forces)
+    return _Closure(support, _restricted_map(dv1, dv2), forces, maps)
 
 
 def _affine_fixed_point(
@@ -429,29 +456,26 @@ def _affine_fixed_point(
 def _shifted_period(
     bearing: FilmBearing,
     steps: list[StepData],
+    factors: _Factors,
     state: tuple[NDArray, NDArray],
     new_state: tuple[NDArray, NDArray],
 ) -> list[StepData] | None:
     """The period of ``steps`` (from ``state``) marched instead from ``new_state`` with
     the same partitions: exact by linearity (same step matrices, one back-substitution
-    per step on their LU factors), or ``None`` where the complementarity conditions of
-    :func:`~texstab.film.jfo.solve_mixed` fail (the partitions would change)."""
+    per step on their LU ``factors``, compiled:
+    :func:`~texstab.film.jfo_kernels.linear_period`), or ``None`` where the
+    complementarity conditions of :func:`~texstab.film.jfo.solve_mixed` fail (the
+    partitions would change)."""
     op = bearing.operator
     a0, a1, a2 = steps[0].alpha
     dtau = steps[0].dtau
     vol = op.volume / dtau
-    d1, d2 = new_state[0] - state[0], new_state[1] - state[1]
+    k, p_all, r_all, _ = _linear(bearing, steps, factors, state, new_state, True)
+    if k < len(steps):
+        return None
     v1, v2 = new_state
     out = []
-    for st in steps:
-        dy = mixed_solve_again(op, st.solved, vol * (a1 * d1 + a2 * d2))
-        act = st.solved.active
-        p = np.where(act, st.solved.p + dy, 0.0)
-        r = np.where(act, 0.0, st.solved.r + dy)
-        tol = 1e-10 * max(float(np.max(np.abs(p), initial=0.0)), 1e-300)
-        if (act & (p < -tol)).any() or (~act & (r < -1e-10)).any() or (r > 1.0 + 1e-9).any():
-            return None
-        p, r = np.maximum(p, 0.0), np.clip(r, 0.0, None)
+    for st, p, r in zip(steps, p_all, r_all, strict=True):
         void = r * st.h
         storage = a0 * void + a1 * v1 + a2 * v2
         out.append(
@@ -462,19 +486,52 @@ def _shifted_period(
                 dres_ddtau=(vol / dtau) * storage,
             )
         )
-        d2, d1 = d1, void - st.void
         v2, v1 = v1, void
     return out
+
+
+def _linear(
+    bearing: FilmBearing,
+    steps: list[StepData],
+    factors: _Factors,
+    state: tuple[NDArray, NDArray],
+    new_state: tuple[NDArray, NDArray],
+    check: bool,
+) -> tuple[int, NDArray, NDArray, NDArray[np.bool_]]:
+    """:func:`~texstab.film.jfo_kernels.linear_period` of ``steps`` from ``new_state``."""
+    _, a1, a2 = steps[0].alpha
+    return linear_period(
+        bearing.operator.kd,
+        factors.lu,
+        factors.piv,
+        np.array([st.solved.active for st in steps]),
+        np.array([st.solved.p for st in steps]),
+        np.array([st.solved.r for st in steps]),
+        np.array([st.h for st in steps]),
+        np.array([st.void for st in steps]),
+        bearing.operator.volume / steps[0].dtau,
+        a1,
+        a2,
+        new_state[0] - state[0],
+        new_state[1] - state[1],
+        check,
+    )
 
 
 def _settle(
     bearing: FilmBearing,
     steps: list[StepData],
+    factors: _Factors,
     state: tuple[NDArray, NDArray],
     end: tuple[NDArray, NDArray],
     periodicity: float,
     tol: float,
-) -> tuple[tuple[list[StepData], float] | None, tuple[NDArray, NDArray], _Closure | None]:
+) -> tuple[
+    tuple[list[StepData], float] | None,
+    tuple[NDArray, NDArray],
+    _Closure | None,
+    NDArray[np.bool_] | None,
+]:
     """Periodic state from a marched period (``steps`` took ``state`` to ``end``): the
     period map with its partitions is affine, so the next periods follow by linearity
     (:func:`_shifted_period`, one back-substitution per step instead of a marched
@@ -484,28 +541,35 @@ def _settle(
 
     Returns ``((final steps, periodicity), state, closure)`` when periodic to ``tol``
     with these partitions, every step's complementarity conditions checked
-    (``closure`` if it was formed), else ``(None, state to march from, None)`` (the
-    last state reached with these partitions)."""
+    (``closure`` if it was formed; the fourth element ``None``), else ``(None, state
+    to march from, None, partitions to start from or None)``: the last state reached
+    with these partitions, moved on by one more period of their affine map without
+    the checks (clipped to ``0 <= r <= 1``), and the partitions that period's tests
+    point to (only starts, closer to the periodic film: the first cavitating orbit of
+    the reference point then needs two marched periods instead of three, and the
+    second one a third fewer active-set solves)."""
     current, last = end, periodicity
     for _ in range(50):
-        shifted = _shifted_period(bearing, steps, state, current)
+        shifted = _shifted_period(bearing, steps, factors, state, current)
         if shifted is None:
-            return None, current, None
+            _, _, r_all, pred = _linear(bearing, steps, factors, state, current, False)
+            return None, (np.minimum(r_all[-1], 1.0) * steps[-1].h,
+                          np.minimum(r_all[-2], 1.0) * steps[-2].h), None, pred  # fmt: skip
         new_end = (shifted[-1].void, shifted[-2].void)
         per = _periodicity(current, new_end)
         if per <= tol:
-            return (shifted, per), current, None
+            return (shifted, per), current, None, None
         if per > 0.3 * last:
             break
         current, last = new_end, per
     closure = _closure(bearing, steps, np.array([st.solved.active for st in steps]))
     fixed = _affine_fixed_point(closure, state, end)
-    shifted = _shifted_period(bearing, steps, state, fixed)
+    shifted = _shifted_period(bearing, steps, factors, state, fixed)
     if shifted is not None:
         per = _periodicity(fixed, (shifted[-1].void, shifted[-2].void))
         if per <= tol:
-            return (shifted, per), fixed, closure
-    return None, fixed, None
+            return (shifted, per), fixed, closure, None
+    return None, fixed, None, None
 
 
 @dataclass(frozen=True, eq=False)
@@ -574,6 +638,7 @@ def _jfo(
     dtau = abs(om) * period / nt
     prev_parts: NDArray[np.bool_] | None = None
     guess: NDArray[np.bool_] | None = None  # starting partitions of the next period
+    cold = False  # guess: the Swift-Stieber sets (the first period of a film)
     if isinstance(start, PeriodicFilm):
         if start.cavitation != "jfo" or start.content.shape != (nt, *mesh.pos.shape):
             raise ValueError(
@@ -602,13 +667,15 @@ def _jfo(
         # film that has not yet cavitated would otherwise grow its ruptured zone node by
         # node from the previous step's, several factorisations a step)
         guess = bearing.batch_full(Q, Qd, om).active.reshape(nt, -1)[:, mesh.perm]
+        cold = True
     mm: NDArray[np.float64] | None = None
     periodicity = np.inf
     steps: list[StepData] = []
     closure: _Closure | None = None  # of the final period, when its partitions were fixed
     periods = 0
     for periods in range(1, max_periods + 1):  # noqa: B007 (reported)
-        steps = _march(bearing, om, dtau, E, Ed, state, act, guess)
+        steps, factors = _march(bearing, om, dtau, E, Ed, state, act, guess, cold)
+        cold = False
         parts = np.array([st.solved.active for st in steps])
         end = (steps[-1].void, steps[-2].void)
         periodicity = _periodicity(state, end)
@@ -619,11 +686,14 @@ def _jfo(
             break  # (a full film without void is periodic after one period)
         # whether or not the partitions repeated, the next periods with this period's
         # partitions follow by linearity; that checks the partitions exactly
-        settled, state, closure = _settle(bearing, steps, state, end, periodicity, tol)
+        settled, state, closure, predicted = _settle(
+            bearing, steps, factors, state, end, periodicity, tol
+        )
         if settled is not None:
             steps, periodicity = settled
             break
-        prev_parts = guess = parts
+        prev_parts = parts
+        guess = parts if predicted is None else predicted
         act = parts[-1]
     else:
         raise FilmConvergenceError(
@@ -632,7 +702,7 @@ def _jfo(
         )
     unit = bearing.force_unit(om)
     force = np.array([st.fint for st in steps]) * unit
-    jq = jd = jt = jdir = sens = None
+    jq = jd = jt = jdir = sens = maps = None
     if derivatives:
         if directions is None:  # every sample state: 8 unit directions per sample
             eye = np.eye(8 * nt).reshape(nt, 8, 8 * nt)
@@ -644,17 +714,19 @@ def _jfo(
         if closure is None:  # one tangent period with the state and motion columns
             support = _support(np.array([st.solved.active for st in steps]))
             m = support[0].size + support[1].size
-            dv1, dv2, dforces = _state_tangent(bearing, steps, support, dirs)
-            tan = _restricted_map(dv1, dv2, support)
+            maps = step_maps(bearing, steps)
+            dv1, dv2, dforces = _state_tangent(maps, True, dirs)
+            tan = _restricted_map(dv1, dv2)
             mm, psi = tan[:, :m], tan[:, m:]
             a_state = np.array([df[:, :m] for df in dforces])
             b_dirs = np.array([df[:, m:] for df in dforces])
         else:  # the state part is the jump's: only the motion columns
             support = closure.support
             m = support[0].size + support[1].size
-            empty = (np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp))
-            dv1, dv2, dforces = _state_tangent(bearing, steps, empty, dirs)
-            mm, psi = closure.M, _restricted_map(dv1, dv2, support)
+            # same step matrices as the closure's period, another solution
+            maps = [with_state(bearing, mp, st) for mp, st in zip(closure.maps, steps, strict=True)]
+            dv1, dv2, dforces = _state_tangent(maps, False, dirs)
+            mm, psi = closure.M, _restricted_map(dv1, dv2)
             a_state, b_dirs = closure.forces, np.array(dforces)
         z = np.linalg.solve(np.eye(m) - mm, psi) if m else np.zeros((0, k_dirs + 1))
         d = b_dirs + a_state @ z  # (Nt, 4, K + 1)
@@ -698,4 +770,5 @@ def _jfo(
         tuple(steps),
         jdir,
         sens,
+        None if maps is None else tuple(maps),
     )
