@@ -16,9 +16,16 @@ import texstab.film.bearing as film_bearing
 from texstab.film.reynolds import reference_coefficients
 from texstab.film.reynolds_lcp import reference_jacobians, reference_solve_states
 
+
+def _reference_solve_states(op, coef, active, tol, max_iter, factor=None):
+    """``reference_solve_states``: today's path has one linear solver, the band
+    Cholesky, whatever ``factor`` the bearing selected."""
+    return reference_solve_states(op, coef, active, tol, max_iter)
+
+
 _SWITCH = {
     "coefficients": reference_coefficients,
-    "solve_states": reference_solve_states,
+    "solve_states": _reference_solve_states,
     "jacobians": reference_jacobians,
 }
 

@@ -25,6 +25,7 @@ from texstab.film.flow_factors import Texture
 from texstab.film.mesh import FilmMesh
 from texstab.film.reynolds import FaceCoefficients, FaceOperator, coefficients, min_plain_film
 from texstab.film.reynolds_lcp import FilmStates, forces, jacobians, solve_states
+from texstab.film.sparse_cholesky import SparseCholesky, film_factor
 
 
 @dataclass(frozen=True, eq=False)
@@ -127,6 +128,7 @@ class FilmBearing:
     tol: float = 1e-10
     mesh: FilmMesh = field(init=False, repr=False)
     operator: FaceOperator = field(init=False, repr=False)
+    factor: SparseCholesky | None = field(init=False, repr=False)  # None: band Cholesky
     _scale: NDArray[np.float64] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -158,6 +160,8 @@ class FilmBearing:
         object.__setattr__(self, "mesh", FilmMesh.build(self.n_theta, self.n_zeta))
         gap = None if resolved is None else resolved.gap
         object.__setattr__(self, "operator", FaceOperator.build(self.mesh, self.beta, gap))
+        op = self.operator  # the linear solver by mesh size (band below the crossover)
+        object.__setattr__(self, "factor", film_factor(self.mesh, op.inner_a, op.inner_b))
         object.__setattr__(self, "_scale", self._state_scale())
 
     # ------------------------------------------------------------------ scales
@@ -237,7 +241,7 @@ class FilmBearing:
         contact and argument checks are the caller's."""
         coef = self.coefficients(e, qdot * (self._scale / abs(omega)), omega, derivatives)
         act = active.reshape(active.shape[0], -1)[:, self.mesh.perm]
-        return solve_states(self.operator, coef, act, self.tol, self.max_iter)
+        return solve_states(self.operator, coef, act, self.tol, self.max_iter, factor=self.factor)
 
     def check_contact(self, e: NDArray[np.float64]) -> NDArray[np.float64]:
         """Minimum plain film (S,) of states ``e`` (S, 4); raises

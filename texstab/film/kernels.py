@@ -23,10 +23,11 @@ from __future__ import annotations
 
 import math
 
-import llvmlite.binding as llvm
 import numpy as np
-from numba import njit, types
-from numba.extending import get_cython_function_address
+from numba import njit
+
+from texstab.film import sparse_cholesky as spc
+from texstab.film.lapack import external, ints_scratch
 
 #: texture kinds with closed-form flow factors (others pass tabulated factor arrays)
 CLOSED_FORM = {"smooth": 0, "transverse": 1, "longitudinal": 2}
@@ -124,31 +125,9 @@ def face_coefficients(
     return t, t_nodes, diag, rhs, b, dt, db
 
 
-def _lapack(name: str, n_args: int, library: str = "lapack") -> types.ExternalFunction:
-    """LAPACK (or BLAS) routine ``name`` of scipy's own LAPACK
-    (``scipy.linalg.cython_lapack``, ``cython_blas``) as a named external symbol, callable
-    from compiled code with pointer arguments (Fortran convention). The symbol is bound to
-    the routine's address in every process, so the cached machine code stays valid."""
-    symbol = f"texstab_{name}"
-    llvm.add_symbol(symbol, get_cython_function_address(f"scipy.linalg.cython_{library}", name))
-    return types.ExternalFunction(symbol, types.void(*([types.voidptr] * n_args)))
-
-
-_DPBTRF = _lapack("dpbtrf", 6)  # uplo, n, kd, ab, ldab, info
-_DTBSV = _lapack("dtbsv", 9, "blas")  # uplo, trans, diag, n, k, a, lda, x, incx
-_LOWER = ord("L")
-
-
-@njit(cache=True)
-def _scratch():
-    """int32 scratch for the LAPACK scalars: [0:6] sizes and info, [7] the 'L' of uplo,
-    [8] 'N', [9] 'T', [10] the unit increment."""
-    work = np.zeros(11, dtype=np.int32)
-    work[7] = _LOWER
-    work[8] = ord("N")
-    work[9] = ord("T")
-    work[10] = 1
-    return work
+_DPBTRF = external("dpbtrf", 6)  # uplo, n, kd, ab, ldab, info
+_DTBSV = external("dtbsv", 9, "blas")  # uplo, trans, diag, n, k, a, lda, x, incx
+_scratch = ints_scratch  # [0:6] sizes and info, [7] 'L', [8] 'N', [9] 'T', [10] 1
 
 
 @njit(cache=True)
@@ -253,14 +232,88 @@ def _restricted_band(ab, t, s, diag, act, inner, inner_a, inner_b, band_idx):
 
 
 @njit(cache=True)
-def _factor_base(ab, f0, x0, t, s, diag, rhs, act, forces, derivatives,
-                 inner, inner_a, inner_b, band_idx, work):  # fmt: skip
+def _restricted_sparse(val, t, s, diag, act, inner, inner_a, inner_b, sym):
+    """:func:`_restricted_band` into the storage of the sparse factor (``sym``:
+    :class:`~texstab.film.sparse_cholesky.SparseCholesky` arrays): the full-film pattern
+    with explicit zeros."""
+    val[:] = 0.0
+    dmap, fmap = sym[spc._DIAG], sym[spc._FACE]
+    for i in range(dmap.size):
+        val[dmap[i]] = diag[s, i] if act[i] else 1.0
+    for q in range(inner.size):
+        if act[inner_a[q]] and act[inner_b[q]]:
+            val[fmap[q]] = -t[s, inner[q]]
+
+
+@njit(cache=True)
+def _forward4(ab, val, sym, x, c0, r0, g):
+    """:func:`band_forward` of ``x[:, c0:c0+4]``, or with the sparse factor ``val`` (when
+    it is not empty) through the factor ordering (``g`` (n, 4) scratch)."""
+    if val.size == 0:
+        band_forward(ab, x, c0, r0)
+        return
+    perm = sym[spc._PERM]
+    for i in range(g.shape[0]):
+        for q in range(4):
+            g[i, q] = x[perm[i], c0 + q]
+    spc.forward(val, sym, g)
+    for i in range(g.shape[0]):
+        for q in range(4):
+            x[perm[i], c0 + q] = g[i, q]
+
+
+@njit(cache=True)
+def _backward4(ab, val, sym, x, g):
+    """:func:`band_backward` of ``x[:, 0:4]``, or with the sparse factor."""
+    if val.size == 0:
+        band_backward(ab, x, 0)
+        return
+    perm = sym[spc._PERM]
+    for i in range(g.shape[0]):
+        for q in range(4):
+            g[i, q] = x[perm[i], q]
+    spc.backward(val, sym, g)
+    for i in range(g.shape[0]):
+        for q in range(4):
+            x[perm[i], q] = g[i, q]
+
+
+@njit(cache=True)
+def _solve1(ab, val, sym, x, work, g, forward):
+    """:func:`band_forward1` (``forward``) or :func:`band_backward1` of ``x`` (n,), or
+    with the sparse factor (``g`` (n, 1) scratch)."""
+    if val.size == 0:
+        if forward:
+            band_forward1(ab, x, work)
+        else:
+            band_backward1(ab, x, work)
+        return
+    perm = sym[spc._PERM]
+    for i in range(g.shape[0]):
+        g[i, 0] = x[perm[i]]
+    if forward:
+        spc.forward(val, sym, g)
+    else:
+        spc.backward(val, sym, g)
+    for i in range(g.shape[0]):
+        x[perm[i]] = g[i, 0]
+
+
+@njit(cache=True)
+def _factor_base(ab, val, sym, stack, g1, g4, f0, x0, t, s, diag, rhs, act, forces,
+                 derivatives, inner, inner_a, inner_b, band_idx, work):  # fmt: skip
     """Factorise ``M(A) = L L^T`` (:func:`_restricted_band`) of the set ``act`` into ``ab``
-    and forward-solve ``f0 = L^-1 f_A`` and, with ``derivatives``, ``x0 = L^-1 (-G_A^T)``
-    (n, 4) (the adjoint right-hand sides, in one sweep); returns LAPACK's ``info``."""
-    n = ab.shape[0]
-    _restricted_band(ab, t, s, diag, act, inner, inner_a, inner_b, band_idx)
-    code = band_cholesky(ab, work)
+    (or, when ``val`` is not empty, into the sparse factor ``val``: :func:`_restricted_sparse`,
+    :func:`texstab.film.sparse_cholesky.factorise`) and forward-solve ``f0 = L^-1 f_A``
+    and, with ``derivatives``, ``x0 = L^-1 (-G_A^T)`` (n, 4) (the adjoint right-hand sides,
+    in one sweep); returns LAPACK's ``info`` (or the sparse factor's failing pivot)."""
+    n = f0.shape[0]
+    if val.size == 0:
+        _restricted_band(ab, t, s, diag, act, inner, inner_a, inner_b, band_idx)
+        code = band_cholesky(ab, work)
+    else:
+        _restricted_sparse(val, t, s, diag, act, inner, inner_a, inner_b, sym)
+        code = spc.factorise(val, sym, stack)
     if code != 0:
         return code
     for i in range(n):
@@ -272,9 +325,9 @@ def _factor_base(ab, f0, x0, t, s, diag, rhs, act, forces, derivatives,
             f0[i] = 0.0
             for k in range(4):
                 x0[i, k] = 0.0
-    band_forward1(ab, f0, work)
+    _solve1(ab, val, sym, f0, work, g1, True)
     if derivatives:
-        band_forward(ab, x0, 0, 0)
+        _forward4(ab, val, sym, x0, 0, 0, g4)
     return 0
 
 
@@ -341,7 +394,7 @@ def _h_entry(t, s, diag, node_faces, node_nbrs, i, j):
 def solve_lcp(
     t, diag, rhs, active, tol, max_iter, kd, kmax, forces, derivatives,
     dt, db, p_a, face_a, face_b, n_tf, dh_face, rate,
-    inner, inner_a, inner_b, band_idx, node_faces, node_nbrs,
+    inner, inner_a, inner_b, band_idx, node_faces, node_nbrs, sym,
 ):  # fmt: skip
     """Primal-dual active-set LCP of every state (the iteration of
     :func:`texstab.film.lcp.active_set_lcp` on the restricted matrix ``M(A)`` of
@@ -369,6 +422,10 @@ def solve_lcp(
     ``L^-1 (-G_A0^T)``, forward-solved with the factorisation, on the same capacitance
     factor, then one four-wide backward solve.
 
+    The factorisation is the band Cholesky (``kd``) when ``sym`` is empty, else the sparse
+    Cholesky of its symbolic analysis (``sym``:
+    :attr:`texstab.film.sparse_cholesky.SparseCholesky.arrays`).
+
     ``active`` (S, n) holds the starting sets and is overwritten with the final ones.
     Returns ``p (S, n), iterations (S,) (linear systems solved), factorisations (S,),
     converged (S,), violation (S,), ds (S, 4, 4), dr (S, 4, 4), info (S,)`` (``ds``, ``dr``
@@ -386,7 +443,12 @@ def solve_lcp(
     info = np.zeros(s_n, dtype=np.intp)
     ds = np.zeros((s_n, 4, 4))
     dr = np.zeros((s_n, 4, 4))
-    ab = np.empty((n, kd + 1))
+    sparse = sym[spc._SN].size > 0
+    ab = np.empty((0 if sparse else n, kd + 1))
+    val = np.empty(sym[spc._SIZES][0] if sparse else 0)
+    stack = np.empty(sym[spc._SIZES][1] if sparse else 0)
+    g1 = np.empty((n if sparse else 0, 1))
+    g4 = np.empty((n if sparse else 0, 4))
     f0 = np.empty(n)
     x0 = np.empty((n, 4))
     m = kmax + 4  # room for a last group of four
@@ -429,8 +491,9 @@ def solve_lcp(
                 fresh = 0
                 for i in range(n):
                     base[i] = act[i]
-                code = _factor_base(ab, f0, x0, t, s, diag, rhs, base, forces, derivatives,
-                                    inner, inner_a, inner_b, band_idx, work)  # fmt: skip
+                code = _factor_base(ab, val, sym, stack, g1, g4, f0, x0, t, s, diag, rhs,
+                                    base, forces, derivatives, inner, inner_a, inner_b,
+                                    band_idx, work)  # fmt: skip
                 factorisations[s] += 1
                 if code != 0:
                     break
@@ -462,7 +525,10 @@ def solve_lcp(
                 for c in range(ncol, top, 4):  # forward sweeps from each group's first row
                     r0 = min(col_start[c], col_start[c + 1], col_start[c + 2],
                              col_start[c + 3])  # fmt: skip
-                    band_forward(ab, w, c, min(r0, n))
+                    _forward4(ab, val, sym, w, c, min(r0, n), g4)
+                if sparse:  # the factor ordering fills the columns from the top
+                    for c in range(ncol, top):
+                        col_start[c] = 0
                 for c in range(ncol, top):
                     for c2 in range(top):
                         gram[c, c2] = 0.0
@@ -503,7 +569,7 @@ def solve_lcp(
                     u = r[b, 0]
                     for i in range(n):
                         x[i] -= w[i, c] * u
-            band_backward1(ab, x, work)
+            _solve1(ab, val, sym, x, work, g1, False)
             for b in range(k):
                 j = kset[b]
                 if not base[j]:
@@ -561,7 +627,7 @@ def solve_lcp(
                         v = w[i, c]
                         for q in range(4):
                             lam[i, q] -= v * r[b, q]
-            band_backward(ab, lam, 0)
+            _backward4(ab, val, sym, lam, g4)
             for b in range(k):
                 j = kset[b]
                 if not base[j]:

@@ -35,6 +35,7 @@ from scipy.linalg import get_lapack_funcs
 from texstab.film import kernels
 from texstab.film.lcp import active_set_lcp
 from texstab.film.reynolds import FaceCoefficients, FaceOperator, flux_sensitivity, residual
+from texstab.film.sparse_cholesky import NO_FACTOR, SparseCholesky
 
 _PBSV, _PBTRS = get_lapack_funcs(("pbsv", "pbtrs"), dtype=np.float64)
 
@@ -54,12 +55,16 @@ class FilmStates(NamedTuple):
     d_dedot: NDArray[np.float64] | None = None  # (S, 4, 4) d int / dedot
 
 
-def capacitance_columns(kd: int) -> int:
+def capacitance_columns(kd: int, factor: SparseCholesky | None = None) -> int:
     """Most nodes by which the active set may differ from the factorised one before
-    :func:`solve_states` factorises afresh, for half bandwidth ``kd``: each such node
-    costs one forward solve on the factor and its Gram products, against one
-    factorisation. ``max(8, kd // 4)`` was the fastest of the tried rules for whole
-    operating points on the 48 x 12 to 192 x 48 meshes (docs/performance.md)."""
+    :func:`solve_states` factorises afresh, for half bandwidth ``kd`` (band Cholesky) or
+    the sparse ``factor``: each such node costs one forward solve on the factor and its
+    Gram products, against one factorisation. Band: ``max(8, kd // 4)``, the fastest of
+    the tried rules for whole operating points on the 48 x 12 to 192 x 48 meshes
+    (docs/performance.md), i.e. half the ratio of a factorisation's flops to a forward
+    solve's; sparse: the same ratio of its own, ``max(8, flops // (4 nnz))``."""
+    if factor is not None:
+        return max(8, factor.flops // (4 * factor.nnz))
     return max(8, kd // 4)
 
 
@@ -70,6 +75,7 @@ def solve_states(
     tol: float,
     max_iter: int,
     columns: int | None = None,
+    factor: SparseCholesky | None = None,
 ) -> FilmStates:
     """Reynolds LCP of every state from the starting sets ``active`` (S, n), and with
     ``derivatives=True`` coefficients the exact Jacobians of its forces (:func:`jacobians`).
@@ -80,12 +86,14 @@ def solve_states(
     while they differ from it by at most ``columns`` nodes (default
     :func:`capacitance_columns`; 0 factorises every set) (compiled:
     :func:`texstab.film.kernels.solve_lcp`; reference: :func:`reference_solve_states`).
-    Never raises on non-convergence: check ``converged``.
+    The factorisation is LAPACK's band Cholesky, or with ``factor`` (the analysis of
+    :func:`texstab.film.sparse_cholesky.film_factor` for this operator) the sparse
+    nested-dissection Cholesky. Never raises on non-convergence: check ``converged``.
     """
     if max_iter < 1:
         raise ValueError(f"max_iter must be >= 1, got {max_iter}")
     if columns is None:
-        columns = capacitance_columns(op.kd)
+        columns = capacitance_columns(op.kd, factor)
     elif columns < 0:
         raise ValueError(f"columns must be >= 0, got {columns}")
     act = np.array(active, dtype=np.bool_, order="C", copy=True)
@@ -97,12 +105,17 @@ def solve_states(
         coef.dt if deriv else empty, coef.db if deriv else empty, coef.p_a,
         op.face_a, op.face_b, op.n_tf, op.dh_face, op.rate,
         op.inner, op.inner_a, op.inner_b, op.band_idx, op.node_faces, op.node_nbrs,
+        NO_FACTOR if factor is None else factor.arrays,
     )  # fmt: skip
     if info.any():
         code = int(info[info != 0][0])
         if code < 0:
             raise np.linalg.LinAlgError("singular capacitance matrix of an active-set update")
-        raise np.linalg.LinAlgError(f"banded Cholesky failed (leading minor {code} not positive)")
+        if factor is None:
+            raise np.linalg.LinAlgError(
+                f"banded Cholesky failed (leading minor {code} not positive)"
+            )
+        raise np.linalg.LinAlgError(f"sparse Cholesky failed (pivot {code} not positive)")
     return FilmStates(p, act, its, conv, viol, None, coef, nfac,
                       ds if deriv else None, dr if deriv else None)  # fmt: skip
 
