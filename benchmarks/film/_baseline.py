@@ -1,7 +1,9 @@
 """Today's code path of the film kernel, for the benchmarks' same-run baselines.
 
-:func:`todays_kernel` switches :class:`texstab.film.bearing.FilmBearing` to the
-whole-array numpy definitions that were the hot path before the compiled kernels
+:func:`band_kernel` keeps the compiled kernel on the band Cholesky whatever the mesh
+(the kernel before the sparse factor). :func:`todays_kernel` switches
+:class:`texstab.film.bearing.FilmBearing` to the whole-array numpy definitions that were
+the hot path before the compiled kernels
 (``reference_coefficients``, ``reference_solve_states``, ``reference_jacobians``: the
 numpy assembly, the lock-step active-set LCP on LAPACK ``dpbsv`` and the ``dpbtrs``
 adjoint solves) for the duration of a ``with`` block. Only the benchmarks use it.
@@ -14,7 +16,7 @@ from contextlib import contextmanager
 
 import texstab.film.bearing as film_bearing
 from texstab.film.reynolds import reference_coefficients
-from texstab.film.reynolds_lcp import reference_jacobians, reference_solve_states
+from texstab.film.reynolds_lcp import reference_jacobians, reference_solve_states, solve_states
 
 
 def _reference_solve_states(op, coef, active, tol, max_iter, factor=None):
@@ -41,3 +43,19 @@ def todays_kernel() -> Iterator[None]:
     finally:
         for name, func in saved.items():
             setattr(film_bearing, name, func)
+
+
+def _band_solve_states(op, coef, active, tol, max_iter, factor=None):
+    """The compiled ``solve_states`` on the band Cholesky (``factor`` dropped)."""
+    return solve_states(op, coef, active, tol, max_iter)
+
+
+@contextmanager
+def band_kernel() -> Iterator[None]:
+    """Run the film solves of the block on the compiled kernel with the band Cholesky."""
+    saved = film_bearing.solve_states
+    try:
+        film_bearing.solve_states = _band_solve_states
+        yield
+    finally:
+        film_bearing.solve_states = saved

@@ -1,5 +1,7 @@
 """One synchronous solution + Floquet of the reference rotor at 2500 rad/s (defaults),
-with the compiled film kernel against today's numpy film path, per film mesh.
+with the compiled film kernel against today's numpy film path, per film mesh (and, on
+the meshes where the kernel factorises with the sparse Cholesky, against the same kernel
+on the band Cholesky: ``_baseline.band_kernel``).
 
 For each mesh the two paths are run alternately (new, today, new, today, ...) in this
 process and timed in process CPU time (everything is single-threaded; on a shared
@@ -33,7 +35,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "film"))
 
-from _baseline import todays_kernel
+from _baseline import band_kernel, todays_kernel
 from _bench import machine_note
 
 import texstab.film.bearing as film_bearing
@@ -49,7 +51,7 @@ REPEATS = {24: 7, 48: 7, 96: 3, 192: 1}
 
 
 def linear_solves(point) -> tuple[int, int]:
-    """LCP linear systems solved and banded Cholesky factorisations of one call of
+    """LCP linear systems solved and Cholesky factorisations of one call of
     ``point()``."""
     count = [0, 0]
     solve = reynolds_lcp.solve_states
@@ -79,15 +81,22 @@ def measure(n_theta: int, n_zeta: int, repeats: int) -> dict:
         with todays_kernel():
             return solve_operating_point(system, SPEED, UNBALANCE)
 
+    def band():
+        with band_kernel():
+            return solve_operating_point(system, SPEED, UNBALANCE)
+
+    sparse = any(getattr(f, "factor", None) is not None for f in system.films)
+    runs = {"new": new, "today": today} | ({"band": band} if sparse else {})
     a, b = new(), today()
     assert a.success and b.success and a.stable
     scale = np.abs(b.harmonics).max()
-    assert np.abs(a.harmonics - b.harmonics).max() <= 1e-9 * scale
-    assert abs(a.spectral_radius - b.spectral_radius) <= 1e-9
-    cpu = {"new": [], "today": []}
-    wall = {"new": [], "today": []}
+    for other in [b] + ([band()] if sparse else []):
+        assert np.abs(a.harmonics - other.harmonics).max() <= 1e-9 * scale
+        assert abs(a.spectral_radius - other.spectral_radius) <= 1e-9
+    cpu = {name: [] for name in runs}
+    wall = {name: [] for name in runs}
     for _ in range(repeats):
-        for name, f in (("new", new), ("today", today)):
+        for name, f in runs.items():
             c0, w0 = time.process_time(), time.perf_counter()
             f()
             cpu[name].append(time.process_time() - c0)
@@ -102,11 +111,21 @@ def measure(n_theta: int, n_zeta: int, repeats: int) -> dict:
         wall_today=med(wall["today"]),
         ratio_cpu=med(x / y for x, y in zip(cpu["new"], cpu["today"], strict=True)),
         ratio_wall=med(x / y for x, y in zip(wall["new"], wall["today"], strict=True)),
+        cpu_band=med(cpu["band"]) if sparse else None,
+        ratio_band=med(x / y for x, y in zip(cpu["new"], cpu["band"], strict=True))
+        if sparse else None,
         film_solves=a.n_film_solves,
         solves=linear_solves(new),
         iterations=a.nit,
         spectral_radius=a.spectral_radius,
     )
+
+
+def band_cell(r: dict) -> str:
+    """The band-kernel column: its CPU and the new / band ratio, or '-' on band meshes."""
+    if r["cpu_band"] is None:
+        return "- (band mesh)"
+    return f"{r['cpu_band']:.3f} ({r['ratio_band']:.2f})"
 
 
 def fit(x, y) -> float:
@@ -124,9 +143,9 @@ def main() -> None:
         r = rows[-1]
         print(f"{nt} x {nz}: {r['cpu_new']:.3f} s vs {r['cpu_today']:.3f} s CPU", flush=True)
     print("| mesh | Newton its / film solves / LCP systems / factorisations | new CPU [s] "
-          "| today CPU [s] "
-          "| ratio CPU | new wall [s] | today wall [s] | ratio wall | target |")
-    print("|---|---|---|---|---|---|---|---|---|")
+          "| today CPU [s] | ratio CPU | new wall [s] | today wall [s] | ratio wall "
+          "| band kernel CPU [s] (new / band) | target |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         limit = TARGETS.get(r["mesh"])
         verdict = "" if limit is None else (
@@ -134,7 +153,7 @@ def main() -> None:
         print(f"| {r['mesh'][0]} x {r['mesh'][1]} | {r['iterations']} / {r['film_solves']} / "
               f"{r['solves'][0]} / {r['solves'][1]} | {r['cpu_new']:.3f} | {r['cpu_today']:.3f} | "
               f"{r['ratio_cpu']:.2f} | {r['wall_new']:.3f} | {r['wall_today']:.3f} | "
-              f"{r['ratio_wall']:.2f} | {verdict} |")
+              f"{r['ratio_wall']:.2f} | {band_cell(r)} | {verdict} |")
     if len(rows) > 2:
         cells = [r["cells"] for r in rows]
         for key in ("cpu_new", "cpu_today"):

@@ -4,7 +4,9 @@ The references are independent of the kernels: the whole-array numpy definitions
 operator (``reference_coefficients``), the lock-step active-set LCP on the generic
 ``active_set_lcp`` with LAPACK ``dpbsv`` (``reference_solve_states``) and the adjoint
 Jacobians on ``dpbtrs`` (``reference_jacobians``), and scipy's banded Cholesky for the
-band solvers. Random journal states, rates, textures, edge pressures and rotation signs.
+band solvers. Every LCP test runs on both linear solvers of the kernel, the band Cholesky
+and the sparse nested-dissection Cholesky. Random journal states, rates, textures, edge
+pressures and rotation signs.
 """
 
 from __future__ import annotations
@@ -33,6 +35,7 @@ from texstab.film.reynolds_lcp import (
     reference_solve_states,
     solve_states,
 )
+from texstab.film.sparse_cholesky import SparseCholesky, mesh_analysis, with_faces
 
 RTOL = 1e-12  # relative to the largest entry: round-off of a different operation order
 
@@ -55,6 +58,15 @@ def random_states(rng, s: int) -> tuple[np.ndarray, np.ndarray]:
 @pytest.fixture(scope="module")
 def operator() -> FaceOperator:
     return FaceOperator.build(FilmMesh.build(24, 8), 0.25)
+
+
+@pytest.fixture(scope="module", params=["band", "sparse"])
+def factor(request, operator) -> SparseCholesky | None:
+    """The kernel's linear solver: the band Cholesky (None) or the sparse
+    nested-dissection Cholesky (its analysis for the operator's mesh)."""
+    if request.param == "band":
+        return None
+    return with_faces(mesh_analysis(24, 8), operator.inner_a, operator.inner_b)
 
 
 TEXTURES = {
@@ -88,7 +100,7 @@ def test_coefficients_equal_reference(operator, tabulated, kind, sign, p_a, deri
 
 @pytest.mark.parametrize("kind", list(TEXTURES))
 @pytest.mark.parametrize("start", ["full", "random", "converged"])
-def test_lcp_and_jacobians_equal_reference(operator, kind, start):
+def test_lcp_and_jacobians_equal_reference(operator, factor, kind, start):
     rng = np.random.default_rng(2)
     e, edot = random_states(rng, 8)
     coef = coefficients(operator, TEXTURES[kind], e, edot, 1.0, 0.01, True)
@@ -98,7 +110,7 @@ def test_lcp_and_jacobians_equal_reference(operator, kind, start):
         act = rng.random((8, operator.n)) < 0.7
     if start == "converged":
         act = reference_solve_states(operator, ref_coef, act, 1e-10, 50).active
-    got = solve_states(operator, coef, act, 1e-10, 50)
+    got = solve_states(operator, coef, act, 1e-10, 50, factor=factor)
     ref = reference_solve_states(operator, ref_coef, act, 1e-10, 50)
     assert got.converged.all() and ref.converged.all()
     np.testing.assert_array_equal(got.active, ref.active)
@@ -123,7 +135,7 @@ def nearby_sets(operator, texture, e, edot, sign, rng, spread=0.04):
 @pytest.mark.parametrize("kind", [*TEXTURES, "tabulated"])
 @pytest.mark.parametrize("sign", [1.0, -1.0])
 @pytest.mark.parametrize("columns", [0, 3, 8, 1000])
-def test_capacitance_updates_equal_reference(operator, tabulated, kind, sign, columns):
+def test_capacitance_updates_equal_reference(operator, factor, tabulated, kind, sign, columns):
     """The LCP with capacitance corrections of the first factor (at most ``columns``
     nodes away from the factorised set; 0: a factorisation per iteration) gives the
     reference iterates, pressures and adjoint Jacobians, from warm and full starts."""
@@ -134,7 +146,7 @@ def test_capacitance_updates_equal_reference(operator, tabulated, kind, sign, co
     act[0] = True  # a full start: K = the whole cavitated set
     coef = coefficients(operator, texture, e, edot, sign, 0.01, True)
     ref_coef = reference_coefficients(operator, texture, e, edot, sign, 0.01, True)
-    got = solve_states(operator, coef, act, 1e-10, 50, columns=columns)
+    got = solve_states(operator, coef, act, 1e-10, 50, columns=columns, factor=factor)
     ref = reference_solve_states(operator, ref_coef, act, 1e-10, 50)
     assert got.converged.all() and ref.converged.all()
     np.testing.assert_array_equal(got.active, ref.active)
@@ -149,7 +161,7 @@ def test_capacitance_updates_equal_reference(operator, tabulated, kind, sign, co
         close(a, b, 1e-10)
 
 
-def test_capacitance_jacobians_match_finite_differences(operator):
+def test_capacitance_jacobians_match_finite_differences(operator, factor):
     """Jacobians of states whose final set is reached by capacitance corrections (one
     factorisation, of a set several nodes away) against central differences of the
     forces at that set (the steps keep it)."""
@@ -158,7 +170,7 @@ def test_capacitance_jacobians_match_finite_differences(operator):
     e, edot = random_states(rng, 6)
     act = nearby_sets(operator, texture, e, edot, 1.0, rng)
     coef = coefficients(operator, texture, e, edot, 1.0, 0.01, True)
-    st = solve_states(operator, coef, act, 1e-10, 50, columns=1000)
+    st = solve_states(operator, coef, act, 1e-10, 50, columns=1000, factor=factor)
     assert st.converged.all() and (st.factorisations == 1).all()
     assert ((st.active != act).sum(axis=1) >= 2).sum() >= 3
     d_de, d_dedot = jacobians(operator, st)
@@ -166,7 +178,7 @@ def test_capacitance_jacobians_match_finite_differences(operator):
 
     def force(ee, dd):
         c = coefficients(operator, texture, ee, dd, 1.0, 0.01, False)
-        out = solve_states(operator, c, st.active, 1e-10, 1)
+        out = solve_states(operator, c, st.active, 1e-10, 1, factor=factor)
         assert out.converged.all()  # the same set: the differences are of one smooth map
         return forces(operator, out)
 
@@ -181,13 +193,13 @@ def test_capacitance_jacobians_match_finite_differences(operator):
                                    atol=5e-8 * np.abs(fd_d).max())  # fmt: skip
 
 
-def test_unconverged_lcp_reports_like_reference(operator):
+def test_unconverged_lcp_reports_like_reference(operator, factor):
     """A one-solve budget from a full film: same sets, iterations and violation."""
     e, edot = random_states(np.random.default_rng(3), 5)
     e[:, 0] += 0.2  # every state cavitates
     coef = coefficients(operator, Texture(), e, edot, 1.0, 0.0, False)
     full = np.ones((5, operator.n), dtype=bool)
-    got = solve_states(operator, coef, full, 1e-10, 1)
+    got = solve_states(operator, coef, full, 1e-10, 1, factor=factor)
     ref = reference_solve_states(operator, coef, full, 1e-10, 1)
     assert not got.converged.any()
     np.testing.assert_array_equal(got.active, ref.active)
@@ -237,12 +249,14 @@ def test_band_solvers_equal_scipy():
     assert kernels.band_cholesky(bad, work) == 6  # LAPACK's info: the failing minor
 
 
-def test_indefinite_matrix_is_an_error(operator):
+def test_indefinite_matrix_is_an_error(operator, factor):
     e, edot = random_states(np.random.default_rng(5), 2)
     coef = coefficients(operator, Texture(), e, edot, 1.0, 0.0, False)
     broken = coef._replace(diag=-coef.diag)
-    with pytest.raises(np.linalg.LinAlgError, match="banded Cholesky failed"):
-        solve_states(operator, broken, np.ones((2, operator.n), dtype=bool), 1e-10, 5)
+    kind = "banded" if factor is None else "sparse"
+    with pytest.raises(np.linalg.LinAlgError, match=f"{kind} Cholesky failed"):
+        full = np.ones((2, operator.n), dtype=bool)
+        solve_states(operator, broken, full, 1e-10, 5, factor=factor)
 
 
 def test_missing_numba_is_an_error_not_a_slow_path():

@@ -26,6 +26,7 @@ Shapes: ``S`` states, ``n`` interior unknowns in band order. Everything is dimen
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -62,9 +63,14 @@ def capacitance_columns(kd: int, factor: SparseCholesky | None = None) -> int:
     Gram products, against one factorisation. Band: ``max(8, kd // 4)``, the fastest of
     the tried rules for whole operating points on the 48 x 12 to 192 x 48 meshes
     (docs/performance.md), i.e. half the ratio of a factorisation's flops to a forward
-    solve's; sparse: the same ratio of its own, ``max(8, flops // (4 nnz))``."""
+    solve's. Sparse: a forward solve of a column's few nonzeros touches only its
+    elimination-tree path (about a twentieth of a factorisation at 96 x 24), so the Gram
+    products bound the columns, ``n k^2`` flops for ``k`` columns: ``k`` with at most
+    half the factorisation's flops, ``max(8, isqrt(flops / (2 n)))`` (21 at 96 x 24, 29 at
+    192 x 48; 32 columns were 0.89 x the time of 8 for a whole operating point at
+    96 x 24)."""
     if factor is not None:
-        return max(8, factor.flops // (4 * factor.nnz))
+        return max(8, math.isqrt(factor.flops // (2 * factor.n)))
     return max(8, kd // 4)
 
 

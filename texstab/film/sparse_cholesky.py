@@ -465,71 +465,84 @@ def _dense_front(val, blk, m, cs, stack, ub, mu, ints, reals):
 @njit(cache=True)
 def forward(val, sym, x):
     """Solve ``L y = x`` in place for ``x`` (n, k) (factor order, C order), with the
-    factor of :func:`factorise`; columns whose right-hand side is exactly zero are
-    skipped."""
+    factor of :func:`factorise`, supernode by supernode: the dense triangle of its
+    columns, then its update rows in one dense product, scattered once. A supernode whose
+    right-hand side is exactly zero is skipped (a sparse right-hand side touches its
+    elimination-tree path only)."""
     sn, rptr, rows, vptr = sym[_SN], sym[_RPTR], sym[_ROWS], sym[_VPTR]
-    k = x.shape[1]
+    n, k = x.shape
+    tmp = np.empty((n, k))
     for s in range(sn.size - 1):
         c0 = sn[s]
         cs = sn[s + 1] - c0
         r0 = rptr[s]
         m = rptr[s + 1] - r0
+        blk = vptr[s]
+        nz = False
         for j in range(cs):
-            cj = vptr[s] + j * m
+            cj = blk + j * m
             inv = 1.0 / val[cj + j]
-            nz = False
             for q in range(k):
                 v = x[c0 + j, q] * inv
                 x[c0 + j, q] = v
-                nz |= v != 0.0
-            if not nz:
-                continue
+                if v != 0.0:
+                    nz = True
+                    for i in range(j + 1, cs):
+                        x[c0 + i, q] -= val[cj + i] * v
+        mu = m - cs
+        if not nz or mu == 0:
+            continue
+        for i in range(mu):
+            for q in range(k):
+                tmp[i, q] = 0.0
+        for j in range(cs):
+            cj = blk + j * m + cs
             if k == 4:
-                x0, x1, x2, x3 = x[c0 + j, 0], x[c0 + j, 1], x[c0 + j, 2], x[c0 + j, 3]
-                for i in range(j + 1, m):
+                v0, v1, v2, v3 = x[c0 + j, 0], x[c0 + j, 1], x[c0 + j, 2], x[c0 + j, 3]
+                for i in range(mu):
                     a = val[cj + i]
-                    r = rows[r0 + i]
-                    x[r, 0] -= a * x0
-                    x[r, 1] -= a * x1
-                    x[r, 2] -= a * x2
-                    x[r, 3] -= a * x3
+                    tmp[i, 0] += a * v0
+                    tmp[i, 1] += a * v1
+                    tmp[i, 2] += a * v2
+                    tmp[i, 3] += a * v3
             else:
-                for i in range(j + 1, m):
-                    a = val[cj + i]
-                    r = rows[r0 + i]
-                    for q in range(k):
-                        x[r, q] -= a * x[c0 + j, q]
+                for q in range(k):
+                    v = x[c0 + j, q]
+                    if v != 0.0:
+                        for i in range(mu):
+                            tmp[i, q] += val[cj + i] * v
+        for i in range(mu):
+            r = rows[r0 + cs + i]
+            for q in range(k):
+                x[r, q] -= tmp[i, q]
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath={"reassoc", "contract"})
 def backward(val, sym, x):
-    """Solve ``L^T y = x`` in place for ``x`` (n, k) (factor order)."""
+    """Solve ``L^T y = x`` in place for ``x`` (n, k) (factor order), supernode by
+    supernode: its update rows gathered once, then dense dot products (reassociated)."""
     sn, rptr, rows, vptr = sym[_SN], sym[_RPTR], sym[_ROWS], sym[_VPTR]
-    k = x.shape[1]
+    n, k = x.shape
+    tmp = np.empty((k, n))
     for s in range(sn.size - 2, -1, -1):
         c0 = sn[s]
         cs = sn[s + 1] - c0
         r0 = rptr[s]
         m = rptr[s + 1] - r0
+        blk = vptr[s]
+        mu = m - cs
+        for i in range(mu):
+            r = rows[r0 + cs + i]
+            for q in range(k):
+                tmp[q, i] = x[r, q]
         for j in range(cs - 1, -1, -1):
-            cj = vptr[s] + j * m
-            if k == 4:
-                a0, a1, a2, a3 = x[c0 + j, 0], x[c0 + j, 1], x[c0 + j, 2], x[c0 + j, 3]
-                for i in range(j + 1, m):
-                    a = val[cj + i]
-                    r = rows[r0 + i]
-                    a0 -= a * x[r, 0]
-                    a1 -= a * x[r, 1]
-                    a2 -= a * x[r, 2]
-                    a3 -= a * x[r, 3]
-                inv = 1.0 / val[cj + j]
-                x[c0 + j, 0] = a0 * inv
-                x[c0 + j, 1] = a1 * inv
-                x[c0 + j, 2] = a2 * inv
-                x[c0 + j, 3] = a3 * inv
-            else:
-                for q in range(k):
-                    v = x[c0 + j, q]
-                    for i in range(j + 1, m):
-                        v -= val[cj + i] * x[rows[r0 + i], q]
-                    x[c0 + j, q] = v / val[cj + j]
+            cj = blk + j * m
+            inv = 1.0 / val[cj + j]
+            for q in range(k):
+                v = x[c0 + j, q]
+                for i in range(j + 1, cs):
+                    v -= val[cj + i] * x[c0 + i, q]
+                acc = 0.0
+                for i in range(mu):
+                    acc += val[cj + cs + i] * tmp[q, i]
+                x[c0 + j, q] = (v - acc) * inv
