@@ -7,18 +7,20 @@ Reference bearing (paper Table 2: R = 2.5 mm, L = 5 mm, C = 10 um, mu = 0.002 Pa
 
 * ``warm solve``: what one time sample of the harmonic balance costs: assembly of the
   face coefficients with derivatives + the active-set LCP from the converged set (one
-  linear solve) + forces + the exact adjoint Jacobians (compiled kernels);
+  linear solve) + forces + the exact adjoint Jacobians (compiled kernels, on the linear
+  solver the bearing selects for the mesh);
 * ``warm solve, today's path``: the same with the whole-array numpy definitions
   (``reference_*``), the code path before the compiled kernels;
 * ``FilmBearing.linearised``: the public call (argument checks, contact check, the
   above, the grid pressure and the result objects);
 * the floor candidates, direct methods on the same restricted matrix: banded Cholesky
-  (LAPACK ``dpbtrf`` + ``dpbtrs``), sparse LU (SuperLU ``splu`` with the fastest of
-  its column orderings, chosen at start-up) + solve, and, when the package ``qdldl`` is
-  installed (it is not a texstab dependency: ``pip install qdldl``), a sparse LDL^T with
-  its AMD fill-reducing ordering and symbolic analysis done once for the film's
-  full-film pattern, timed as the numeric refactorisation + solve. The floor is the
-  fastest of them.
+  (LAPACK ``dpbtrf`` + ``dpbtrs``), texstab's own sparse Cholesky (nested dissection,
+  symbolic analysis once per mesh, timed as refactorisation + solve), sparse LU
+  (SuperLU ``splu`` with the fastest of its column orderings, chosen at start-up) +
+  solve, and, when the package ``qdldl`` is installed (it is not a texstab dependency:
+  ``pip install qdldl``), a sparse LDL^T with its AMD fill-reducing ordering and
+  symbolic analysis done once for the film's full-film pattern, timed as the numeric
+  refactorisation + solve. The floor is the fastest of them.
 
 Target: ``warm solve`` <= 1.5 x the floor.
 
@@ -39,6 +41,7 @@ from _bench import interleaved, machine_note, median, ratio, spread, table, verd
 from scipy.linalg import get_lapack_funcs
 from scipy.sparse.linalg import splu
 
+from texstab.film import sparse_cholesky as spc
 from texstab.film.bearing import FilmBearing
 from texstab.film.reynolds import coefficients, reference_coefficients
 from texstab.film.reynolds_lcp import (
@@ -101,6 +104,34 @@ def sparse_ldl(op, act: np.ndarray, diag: np.ndarray, t: np.ndarray, rhs: np.nda
     return run
 
 
+def nested_dissection_cholesky(op, act: np.ndarray, diag: np.ndarray, t: np.ndarray,
+                               rhs: np.ndarray):  # fmt: skip
+    """Numeric refactorisation + solve by texstab's sparse Cholesky
+    (:mod:`texstab.film.sparse_cholesky`, symbolic analysis once per mesh) on the fixed
+    full-film pattern, the restricted matrix assembled into its storage."""
+    n_theta = op.edge_faces.shape[1]
+    sym = spc.with_faces(spc.mesh_analysis(n_theta, op.n // n_theta + 1), op.inner_a,
+                         op.inner_b)  # fmt: skip
+    keep = act[op.inner_a] & act[op.inner_b]
+    dmap, fmap, arrays = sym.arrays[spc._DIAG], sym.arrays[spc._FACE], sym.arrays
+    dg, off = np.where(act, diag, 1.0), -t[op.inner] * keep
+    val, stack, x = np.empty(sym.nnz), np.empty(sym.stack), np.empty((op.n, 1))
+
+    def run():
+        val.fill(0.0)
+        val[dmap] = dg
+        val[fmap] = off
+        assert spc.factorise(val, arrays, stack) == 0
+        x[:, 0] = rhs[sym.perm]
+        spc.forward(val, arrays, x)
+        spc.backward(val, arrays, x)
+        out = np.empty(op.n)
+        out[sym.perm] = x[:, 0]
+        return out
+
+    return run
+
+
 def mesh_rows(n_theta: int, n_zeta: int, repeats: int) -> tuple[list[tuple[str, ...]], dict]:
     b = reference_bearing(n_theta, n_zeta)
     m, op = b.mesh, b.operator
@@ -112,13 +143,16 @@ def mesh_rows(n_theta: int, n_zeta: int, repeats: int) -> tuple[list[tuple[str, 
     p_a = b.edge_pressure(OMEGA)
     act_vec = act.reshape(1, -1)[:, m.perm]
 
-    def warm(coef_fn=coefficients, lcp=solve_states, jac=jacobians):
+    def warm(coef_fn=coefficients, lcp=solve_states, jac=jacobians, factor=b.factor):
         coef = coef_fn(op, b.texture, e, zero[None], 1.0, p_a, True)
-        st = lcp(op, coef, act_vec, b.tol, b.max_iter)
+        st = lcp(op, coef, act_vec, b.tol, b.max_iter, factor=factor)
         return st, forces(op, st), jac(op, st)
 
     def today():
-        return warm(reference_coefficients, reference_solve_states, reference_jacobians)
+        def lcp(op, coef, act, tol, max_iter, factor):
+            return reference_solve_states(op, coef, act, tol, max_iter)
+
+        return warm(reference_coefficients, lcp, reference_jacobians)
 
     st, f_new, j_new = warm()
     _, f_old, j_old = today()
@@ -145,13 +179,17 @@ def mesh_rows(n_theta: int, n_zeta: int, repeats: int) -> tuple[list[tuple[str, 
     x = factor_solve(ab, rhs)
     np.testing.assert_allclose(splu(csc, permc_spec=order).solve(rhs), x, rtol=1e-9)
     np.testing.assert_allclose(st.p[0], np.maximum(x, 0), rtol=1e-10, atol=1e-14)
+    solver = "band Cholesky" if b.factor is None else "sparse Cholesky"
     funcs = {
-        "warm solve (assembly + LCP + forces + Jacobians)": warm,
+        f"warm solve (assembly + LCP + forces + Jacobians), {solver}": warm,
         "warm solve, today's path": today,
         "FilmBearing.linearised, warm": lambda: b.linearised(q, zero, OMEGA, act),
         "banded Cholesky dpbtrf + dpbtrs": lambda: factor_solve(ab, rhs),
         f"sparse LU splu ({order}) + solve": lambda: splu(csc, permc_spec=order).solve(rhs),
     }
+    nd = nested_dissection_cholesky(op, act_vec[0], coef.diag[0], coef.t[0], rhs)
+    np.testing.assert_allclose(nd(), x, rtol=1e-9, atol=1e-12 * np.abs(x).max())
+    funcs["sparse Cholesky, nested dissection (texstab, refactorisation) + solve"] = nd
     ldl = sparse_ldl(op, act_vec[0], coef.diag[0], coef.t[0], rhs)
     if ldl is None:
         print("qdldl not installed: the sparse LDL^T candidate is left out")

@@ -482,6 +482,24 @@ def forward(val, sym, x):
         for j in range(cs):
             cj = blk + j * m
             inv = 1.0 / val[cj + j]
+            if k == 4:  # one pass over the column for the four
+                v0 = x[c0 + j, 0] * inv
+                v1 = x[c0 + j, 1] * inv
+                v2 = x[c0 + j, 2] * inv
+                v3 = x[c0 + j, 3] * inv
+                x[c0 + j, 0] = v0
+                x[c0 + j, 1] = v1
+                x[c0 + j, 2] = v2
+                x[c0 + j, 3] = v3
+                if v0 != 0.0 or v1 != 0.0 or v2 != 0.0 or v3 != 0.0:
+                    nz = True
+                    for i in range(j + 1, cs):
+                        a = val[cj + i]
+                        x[c0 + i, 0] -= a * v0
+                        x[c0 + i, 1] -= a * v1
+                        x[c0 + i, 2] -= a * v2
+                        x[c0 + i, 3] -= a * v3
+                continue
             for q in range(k):
                 v = x[c0 + j, q] * inv
                 x[c0 + j, q] = v
@@ -538,6 +556,25 @@ def backward(val, sym, x):
         for j in range(cs - 1, -1, -1):
             cj = blk + j * m
             inv = 1.0 / val[cj + j]
+            if k == 4:  # one pass over the column for the four
+                a0, a1, a2, a3 = x[c0 + j, 0], x[c0 + j, 1], x[c0 + j, 2], x[c0 + j, 3]
+                for i in range(j + 1, cs):
+                    a = val[cj + i]
+                    a0 -= a * x[c0 + i, 0]
+                    a1 -= a * x[c0 + i, 1]
+                    a2 -= a * x[c0 + i, 2]
+                    a3 -= a * x[c0 + i, 3]
+                for i in range(mu):
+                    a = val[cj + cs + i]
+                    a0 -= a * tmp[0, i]
+                    a1 -= a * tmp[1, i]
+                    a2 -= a * tmp[2, i]
+                    a3 -= a * tmp[3, i]
+                x[c0 + j, 0] = a0 * inv
+                x[c0 + j, 1] = a1 * inv
+                x[c0 + j, 2] = a2 * inv
+                x[c0 + j, 3] = a3 * inv
+                continue
             for q in range(k):
                 v = x[c0 + j, q]
                 for i in range(j + 1, cs):
