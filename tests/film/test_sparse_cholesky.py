@@ -97,10 +97,11 @@ def test_factor_equals_dense_cholesky(n_theta, n_zeta, cavitated):
 
 
 @pytest.mark.parametrize(("n_theta", "n_zeta"), SHAPES)
-@pytest.mark.parametrize("k", [1, 3, 4])
+@pytest.mark.parametrize("k", [1, 3, 4, 5])
 def test_solves_equal_scipy(n_theta, n_zeta, k):
-    """forward + backward solve A x = b (k right-hand sides, one of them sparse) like
-    SuperLU and numpy; forward alone like the triangular solve with numpy's factor."""
+    """forward + backward solve A x = b (k right-hand sides, one of them sparse; 4 and 5
+    are unrolled) like SuperLU and numpy; forward alone like the triangular solve with
+    numpy's factor."""
     rng = np.random.default_rng(7 + n_theta)
     a, val, sym, _ = film_matrix(n_theta, n_zeta, rng, 0.2)
     assert spc.factorise(val, sym.arrays, np.empty(sym.stack)) == 0

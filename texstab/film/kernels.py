@@ -300,13 +300,14 @@ def _solve1(ab, val, sym, x, work, g, forward):
 
 
 @njit(cache=True)
-def _factor_base(ab, val, sym, stack, g1, g4, f0, x0, t, s, diag, rhs, act, forces,
+def _factor_base(ab, val, sym, stack, g1, g4, g5, f0, x0, t, s, diag, rhs, act, forces,
                  derivatives, inner, inner_a, inner_b, band_idx, work):  # fmt: skip
     """Factorise ``M(A) = L L^T`` (:func:`_restricted_band`) of the set ``act`` into ``ab``
     (or, when ``val`` is not empty, into the sparse factor ``val``: :func:`_restricted_sparse`,
     :func:`texstab.film.sparse_cholesky.factorise`) and forward-solve ``f0 = L^-1 f_A``
     and, with ``derivatives``, ``x0 = L^-1 (-G_A^T)`` (n, 4) (the adjoint right-hand sides,
-    in one sweep); returns LAPACK's ``info`` (or the sparse factor's failing pivot)."""
+    in one sweep; on the sparse factor both in one five-column sweep); returns LAPACK's
+    ``info`` (or the sparse factor's failing pivot)."""
     n = f0.shape[0]
     if val.size == 0:
         _restricted_band(ab, t, s, diag, act, inner, inner_a, inner_b, band_idx)
@@ -314,6 +315,21 @@ def _factor_base(ab, val, sym, stack, g1, g4, f0, x0, t, s, diag, rhs, act, forc
     else:
         _restricted_sparse(val, t, s, diag, act, inner, inner_a, inner_b, sym)
         code = spc.factorise(val, sym, stack)
+        if code == 0 and derivatives:  # f_A and -G_A^T in one five-column sweep
+            perm = sym[spc._PERM]
+            for i in range(n):
+                j = perm[i]
+                a = act[j]
+                g5[i, 0] = rhs[s, j] if a else 0.0
+                for k in range(4):
+                    g5[i, k + 1] = -forces[k, j] if a else 0.0
+            spc.forward(val, sym, g5)
+            for i in range(n):
+                j = perm[i]
+                f0[j] = g5[i, 0]
+                for k in range(4):
+                    x0[j, k] = g5[i, k + 1]
+            return 0
     if code != 0:
         return code
     for i in range(n):
@@ -449,6 +465,7 @@ def solve_lcp(
     stack = np.empty(sym[spc._SIZES][1] if sparse else 0)
     g1 = np.empty((n if sparse else 0, 1))
     g4 = np.empty((n if sparse else 0, 4))
+    g5 = np.empty((n if sparse else 0, 5))
     f0 = np.empty(n)
     x0 = np.empty((n, 4))
     m = kmax + 4  # room for a last group of four
@@ -491,7 +508,7 @@ def solve_lcp(
                 fresh = 0
                 for i in range(n):
                     base[i] = act[i]
-                code = _factor_base(ab, val, sym, stack, g1, g4, f0, x0, t, s, diag, rhs,
+                code = _factor_base(ab, val, sym, stack, g1, g4, g5, f0, x0, t, s, diag, rhs,
                                     base, forces, derivatives, inner, inner_a, inner_b,
                                     band_idx, work)  # fmt: skip
                 factorisations[s] += 1

@@ -464,8 +464,9 @@ def _dense_front(val, blk, m, cs, stack, ub, mu, ints, reals):
 
 @njit(cache=True)
 def forward(val, sym, x):
-    """Solve ``L y = x`` in place for ``x`` (n, k) (factor order, C order), with the
-    factor of :func:`factorise`, supernode by supernode: the dense triangle of its
+    """Solve ``L y = x`` in place for ``x`` (n, k) (factor order, C order; k = 4 and 5
+    in one pass over each column), with the factor of :func:`factorise`, supernode by
+    supernode: the dense triangle of its
     columns, then its update rows in one dense product, scattered once. A supernode whose
     right-hand side is exactly zero is skipped (a sparse right-hand side touches its
     elimination-tree path only)."""
@@ -500,6 +501,27 @@ def forward(val, sym, x):
                         x[c0 + i, 2] -= a * v2
                         x[c0 + i, 3] -= a * v3
                 continue
+            if k == 5:  # the same with a fifth
+                v0 = x[c0 + j, 0] * inv
+                v1 = x[c0 + j, 1] * inv
+                v2 = x[c0 + j, 2] * inv
+                v3 = x[c0 + j, 3] * inv
+                v4 = x[c0 + j, 4] * inv
+                x[c0 + j, 0] = v0
+                x[c0 + j, 1] = v1
+                x[c0 + j, 2] = v2
+                x[c0 + j, 3] = v3
+                x[c0 + j, 4] = v4
+                if v0 != 0.0 or v1 != 0.0 or v2 != 0.0 or v3 != 0.0 or v4 != 0.0:
+                    nz = True
+                    for i in range(j + 1, cs):
+                        a = val[cj + i]
+                        x[c0 + i, 0] -= a * v0
+                        x[c0 + i, 1] -= a * v1
+                        x[c0 + i, 2] -= a * v2
+                        x[c0 + i, 3] -= a * v3
+                        x[c0 + i, 4] -= a * v4
+                continue
             for q in range(k):
                 v = x[c0 + j, q] * inv
                 x[c0 + j, q] = v
@@ -523,6 +545,16 @@ def forward(val, sym, x):
                     tmp[i, 1] += a * v1
                     tmp[i, 2] += a * v2
                     tmp[i, 3] += a * v3
+            elif k == 5:
+                v0, v1, v2, v3 = x[c0 + j, 0], x[c0 + j, 1], x[c0 + j, 2], x[c0 + j, 3]
+                v4 = x[c0 + j, 4]
+                for i in range(mu):
+                    a = val[cj + i]
+                    tmp[i, 0] += a * v0
+                    tmp[i, 1] += a * v1
+                    tmp[i, 2] += a * v2
+                    tmp[i, 3] += a * v3
+                    tmp[i, 4] += a * v4
             else:
                 for q in range(k):
                     v = x[c0 + j, q]
