@@ -469,6 +469,8 @@ def solve_lcp(
     f0 = np.empty(n)
     x0 = np.empty((n, 4))
     m = kmax + 4  # room for a last group of four
+    nz_rows = np.empty((m if sparse else 0, n), dtype=np.intp)  # nonzero rows of W
+    nz_count = np.zeros(m, dtype=np.intp)
     w = np.empty((n, m))
     gram = np.empty((m, m))
     wf = np.empty(m)
@@ -552,14 +554,21 @@ def solve_lcp(
                     wf[c] = 0.0
                     for q in range(4):
                         wg[c, q] = 0.0
+                    cnt = 0
                     for j in range(col_start[c], n):
                         v = w[j, c]
+                        if sparse:
+                            if v == 0.0:
+                                continue  # off the column's elimination-tree path
+                            nz_rows[c, cnt] = j
+                            cnt += 1
                         for c2 in range(top):
                             gram[c, c2] += v * w[j, c2]
                         wf[c] += v * f0[j]
                         if derivatives:
                             for q in range(4):
                                 wg[c, q] += v * x0[j, q]
+                    nz_count[c] = cnt
                 for c in range(ncol, top):
                     for c2 in range(ncol):
                         gram[c2, c] = gram[c, c2]
@@ -584,8 +593,13 @@ def solve_lcp(
                 for b in range(k):
                     c = col_of[kset[b]]
                     u = r[b, 0]
-                    for i in range(n):
-                        x[i] -= w[i, c] * u
+                    if sparse:  # the column's nonzeros only
+                        for q in range(nz_count[c]):
+                            i = nz_rows[c, q]
+                            x[i] -= w[i, c] * u
+                    else:
+                        for i in range(n):
+                            x[i] -= w[i, c] * u
             _solve1(ab, val, sym, x, work, g1, False)
             for b in range(k):
                 j = kset[b]
@@ -640,10 +654,11 @@ def solve_lcp(
                 _lu_solve(cmat, k, piv, r, 4)
                 for b in range(k):
                     c = col_of[kset[b]]
-                    for i in range(n):
+                    for q in range(nz_count[c] if sparse else n):
+                        i = nz_rows[c, q] if sparse else q
                         v = w[i, c]
-                        for q in range(4):
-                            lam[i, q] -= v * r[b, q]
+                        for q4 in range(4):
+                            lam[i, q4] -= v * r[b, q4]
             _backward4(ab, val, sym, lam, g4)
             for b in range(k):
                 j = kset[b]
