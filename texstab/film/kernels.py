@@ -407,6 +407,69 @@ def _h_entry(t, s, diag, node_faces, node_nbrs, i, j):
 
 
 @njit(cache=True)
+def _sparse_columns(val, sym, ws, nz_rows, nz_count, gram, wf, wg, f0, x0, derivatives,
+                    kset, k, col_of, col_node, base, diag, t, s, node_nbrs, node_faces,
+                    ncol):  # fmt: skip
+    """The new capacitance columns of :func:`solve_lcp` on the sparse factor: each column
+    of ``W`` (the nodes of ``kset[:k]`` without one yet) forward-solved in the factor
+    ordering as one contiguous row of ``ws`` (m, n), with its nonzero rows (its
+    elimination-tree path), its Gram products with every column and ``W^T f0``,
+    ``W^T x0`` over those rows. Returns the new number of columns."""
+    n = f0.shape[0]
+    perm, iperm = sym[spc._PERM], sym[spc._IPERM]
+    c = ncol
+    for q in range(k):
+        i = kset[q]
+        if col_of[i] >= 0:
+            continue
+        col_of[i] = c
+        col_node[c] = i
+        col = ws[c]
+        col[:] = 0.0
+        if base[i]:  # left the set: H_ii e_i
+            col[iperm[i]] = diag[s, i]
+        else:  # joined: H_A0,i
+            for f in range(4):
+                nb = node_nbrs[f, i]
+                if nb < n and base[nb]:
+                    col[iperm[nb]] = -t[s, node_faces[f, i]]
+        spc.forward(val, sym, col.reshape((n, 1)))
+        cnt = 0
+        for j in range(n):
+            if col[j] != 0.0:
+                nz_rows[c, cnt] = j
+                cnt += 1
+        nz_count[c] = cnt
+        c += 1
+    top = c
+    for c in range(ncol, top):
+        col = ws[c]
+        acc = 0.0
+        a0 = a1 = a2 = a3 = 0.0
+        for q in range(nz_count[c]):
+            j = nz_rows[c, q]
+            v = col[j]
+            pj = perm[j]
+            acc += v * f0[pj]
+            if derivatives:
+                a0 += v * x0[pj, 0]
+                a1 += v * x0[pj, 1]
+                a2 += v * x0[pj, 2]
+                a3 += v * x0[pj, 3]
+        wf[c] = acc
+        wg[c, 0], wg[c, 1], wg[c, 2], wg[c, 3] = a0, a1, a2, a3
+        for c2 in range(c + 1 if c >= ncol else top):
+            short, other = (c, c2) if nz_count[c] <= nz_count[c2] else (c2, c)
+            acc = 0.0
+            for q in range(nz_count[short]):
+                j = nz_rows[short, q]
+                acc += ws[short, j] * ws[other, j]
+            gram[c, c2] = acc
+            gram[c2, c] = acc
+    return top
+
+
+@njit(cache=True)
 def solve_lcp(
     t, diag, rhs, active, tol, max_iter, kd, kmax, forces, derivatives,
     dt, db, p_a, face_a, face_b, n_tf, dh_face, rate,
@@ -469,9 +532,12 @@ def solve_lcp(
     f0 = np.empty(n)
     x0 = np.empty((n, 4))
     m = kmax + 4  # room for a last group of four
-    nz_rows = np.empty((m if sparse else 0, n), dtype=np.intp)  # nonzero rows of W
+    # W: band order (n, m) on the band, factor order (m, n) with nonzero rows on the sparse
+    w = np.empty((0 if sparse else n, m))
+    ws = np.empty((m if sparse else 0, n))
+    nz_rows = np.empty((m if sparse else 0, n), dtype=np.intp)
     nz_count = np.zeros(m, dtype=np.intp)
-    w = np.empty((n, m))
+    perm = sym[spc._PERM]
     gram = np.empty((m, m))
     wf = np.empty(m)
     wg = np.empty((m, 4))
@@ -516,7 +582,11 @@ def solve_lcp(
                 factorisations[s] += 1
                 if code != 0:
                     break
-            if fresh > 0:  # the new columns of W and their Gram products
+            if fresh > 0 and sparse:
+                ncol = _sparse_columns(val, sym, ws, nz_rows, nz_count, gram, wf, wg, f0, x0,
+                                       derivatives, kset, k, col_of, col_node, base, diag, t,
+                                       s, node_nbrs, node_faces, ncol)  # fmt: skip
+            elif fresh > 0:  # the new columns of W and their Gram products
                 top = ncol + (fresh + 3) // 4 * 4
                 for i in range(n):
                     for c in range(ncol, top):
@@ -544,31 +614,21 @@ def solve_lcp(
                 for c in range(ncol, top, 4):  # forward sweeps from each group's first row
                     r0 = min(col_start[c], col_start[c + 1], col_start[c + 2],
                              col_start[c + 3])  # fmt: skip
-                    _forward4(ab, val, sym, w, c, min(r0, n), g4)
-                if sparse:  # the factor ordering fills the columns from the top
-                    for c in range(ncol, top):
-                        col_start[c] = 0
+                    band_forward(ab, w, c, min(r0, n))
                 for c in range(ncol, top):
                     for c2 in range(top):
                         gram[c, c2] = 0.0
                     wf[c] = 0.0
                     for q in range(4):
                         wg[c, q] = 0.0
-                    cnt = 0
                     for j in range(col_start[c], n):
                         v = w[j, c]
-                        if sparse:
-                            if v == 0.0:
-                                continue  # off the column's elimination-tree path
-                            nz_rows[c, cnt] = j
-                            cnt += 1
                         for c2 in range(top):
                             gram[c, c2] += v * w[j, c2]
                         wf[c] += v * f0[j]
                         if derivatives:
                             for q in range(4):
                                 wg[c, q] += v * x0[j, q]
-                    nz_count[c] = cnt
                 for c in range(ncol, top):
                     for c2 in range(ncol):
                         gram[c2, c] = gram[c, c2]
@@ -593,10 +653,10 @@ def solve_lcp(
                 for b in range(k):
                     c = col_of[kset[b]]
                     u = r[b, 0]
-                    if sparse:  # the column's nonzeros only
+                    if sparse:  # the column's nonzeros only (factor order)
                         for q in range(nz_count[c]):
-                            i = nz_rows[c, q]
-                            x[i] -= w[i, c] * u
+                            j = nz_rows[c, q]
+                            x[perm[j]] -= ws[c, j] * u
                     else:
                         for i in range(n):
                             x[i] -= w[i, c] * u
@@ -654,11 +714,18 @@ def solve_lcp(
                 _lu_solve(cmat, k, piv, r, 4)
                 for b in range(k):
                     c = col_of[kset[b]]
-                    for q in range(nz_count[c] if sparse else n):
-                        i = nz_rows[c, q] if sparse else q
-                        v = w[i, c]
-                        for q4 in range(4):
-                            lam[i, q4] -= v * r[b, q4]
+                    if sparse:
+                        for q in range(nz_count[c]):
+                            j = nz_rows[c, q]
+                            v = ws[c, j]
+                            i = perm[j]
+                            for q4 in range(4):
+                                lam[i, q4] -= v * r[b, q4]
+                    else:
+                        for i in range(n):
+                            v = w[i, c]
+                            for q4 in range(4):
+                                lam[i, q4] -= v * r[b, q4]
             _backward4(ab, val, sym, lam, g4)
             for b in range(k):
                 j = kset[b]

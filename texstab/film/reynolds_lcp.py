@@ -26,7 +26,6 @@ Shapes: ``S`` states, ``n`` interior unknowns in band order. Everything is dimen
 
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
 import numpy as np
@@ -63,14 +62,15 @@ def capacitance_columns(kd: int, factor: SparseCholesky | None = None) -> int:
     Gram products, against one factorisation. Band: ``max(8, kd // 4)``, the fastest of
     the tried rules for whole operating points on the 48 x 12 to 192 x 48 meshes
     (docs/performance.md), i.e. half the ratio of a factorisation's flops to a forward
-    solve's. Sparse: a forward solve of a column's few nonzeros touches only its
-    elimination-tree path (about a twentieth of a factorisation at 96 x 24), so the Gram
-    products bound the columns, ``n k^2`` flops for ``k`` columns: ``k`` with at most
-    half the factorisation's flops, ``max(8, isqrt(flops / (2 n)))`` (21 at 96 x 24, 29 at
-    192 x 48; 32 columns were 0.89 x the time of 8 for a whole operating point at
-    96 x 24)."""
+    solve's. Sparse: a column is cheap (its forward solve, Gram products and corrections
+    run over its elimination-tree path only, stored in the factor ordering), so the dense
+    ``k x k`` capacitance LU of every LCP iteration bounds them: ``k^3 / 3`` flops at most
+    1/200 of a factorisation's, ``max(8, round((3 flops / 200)^(1/3)))`` (31 at 96 x 24,
+    62 at 192 x 48; a whole operating point at 192 x 48 took 2.65 s of CPU with 29
+    columns, 2.28 s with 64, 2.38 s with 128 and 2.45 s with 256, which halved the
+    factorisations but spent more in the LU)."""
     if factor is not None:
-        return max(8, math.isqrt(factor.flops // (2 * factor.n)))
+        return max(8, round((3 * factor.flops / 200) ** (1 / 3)))
     return max(8, kd // 4)
 
 
