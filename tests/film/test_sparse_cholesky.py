@@ -132,15 +132,20 @@ def test_non_positive_pivot_is_reported():
     assert code - 1 <= sym.iperm[node]
 
 
-def test_solver_is_chosen_by_half_bandwidth():
-    """The band Cholesky below ``SPARSE_KD`` (the default 48 x 12 mesh included), the
-    sparse factor from it, in every bearing built for such a mesh."""
+def test_solver_is_chosen_by_mesh():
+    """The band Cholesky below ``SPARSE_KD`` (the default 48 x 12 mesh included) and on
+    grids long in zeta (one ring wide band: 32 x 64, 40 x 80, where the sparse factor
+    measured 1.2-1.3 x slower), the sparse factor from it on the others, in every
+    bearing built for such a mesh."""
     for (nt, nz), sparse in [((48, 12), False), ((200, 12), False), ((64, 16), False),
-                             ((64, 17), True), ((96, 24), True), ((48, 24), True)]:  # fmt: skip
+                             ((32, 64), False), ((40, 80), False), ((64, 17), True),
+                             ((96, 24), True), ((48, 24), True), ((64, 64), True)]:  # fmt: skip
         mesh = FilmMesh.build(nt, nz)
-        assert (mesh.kd >= spc.SPARSE_KD) == sparse
         op = FaceOperator.build(mesh, 0.25)
-        assert (spc.film_factor(mesh, op.inner_a, op.inner_b) is not None) == sparse
+        assert (spc.film_factor(mesh, op.inner_a, op.inner_b) is not None) == sparse, (nt, nz)
+        if mesh.kd >= spc.SPARSE_KD:
+            ratio = mesh.n_unknowns * mesh.kd**2 / spc.mesh_analysis(nt, nz).flops
+            assert (ratio >= spc.SPARSE_FLOPS) == sparse
     b = FilmBearing(2.5e-3, 5e-3, 1e-5, 0.002, 0.0, -1e5)
     assert b.factor is None
 

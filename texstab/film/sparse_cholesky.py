@@ -8,10 +8,11 @@ costs ``n kd^2`` with ``kd = 2 (n_zeta - 1)`` (the periodic direction), i.e. cel
 meshes of fixed aspect ratio; with a nested-dissection ordering the factor's fill and
 flops grow like ``n log n`` and ``n^1.5``.
 
-* ordering (:func:`nested_dissection`): the theta column 0 is the last separator (it
-  cuts the cylinder into a strip), then the strip is bisected recursively across its
-  longer side by a grid line, each separator ordered after the two halves it separates;
-  small rectangles are ordered along their shorter side;
+* ordering (:func:`nested_dissection`): a cylinder longer than half its circumference
+  is cut by a ring (a grid row) into two cylinders, a shorter one is opened into a strip
+  by the theta column 0, then the strip is bisected recursively across its longer side
+  by a grid line, each separator ordered after the two parts it separates; small
+  rectangles are ordered along their shorter side;
 * symbolic analysis (:func:`analyse`, once per mesh, cached): elimination tree, its
   postorder (composed into the ordering), the column patterns of ``L``, the
   fundamental supernodes, the relative indices of each supernode's update matrix in its
@@ -119,13 +120,30 @@ def _rectangle(j0: int, j1: int, k0: int, k1: int, n_theta: int, out: list[int])
         out.extend(km * n_theta + j for j in range(j0, j1))
 
 
+def _cylinder(k0: int, k1: int, n_theta: int, out: list[int]) -> None:
+    """Append the nested-dissection order of the rows ``k0 <= k < k1`` of the cylinder
+    (periodic in theta) to ``out``: a cylinder longer than half its circumference is cut
+    by a ring (one row, ``n_theta`` nodes) into two cylinders; a shorter one is opened
+    into a strip by the column ``j = 0`` (``k1 - k0`` nodes), ordered last."""
+    nk = k1 - k0
+    if nk <= 0:
+        return
+    if 2 * nk > n_theta and nk >= 3:
+        km = k0 + nk // 2
+        _cylinder(k0, km, n_theta, out)
+        _cylinder(km + 1, k1, n_theta, out)
+        out.extend(km * n_theta + j for j in range(n_theta))
+        return
+    _rectangle(1, n_theta, k0, k1, n_theta, out)
+    out.extend(k * n_theta for k in range(k0, k1))
+
+
 def nested_dissection(n_theta: int, n_rows: int) -> NDArray[np.intp]:
     """Nested-dissection order (n,) of the ``n_rows x n_theta`` cylinder grid (periodic
     in theta; flat index ``k n_theta + j`` of row ``k``, column ``j``): the position of
     each node in elimination order is ``argsort`` of the result."""
     out: list[int] = []
-    _rectangle(1, n_theta, 0, n_rows, n_theta, out)
-    out.extend(k * n_theta for k in range(n_rows))
+    _cylinder(0, n_rows, n_theta, out)
     return np.array(out, dtype=np.intp)
 
 
@@ -340,20 +358,28 @@ def with_faces(sym: SparseCholesky, face_a: NDArray[np.intp], face_b: NDArray[np
     return SparseCholesky(sym.n, sym.ns, sym.nnz, sym.flops, sym.stack, tuple(arrays))
 
 
-#: half bandwidth from which the film's linear solver is this sparse factor rather than
-#: the band Cholesky (the measured crossover of one factorisation: docs/performance.md)
+#: half bandwidth below which the film's linear solver is always the band Cholesky
 SPARSE_KD = 32
+#: from it, the sparse factor when the band's flops ``n kd^2`` are at least this multiple
+#: of the sparse factor's (the measured crossover of one factorisation, where the band's
+#: LAPACK runs at a higher flop rate: docs/performance.md)
+SPARSE_FLOPS = 1.7
 
 
 def film_factor(mesh: FilmMesh, face_a: NDArray[np.intp], face_b: NDArray[np.intp]
                 ) -> SparseCholesky | None:  # fmt: skip
     """The film LCP's linear solver for ``mesh``: None (the band Cholesky, half bandwidth
-    ``mesh.kd``) when ``mesh.kd < SPARSE_KD``, else the sparse factor's analysis
-    (:func:`mesh_analysis`) with the coupling map of the inner faces ``face_a``,
-    ``face_b`` (``FaceOperator.inner_a``, ``inner_b``)."""
+    ``mesh.kd``) when ``mesh.kd < SPARSE_KD`` or the band's ``n kd^2`` flops are fewer
+    than ``SPARSE_FLOPS`` times the sparse factor's (grids long in zeta, whose band is
+    one ring wide), else the sparse factor's analysis (:func:`mesh_analysis`) with the
+    coupling map of the inner faces ``face_a``, ``face_b`` (``FaceOperator.inner_a``,
+    ``inner_b``)."""
     if mesh.kd < SPARSE_KD:
         return None
-    return with_faces(mesh_analysis(mesh.n_theta, mesh.n_zeta), face_a, face_b)
+    sym = mesh_analysis(mesh.n_theta, mesh.n_zeta)
+    if mesh.n_unknowns * mesh.kd**2 < SPARSE_FLOPS * sym.flops:
+        return None
+    return with_faces(sym, face_a, face_b)
 
 
 #: empty arrays: the kernels' band Cholesky (no sparse factor)
