@@ -23,10 +23,11 @@ from __future__ import annotations
 
 import math
 
-import llvmlite.binding as llvm
 import numpy as np
-from numba import njit, types
-from numba.extending import get_cython_function_address
+from numba import njit
+
+from texstab.film import sparse_cholesky as spc
+from texstab.film.lapack import external, ints_scratch
 
 #: texture kinds with closed-form flow factors (others pass tabulated factor arrays)
 CLOSED_FORM = {"smooth": 0, "transverse": 1, "longitudinal": 2}
@@ -124,31 +125,9 @@ def face_coefficients(
     return t, t_nodes, diag, rhs, b, dt, db
 
 
-def _lapack(name: str, n_args: int, library: str = "lapack") -> types.ExternalFunction:
-    """LAPACK (or BLAS) routine ``name`` of scipy's own LAPACK
-    (``scipy.linalg.cython_lapack``, ``cython_blas``) as a named external symbol, callable
-    from compiled code with pointer arguments (Fortran convention). The symbol is bound to
-    the routine's address in every process, so the cached machine code stays valid."""
-    symbol = f"texstab_{name}"
-    llvm.add_symbol(symbol, get_cython_function_address(f"scipy.linalg.cython_{library}", name))
-    return types.ExternalFunction(symbol, types.void(*([types.voidptr] * n_args)))
-
-
-_DPBTRF = _lapack("dpbtrf", 6)  # uplo, n, kd, ab, ldab, info
-_DTBSV = _lapack("dtbsv", 9, "blas")  # uplo, trans, diag, n, k, a, lda, x, incx
-_LOWER = ord("L")
-
-
-@njit(cache=True)
-def _scratch():
-    """int32 scratch for the LAPACK scalars: [0:6] sizes and info, [7] the 'L' of uplo,
-    [8] 'N', [9] 'T', [10] the unit increment."""
-    work = np.zeros(11, dtype=np.int32)
-    work[7] = _LOWER
-    work[8] = ord("N")
-    work[9] = ord("T")
-    work[10] = 1
-    return work
+_DPBTRF = external("dpbtrf", 6)  # uplo, n, kd, ab, ldab, info
+_DTBSV = external("dtbsv", 9, "blas")  # uplo, trans, diag, n, k, a, lda, x, incx
+_scratch = ints_scratch  # [0:6] sizes and info, [7] 'L', [8] 'N', [9] 'T', [10] 1
 
 
 @njit(cache=True)
@@ -253,14 +232,104 @@ def _restricted_band(ab, t, s, diag, act, inner, inner_a, inner_b, band_idx):
 
 
 @njit(cache=True)
-def _factor_base(ab, f0, x0, t, s, diag, rhs, act, forces, derivatives,
-                 inner, inner_a, inner_b, band_idx, work):  # fmt: skip
+def _restricted_sparse(val, t, s, diag, act, inner, inner_a, inner_b, sym):
+    """:func:`_restricted_band` into the storage of the sparse factor (``sym``:
+    :class:`~texstab.film.sparse_cholesky.SparseCholesky` arrays): the full-film pattern
+    with explicit zeros."""
+    val[:] = 0.0
+    dmap, fmap = sym[spc._DIAG], sym[spc._FACE]
+    for i in range(dmap.size):
+        val[dmap[i]] = diag[s, i] if act[i] else 1.0
+    for q in range(inner.size):
+        if act[inner_a[q]] and act[inner_b[q]]:
+            val[fmap[q]] = -t[s, inner[q]]
+
+
+@njit(cache=True)
+def _forward4(ab, val, sym, x, c0, r0, g):
+    """:func:`band_forward` of ``x[:, c0:c0+4]``, or with the sparse factor ``val`` (when
+    it is not empty) through the factor ordering (``g`` (n, 4) scratch)."""
+    if val.size == 0:
+        band_forward(ab, x, c0, r0)
+        return
+    perm = sym[spc._PERM]
+    for i in range(g.shape[0]):
+        for q in range(4):
+            g[i, q] = x[perm[i], c0 + q]
+    spc.forward(val, sym, g)
+    for i in range(g.shape[0]):
+        for q in range(4):
+            x[perm[i], c0 + q] = g[i, q]
+
+
+@njit(cache=True)
+def _backward4(ab, val, sym, x, g):
+    """:func:`band_backward` of ``x[:, 0:4]``, or with the sparse factor."""
+    if val.size == 0:
+        band_backward(ab, x, 0)
+        return
+    perm = sym[spc._PERM]
+    for i in range(g.shape[0]):
+        for q in range(4):
+            g[i, q] = x[perm[i], q]
+    spc.backward(val, sym, g)
+    for i in range(g.shape[0]):
+        for q in range(4):
+            x[perm[i], q] = g[i, q]
+
+
+@njit(cache=True)
+def _solve1(ab, val, sym, x, work, g, forward):
+    """:func:`band_forward1` (``forward``) or :func:`band_backward1` of ``x`` (n,), or
+    with the sparse factor (``g`` (n, 1) scratch)."""
+    if val.size == 0:
+        if forward:
+            band_forward1(ab, x, work)
+        else:
+            band_backward1(ab, x, work)
+        return
+    perm = sym[spc._PERM]
+    for i in range(g.shape[0]):
+        g[i, 0] = x[perm[i]]
+    if forward:
+        spc.forward(val, sym, g)
+    else:
+        spc.backward(val, sym, g)
+    for i in range(g.shape[0]):
+        x[perm[i]] = g[i, 0]
+
+
+@njit(cache=True)
+def _factor_base(ab, val, sym, stack, g1, g4, g5, f0, x0, t, s, diag, rhs, act, forces,
+                 derivatives, inner, inner_a, inner_b, band_idx, work):  # fmt: skip
     """Factorise ``M(A) = L L^T`` (:func:`_restricted_band`) of the set ``act`` into ``ab``
-    and forward-solve ``f0 = L^-1 f_A`` and, with ``derivatives``, ``x0 = L^-1 (-G_A^T)``
-    (n, 4) (the adjoint right-hand sides, in one sweep); returns LAPACK's ``info``."""
-    n = ab.shape[0]
-    _restricted_band(ab, t, s, diag, act, inner, inner_a, inner_b, band_idx)
-    code = band_cholesky(ab, work)
+    (or, when ``val`` is not empty, into the sparse factor ``val``: :func:`_restricted_sparse`,
+    :func:`texstab.film.sparse_cholesky.factorise`) and forward-solve ``f0 = L^-1 f_A``
+    and, with ``derivatives``, ``x0 = L^-1 (-G_A^T)`` (n, 4) (the adjoint right-hand sides,
+    in one sweep; on the sparse factor both in one five-column sweep); returns LAPACK's
+    ``info`` (or the sparse factor's failing pivot)."""
+    n = f0.shape[0]
+    if val.size == 0:
+        _restricted_band(ab, t, s, diag, act, inner, inner_a, inner_b, band_idx)
+        code = band_cholesky(ab, work)
+    else:
+        _restricted_sparse(val, t, s, diag, act, inner, inner_a, inner_b, sym)
+        code = spc.factorise(val, sym, stack)
+        if code == 0 and derivatives:  # f_A and -G_A^T in one five-column sweep
+            perm = sym[spc._PERM]
+            for i in range(n):
+                j = perm[i]
+                a = act[j]
+                g5[i, 0] = rhs[s, j] if a else 0.0
+                for k in range(4):
+                    g5[i, k + 1] = -forces[k, j] if a else 0.0
+            spc.forward(val, sym, g5)
+            for i in range(n):
+                j = perm[i]
+                f0[j] = g5[i, 0]
+                for k in range(4):
+                    x0[j, k] = g5[i, k + 1]
+            return 0
     if code != 0:
         return code
     for i in range(n):
@@ -272,9 +341,9 @@ def _factor_base(ab, f0, x0, t, s, diag, rhs, act, forces, derivatives,
             f0[i] = 0.0
             for k in range(4):
                 x0[i, k] = 0.0
-    band_forward1(ab, f0, work)
+    _solve1(ab, val, sym, f0, work, g1, True)
     if derivatives:
-        band_forward(ab, x0, 0, 0)
+        _forward4(ab, val, sym, x0, 0, 0, g4)
     return 0
 
 
@@ -338,10 +407,73 @@ def _h_entry(t, s, diag, node_faces, node_nbrs, i, j):
 
 
 @njit(cache=True)
+def _sparse_columns(val, sym, ws, nz_rows, nz_count, gram, wf, wg, f0, x0, derivatives,
+                    kset, k, col_of, col_node, base, diag, t, s, node_nbrs, node_faces,
+                    ncol):  # fmt: skip
+    """The new capacitance columns of :func:`solve_lcp` on the sparse factor: each column
+    of ``W`` (the nodes of ``kset[:k]`` without one yet) forward-solved in the factor
+    ordering as one contiguous row of ``ws`` (m, n), with its nonzero rows (its
+    elimination-tree path), its Gram products with every column and ``W^T f0``,
+    ``W^T x0`` over those rows. Returns the new number of columns."""
+    n = f0.shape[0]
+    perm, iperm = sym[spc._PERM], sym[spc._IPERM]
+    c = ncol
+    for q in range(k):
+        i = kset[q]
+        if col_of[i] >= 0:
+            continue
+        col_of[i] = c
+        col_node[c] = i
+        col = ws[c]
+        col[:] = 0.0
+        if base[i]:  # left the set: H_ii e_i
+            col[iperm[i]] = diag[s, i]
+        else:  # joined: H_A0,i
+            for f in range(4):
+                nb = node_nbrs[f, i]
+                if nb < n and base[nb]:
+                    col[iperm[nb]] = -t[s, node_faces[f, i]]
+        spc.forward(val, sym, col.reshape((n, 1)))
+        cnt = 0
+        for j in range(n):
+            if col[j] != 0.0:
+                nz_rows[c, cnt] = j
+                cnt += 1
+        nz_count[c] = cnt
+        c += 1
+    top = c
+    for c in range(ncol, top):
+        col = ws[c]
+        acc = 0.0
+        a0 = a1 = a2 = a3 = 0.0
+        for q in range(nz_count[c]):
+            j = nz_rows[c, q]
+            v = col[j]
+            pj = perm[j]
+            acc += v * f0[pj]
+            if derivatives:
+                a0 += v * x0[pj, 0]
+                a1 += v * x0[pj, 1]
+                a2 += v * x0[pj, 2]
+                a3 += v * x0[pj, 3]
+        wf[c] = acc
+        wg[c, 0], wg[c, 1], wg[c, 2], wg[c, 3] = a0, a1, a2, a3
+        for c2 in range(c + 1 if c >= ncol else top):
+            short, other = (c, c2) if nz_count[c] <= nz_count[c2] else (c2, c)
+            acc = 0.0
+            for q in range(nz_count[short]):
+                j = nz_rows[short, q]
+                acc += ws[short, j] * ws[other, j]
+            gram[c, c2] = acc
+            gram[c2, c] = acc
+    return top
+
+
+@njit(cache=True)
 def solve_lcp(
     t, diag, rhs, active, tol, max_iter, kd, kmax, forces, derivatives,
     dt, db, p_a, face_a, face_b, n_tf, dh_face, rate,
-    inner, inner_a, inner_b, band_idx, node_faces, node_nbrs,
+    inner, inner_a, inner_b, band_idx, node_faces, node_nbrs, sym,
 ):  # fmt: skip
     """Primal-dual active-set LCP of every state (the iteration of
     :func:`texstab.film.lcp.active_set_lcp` on the restricted matrix ``M(A)`` of
@@ -369,6 +501,10 @@ def solve_lcp(
     ``L^-1 (-G_A0^T)``, forward-solved with the factorisation, on the same capacitance
     factor, then one four-wide backward solve.
 
+    The factorisation is the band Cholesky (``kd``) when ``sym`` is empty, else the sparse
+    Cholesky of its symbolic analysis (``sym``:
+    :attr:`texstab.film.sparse_cholesky.SparseCholesky.arrays`).
+
     ``active`` (S, n) holds the starting sets and is overwritten with the final ones.
     Returns ``p (S, n), iterations (S,) (linear systems solved), factorisations (S,),
     converged (S,), violation (S,), ds (S, 4, 4), dr (S, 4, 4), info (S,)`` (``ds``, ``dr``
@@ -386,11 +522,22 @@ def solve_lcp(
     info = np.zeros(s_n, dtype=np.intp)
     ds = np.zeros((s_n, 4, 4))
     dr = np.zeros((s_n, 4, 4))
-    ab = np.empty((n, kd + 1))
+    sparse = sym[spc._SN].size > 0
+    ab = np.empty((0 if sparse else n, kd + 1))
+    val = np.empty(sym[spc._SIZES][0] if sparse else 0)
+    stack = np.empty(sym[spc._SIZES][1] if sparse else 0)
+    g1 = np.empty((n if sparse else 0, 1))
+    g4 = np.empty((n if sparse else 0, 4))
+    g5 = np.empty((n if sparse else 0, 5))
     f0 = np.empty(n)
     x0 = np.empty((n, 4))
     m = kmax + 4  # room for a last group of four
-    w = np.empty((n, m))
+    # W: band order (n, m) on the band, factor order (m, n) with nonzero rows on the sparse
+    w = np.empty((0 if sparse else n, m))
+    ws = np.empty((m if sparse else 0, n))
+    nz_rows = np.empty((m if sparse else 0, n), dtype=np.intp)
+    nz_count = np.zeros(m, dtype=np.intp)
+    perm = sym[spc._PERM]
     gram = np.empty((m, m))
     wf = np.empty(m)
     wg = np.empty((m, 4))
@@ -429,12 +576,17 @@ def solve_lcp(
                 fresh = 0
                 for i in range(n):
                     base[i] = act[i]
-                code = _factor_base(ab, f0, x0, t, s, diag, rhs, base, forces, derivatives,
-                                    inner, inner_a, inner_b, band_idx, work)  # fmt: skip
+                code = _factor_base(ab, val, sym, stack, g1, g4, g5, f0, x0, t, s, diag, rhs,
+                                    base, forces, derivatives, inner, inner_a, inner_b,
+                                    band_idx, work)  # fmt: skip
                 factorisations[s] += 1
                 if code != 0:
                     break
-            if fresh > 0:  # the new columns of W and their Gram products
+            if fresh > 0 and sparse:
+                ncol = _sparse_columns(val, sym, ws, nz_rows, nz_count, gram, wf, wg, f0, x0,
+                                       derivatives, kset, k, col_of, col_node, base, diag, t,
+                                       s, node_nbrs, node_faces, ncol)  # fmt: skip
+            elif fresh > 0:  # the new columns of W and their Gram products
                 top = ncol + (fresh + 3) // 4 * 4
                 for i in range(n):
                     for c in range(ncol, top):
@@ -501,9 +653,14 @@ def solve_lcp(
                 for b in range(k):
                     c = col_of[kset[b]]
                     u = r[b, 0]
-                    for i in range(n):
-                        x[i] -= w[i, c] * u
-            band_backward1(ab, x, work)
+                    if sparse:  # the column's nonzeros only (factor order)
+                        for q in range(nz_count[c]):
+                            j = nz_rows[c, q]
+                            x[perm[j]] -= ws[c, j] * u
+                    else:
+                        for i in range(n):
+                            x[i] -= w[i, c] * u
+            _solve1(ab, val, sym, x, work, g1, False)
             for b in range(k):
                 j = kset[b]
                 if not base[j]:
@@ -557,11 +714,19 @@ def solve_lcp(
                 _lu_solve(cmat, k, piv, r, 4)
                 for b in range(k):
                     c = col_of[kset[b]]
-                    for i in range(n):
-                        v = w[i, c]
-                        for q in range(4):
-                            lam[i, q] -= v * r[b, q]
-            band_backward(ab, lam, 0)
+                    if sparse:
+                        for q in range(nz_count[c]):
+                            j = nz_rows[c, q]
+                            v = ws[c, j]
+                            i = perm[j]
+                            for q4 in range(4):
+                                lam[i, q4] -= v * r[b, q4]
+                    else:
+                        for i in range(n):
+                            v = w[i, c]
+                            for q4 in range(4):
+                                lam[i, q4] -= v * r[b, q4]
+            _backward4(ab, val, sym, lam, g4)
             for b in range(k):
                 j = kset[b]
                 if not base[j]:
