@@ -205,3 +205,21 @@ def test_revolution_amplitudes_and_settling_on_a_synthetic_history() -> None:
     # 0.5 * 0.5**r < 0.01 from r = 6 on: settled after 7 revolutions
     assert sim.settled_after([0.1], 0.01) == 7
     assert sim.settled_after([0.2], 0.01) is None
+
+
+def test_newton_stopping_rule_keeps_the_step_within_its_tolerance(reference_system):
+    """The Newton loop of a step stops on the error estimated from its contraction
+    (Hairer-Wanner) after a linearly extrapolated first iterate: the trajectory agrees
+    with a run whose tolerance is 1000 x tighter (so converged by far more iterations)
+    to the order of the tolerance, over 10 revolutions of an unstable, cavitating
+    orbit (0.9 g mm, below the threshold: errors grow there at the whirl's rate)."""
+    s = reference_system
+    runs = [simulate(s, SPEED, 0.9e-6, revolutions=10, steps_per_revolution=32, tol=tol)
+            for tol in (1e-10, 1e-13)]
+    assert all(r.success for r in runs)
+    clear = runs[0].clearances[None, :, None]
+    diff = np.max(np.abs(runs[0].bearings[..., :2] - runs[1].bearings[..., :2]) / clear)
+    print(f"max journal difference {diff:.2e} C; Newton iterations "
+          f"{runs[0].newton_iterations.mean():.2f} vs {runs[1].newton_iterations.mean():.2f}")
+    assert diff < 1e-10  # the Newton tolerance (a fraction of C)
+    assert runs[0].newton_iterations.mean() < runs[1].newton_iterations.mean()

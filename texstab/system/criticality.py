@@ -304,30 +304,22 @@ class RotorSection:
         return kick_along(self.critical_mode(p)[1], self._journal, self.scale, amplitude)
 
     def poincare(self, p: float, z0: np.ndarray, n: int) -> np.ndarray:
-        """``n`` revolutions from ``z0``: the states (n + 1, 2N) at ``t = k T``.
+        """``n`` revolutions from ``z0`` in one continuous integration: the states
+        (n + 1, 2N) at ``t = k T``.
 
         Raises:
-            WallContact: a revolution touched the bearing wall.
+            WallContact: the run touched the bearing wall.
         """
         speed, unbalance = self.point(p)
         nd = self.system.rotor.n_dof
-        out = [np.asarray(z0, dtype=float)]
-        for _ in range(n):
-            z = out[-1]
-            sim = simulate(
-                self.system,
-                speed,
-                unbalance,
-                revolutions=1,
-                steps_per_revolution=self.steps,
-                state0=(z[:nd], z[nd:]),
-            )
-            self.revolutions += 1
-            if not sim.success:
-                raise WallContact(p, sim.message)
-            assert sim.final_state is not None
-            out.append(np.concatenate(sim.final_state))
-        return np.array(out)
+        z0 = np.asarray(z0, dtype=float)
+        sim = simulate(self.system, speed, unbalance, revolutions=n,
+                       steps_per_revolution=self.steps, state0=(z0[:nd], z0[nd:]))
+        self.revolutions += n
+        if not sim.success:
+            raise WallContact(p, sim.message)
+        assert sim.section_states is not None
+        return sim.section_states
 
     def trajectory(self, p: float, z0: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
         """``n`` revolutions from ``z0`` in one continuous integration: the journal
@@ -336,17 +328,8 @@ class RotorSection:
         Raises:
             WallContact: the run touched the bearing wall.
         """
-        speed, unbalance = self.point(p)
-        nd = self.system.rotor.n_dof
-        sim = simulate(self.system, speed, unbalance, revolutions=n,
-                       steps_per_revolution=self.steps, state0=(z0[:nd], z0[nd:]))
-        if not sim.success:
-            raise WallContact(p, sim.message)
-        self.revolutions += n
-        assert sim.final_state is not None
-        clear = np.repeat(sim.clearances, 2)
-        points = sim.poincare.reshape(sim.poincare.shape[0], -1) / clear
-        return points, np.concatenate(sim.final_state)
+        states = self.poincare(p, z0, n)
+        return self.journals(states), states[-1]
 
     def contact_margin(self, p: float) -> float:
         """Smallest film of the orbit at ``p`` above the contact gap (plain film minus

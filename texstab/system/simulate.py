@@ -63,6 +63,9 @@ class Simulation:
             has ``steps_per_revolution`` steps per revolution at its highest speed; the
             per-revolution methods below assume a constant speed).
         final_state: full (x, v) (N,) after the last completed step (to continue a run).
+        section_states: (r + 1, 2N) full states ``(x, v)`` once per revolution
+            (``t = k T``) at constant speed: the Poincare map's points of one continuous
+            run (None for a ramp).
         newton_iterations: (n - 1,) iterations per step.
         n_film_solves: film solves spent; wall_s: wall time (s).
     """
@@ -82,6 +85,7 @@ class Simulation:
     speeds: np.ndarray | None = None
     angles: np.ndarray | None = None
     final_state: tuple[np.ndarray, np.ndarray] | None = None
+    section_states: np.ndarray | None = None
 
     @property
     def success(self) -> bool:
@@ -154,6 +158,8 @@ class Integration:
         newton_iterations: (n - 1,) iterations per step.
         n_force_calls: calls of the bearing force.
         final_state: (x, v) (N,) after the last completed step.
+        states: (m, 2N) full states ``(x, v)`` at steps ``0, every, 2 every, ...``
+            (``every`` of :func:`integrate`; empty (0, 2N) if 0).
     """
 
     t: np.ndarray
@@ -164,6 +170,7 @@ class Integration:
     newton_iterations: np.ndarray
     n_force_calls: int
     final_state: tuple[np.ndarray, np.ndarray]
+    states: np.ndarray
 
 
 def unbalance_load(
@@ -206,6 +213,7 @@ def integrate(
     max_newton: int = 25,
     rho_inf: float = 0.8,
     history: FilmHistory | None = None,
+    every: int = 0,
 ) -> Integration:
     """Generalized-alpha integration of ``M x'' + C(W) x' + K(W) x = f(t) + P^T F(P x, P x', W)``.
 
@@ -230,6 +238,7 @@ def integrate(
             (:meth:`FilmHistory.trial`), the force of the generalized-alpha balance
             being ``(1 - af) F_{n+1} + af F_n`` (the rule of its external loads), and
             committed once the step converged.
+        every: keep the full state every ``every`` steps (0: never).
     """
     n = mass.shape[0]
     nl = np.asarray(nl_dofs, dtype=int)
@@ -288,6 +297,8 @@ def integrate(
         c0, k0 = damping(w0), stiffness(w0)
         a = sla.solve(mass, load(0.0) + fnl - c0 @ v - k0 @ x, assume_a="pos")
         hist[0] = x[record]
+        states = [np.concatenate([x, v])] if every else []
+        a_prev = a
         for k in range(n_steps):
             t_alpha = times[k] + (1 - af) * dt
             speed = profile.speed_at(t_alpha)
@@ -295,11 +306,15 @@ def integrate(
             f_alpha = load(t_alpha)
             x_pred = x + dt * v + (0.5 - beta) * dt * dt * a
             v_pred = v + (1 - gamma) * dt * a
-            # initial iterate: the displacement extrapolated at constant velocity (the
-            # journals are strongly overdamped by the film, so a predictor using the
-            # previous acceleration can overshoot by a fraction of the clearance)
-            a1 = -(0.5 - beta) / beta * a
+            # initial iterate: on the first step the displacement extrapolated at
+            # constant velocity (the journals are strongly overdamped by the film, so a
+            # predictor using the initial acceleration can overshoot by a fraction of
+            # the clearance); later the acceleration extrapolated linearly from the last
+            # two steps (an O(dt^2) guess once the motion is smooth: about one Newton
+            # iteration fewer per step)
+            a1 = -(0.5 - beta) / beta * a if k == 0 else 2.0 * a - a_prev
             da = np.zeros(n)
+            size_prev = np.inf
             for it in range(1, max_newton + 1):
                 for halving in range(12):
                     x1 = x_pred + beta * dt * dt * a1
@@ -330,8 +345,14 @@ def integrate(
                 da = y + s0_inv_p @ np.linalg.solve(eye - j @ s0_inv_p_nl, j @ y[nl])
                 a1 = a1 - da
                 iters[k] = it
-                if np.all(beta * dt * dt * np.abs(da[nl]) <= tol * newton_scale):
+                # converged when the last correction, or the error it leaves as
+                # estimated from the contraction theta of the last two (Hairer &
+                # Wanner, Solving ODEs II, IV.8: theta / (1 - theta) |da|), is within tol
+                size = float(np.max(beta * dt * dt * np.abs(da[nl]) / newton_scale))
+                theta = size / size_prev  # 0 on the first iteration: not an estimate
+                if size <= tol or (0.0 < theta < 1.0 and theta / (1.0 - theta) * size <= tol):
                     break
+                size_prev = size
             else:
                 raise RuntimeError(
                     f"Newton did not converge at t = {times[k + 1]:.6g} s "
@@ -339,12 +360,14 @@ def integrate(
                 )
             x = x_pred + beta * dt * dt * a1
             v = v_pred + gamma * dt * a1
-            a = a1
+            a_prev, a = a, a1
             if history is not None:
                 history.commit()
                 f_end = f_trial
             hist[k + 1] = x[record]
             done = k + 1
+            if every and done % every == 0:
+                states.append(np.concatenate([x, v]))
     except (FilmContactError, RuntimeError) as err:
         failure = str(err) if "t =" in str(err) else f"stopped at t = {times[done]:.6g} s: {err}"
         times, hist, iters = times[: done + 1], hist[: done + 1], iters[:done]
@@ -357,6 +380,7 @@ def integrate(
         newton_iterations=iters,
         n_force_calls=calls,
         final_state=(x, v),
+        states=np.array(states).reshape(-1, 2 * n),
     )
 
 
@@ -460,6 +484,7 @@ def simulate(
         max_newton=max_newton,
         rho_inf=rho_inf,
         history=FilmHistory(system.films, system.cavitation) if memory else None,
+        every=steps_per_revolution if profile is None else 0,
     )
     hist_b = run.recorded[:, : nl.size].reshape(-1, nb, 4)
     hist_d = run.recorded[:, nl.size :].reshape(-1, len(disk_nodes), 2)
@@ -484,4 +509,5 @@ def simulate(
         speeds=run.speeds,
         angles=run.angles,
         final_state=run.final_state,
+        section_states=run.states if profile is None else None,
     )
