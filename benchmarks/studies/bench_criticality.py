@@ -21,6 +21,7 @@ configure_process()  # first, as the command does: one BLAS thread, heap thresho
 import argparse
 import os
 import shutil
+import statistics
 import tempfile
 import time
 from pathlib import Path
@@ -36,6 +37,9 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--store", default=None)
     parser.add_argument("--keep", default=None, help="copy the classified store here")
+    parser.add_argument("--study-repeats", type=int, default=3,
+                        help="runs of the Fig. 5 study (median: its wall time swings 2 x "
+                        "from run to run on a shared machine)")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "fig5.h5"
@@ -44,9 +48,14 @@ def main() -> None:
             shutil.copy(args.store, path)
         else:
             yaml = ROOT / "studies" / "paper-fig5.yaml"
-            t0 = time.perf_counter()
-            run_study(load_config(yaml), yaml.read_text(), path, workers=2, quiet=True)
-            study_s = time.perf_counter() - t0
+            runs = []
+            for k in range(max(1, args.study_repeats)):
+                out = path if k == 0 else Path(tmp) / f"fig5-{k}.h5"
+                t0 = time.perf_counter()
+                run_study(load_config(yaml), yaml.read_text(), out, workers=2, quiet=True)
+                runs.append(time.perf_counter() - t0)
+            study_s = statistics.median(runs)
+            print("Fig. 5 study runs [s]: " + ", ".join(f"{r:.1f}" for r in runs))
         load = os.getloadavg()[0]
         t0 = time.perf_counter()
         results = run_criticality(path, workers=2)
@@ -86,7 +95,7 @@ def main() -> None:
     print(f"\ncriticality of {len(results)} boundaries on 2 workers: {crit_s:.1f} s "
           f"(load average {load:.1f})")
     if study_s is not None:
-        print(f"Fig. 5 study on 2 workers: {study_s:.1f} s; ratio {crit_s / study_s:.2f} "
+        print(f"Fig. 5 study on 2 workers: {study_s:.1f} s (median); ratio {crit_s / study_s:.2f} "
               "(target <= 5)")
 
 
