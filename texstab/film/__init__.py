@@ -2,7 +2,8 @@
 
 Homogenized Reynolds equation on a periodic finite-volume grid, Reynolds (Swift-Stieber)
 cavitation as a linear complementarity problem solved by a primal-dual active set method
-on a banded Cholesky factorisation, generalised forces on the journal (two forces, two
+on a Cholesky factorisation (banded, or a nested-dissection sparse factor on fine
+meshes), generalised forces on the journal (two forces, two
 moments) with exact Jacobians, steady bearing characteristics, numerical cell problems
 for arbitrary periodic textures (``cell``), the same textures drawn on the grid with a
 stated number of periods to check homogenization (``deterministic``), mass-conserving
