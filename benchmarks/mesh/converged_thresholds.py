@@ -143,15 +143,17 @@ def load(paths) -> list[dict]:
     return out
 
 
-def find(results: list[dict], speed: float, texture: str, mesh: str) -> dict | None:
+def find(results: list[dict], speed: float, texture: str, mesh: str,
+         overrides: tuple[str, ...] = ()) -> dict | None:
+    """The case of ``speed``, ``texture`` and ``mesh`` run with exactly ``overrides``."""
     for r in results:
         if (r["speed"], r["texture"], r["mesh"]) == (speed, texture, mesh) \
-                and not r.get("overrides"):
+                and r.get("overrides", []) == list(overrides):
             return r
     return None
 
 
-def report(results: list[dict], speeds, textures, meshes) -> str:
+def report(results: list[dict], speeds, textures, meshes, overrides=()) -> str:
     lines = ["| speed | texture | mesh | threshold (g mm) | amplitude (C) | type (angle) | "
              "rho below / above | jump / trend over the bracket | wall (s) |",
              "|---|---|---|---|---|---|---|---|---|"]
@@ -159,7 +161,7 @@ def report(results: list[dict], speeds, textures, meshes) -> str:
                "finest vs Richardson | types |", "|---|---|---|---|---|---|---|"]
     for speed in speeds:
         for texture in textures:
-            rows = [r for m in meshes if (r := find(results, speed, texture, m))]
+            rows = [r for m in meshes if (r := find(results, speed, texture, m, overrides))]
             for r in rows:
                 if "threshold" not in r:
                     lines.append(f"| {speed:.0f} | {texture} | {r['mesh']} | failed: "
@@ -227,7 +229,7 @@ def start(results: list[dict], speed: float, texture: str, mesh: str,
     return (0.3e-6, 1.5e-6), None
 
 
-def compact(results: list[dict], speeds, textures, meshes) -> str:
+def compact(results: list[dict], speeds, textures, meshes, overrides=()) -> str:
     """One row per speed and texture: thresholds, amplitudes and types on each mesh, the
     change from the first mesh to each other one; then the texture percentages."""
     head = " / ".join(meshes)
@@ -236,7 +238,7 @@ def compact(results: list[dict], speeds, textures, meshes) -> str:
              "|---|---|---|---|---|---|"]
     for speed in speeds:
         for texture in textures:
-            rows = [find(results, speed, texture, m) for m in meshes]
+            rows = [find(results, speed, texture, m, overrides) for m in meshes]
             if not any(r and "threshold" in r for r in rows):
                 continue
             t = [r["threshold"] * 1e6 if r and "threshold" in r else None for r in rows]
@@ -261,7 +263,8 @@ def compact(results: list[dict], speeds, textures, meshes) -> str:
             for a, b in pairs:
                 vals = []
                 for m in meshes:
-                    ra, rb = find(results, speed, a, m), find(results, speed, b, m)
+                    ra = find(results, speed, a, m, overrides)
+                    rb = find(results, speed, b, m, overrides)
                     vals.append(f"{ra['threshold'] / rb['threshold'] - 1:+.2%}"
                                 if ra and rb and "threshold" in ra and "threshold" in rb
                                 else "-")
@@ -314,7 +317,7 @@ def main() -> None:
         run(results, args.output, args.speeds, args.textures, args.meshes, args.tolerance,
             tuple(args.overrides))
     table = compact if args.compact else report
-    print(table(results, args.speeds, args.textures, args.meshes))
+    print(table(results, args.speeds, args.textures, args.meshes, tuple(args.overrides)))
 
 
 if __name__ == "__main__":
