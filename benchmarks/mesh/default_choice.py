@@ -21,9 +21,10 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import statistics
 from pathlib import Path
+
+from threshold_fit import family, fit_thresholds
 
 HERE = Path(__file__).resolve().parent
 FIG5 = [(s, t) for s in (2500.0, 2600.0, 2700.0, 2800.0, 2900.0, 3000.0)
@@ -34,6 +35,9 @@ CASES = FIG5 + FIG6
 AXIAL = ("48x12", "48x24", "48x48")
 REFERENCE_SAMPLES = 128
 CRITERION = 0.003
+#: Largest distance of 96 x 24 and 192 x 48 (32 exponentials) from the fitted limit at
+#: 2500 rad/s (docs/reproduction.md, "Why the threshold moves by steps").
+FINE_SPREAD = 0.002
 
 
 def samples(r: dict) -> int:
@@ -59,26 +63,30 @@ def load_all() -> dict[tuple, dict]:
     return out
 
 
-def reference(results: dict, speed: float, texture: str):
-    """``(T_inf, uncertainty, p, type)`` of a case in g mm from the axial sequence, or
-    None when a mesh of it is missing."""
-    rows = [results.get((speed, texture, m, REFERENCE_SAMPLES)) for m in AXIAL]
-    if None in rows[1:]:
-        return None
-    if rows[0] is None:  # two meshes: the finest, the last change its uncertainty
-        t2, t3 = (r["threshold"] * 1e6 for r in rows[1:])
-        return t3, abs(t3 - t2), None, rows[-1]["type"]
-    t1, t2, t3 = (r["threshold"] * 1e6 for r in rows)
-    d1, d2 = t1 - t2, t2 - t3
-    p = math.log2(d1 / d2) if d1 * d2 > 0 else None
-    if p is not None and 0.5 <= p <= 6:
-        t_inf = t3 - d2 / (2**p - 1)
-        return t_inf, abs(t_inf - t3), p, rows[-1]["type"]
-    return t3, abs(d2), p, rows[-1]["type"]
+def reference(results: dict, raw: list[dict], speed: float, texture: str):
+    """``(T_limit, (low, high), source)`` of a case in g mm, or None.
+
+    Where the ``4 n x n`` family with 128 exponentials has at least 5 meshes (2500 rad/s,
+    the Fig. 5 textures): its fitted ``T0`` and 95 % interval
+    (``threshold_fit.fit_thresholds``).  Elsewhere the finest of 192 x 48 and 96 x 24
+    with the default sampling, +-0.2 %: the largest distance of those two meshes from the
+    fitted ``T0`` at 2500 rad/s (-0.08 to +0.18 %, docs/reproduction.md).
+    """
+    rows = family(raw, speed, texture, (f"solver.floquet_samples={REFERENCE_SAMPLES}",))
+    if len(rows) >= 5:
+        f = fit_thresholds([12 / r["n_zeta"] for r in rows],
+                           [r["threshold"] * 1e6 for r in rows])
+        return f.t0, f.t0_range, f"fit of {len(rows)} meshes, 128 exp."
+    for mesh in ("192x48", "96x24"):
+        r = results.get((speed, texture, mesh, 32))
+        if r is not None:
+            t = r["threshold"] * 1e6
+            return t, (t * (1 - FINE_SPREAD), t * (1 + FINE_SPREAD)), f"{mesh}, 32 exp."
+    return None
 
 
-JUMP_SETTINGS = (("48x12", 32), ("96x24", 32), ("192x48", 32), ("48x12", 128),
-                 ("48x24", 128), ("48x48", 128))
+JUMP_SETTINGS = (("48x12", 32), ("48x24", 32), ("96x24", 32), ("192x48", 32),
+                 ("48x12", 128), ("48x24", 128))
 
 
 def jumps(results: dict) -> str:
@@ -95,31 +103,49 @@ def jumps(results: dict) -> str:
     return "\n".join(lines)
 
 
+def load_raw() -> list[dict]:
+    out = []
+    for path in sorted(HERE.glob("*.json")):
+        data = json.loads(path.read_text())
+        if isinstance(data, list):
+            out.extend(data)
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--cases", action="store_true", help="also print the reference per case")
+    ap.add_argument("--cases", nargs="*", metavar="SETTING",
+                    help="also print the reference per case and the deviation of these "
+                         "settings (e.g. 48x12/32 48x24/32)")
     ap.add_argument("--jumps", action="store_true",
                     help="also print the spectral-radius jump at the boundary per case and "
                          "setting")
     args = ap.parse_args()
     results = load_all()
+    raw = load_raw()
     if args.jumps:
         print(jumps(results) + "\n")
-    refs = {c: ref for c in CASES if (ref := reference(results, *c)) is not None}
+    refs = {c: ref for c in CASES if (ref := reference(results, raw, *c)) is not None}
+    # the type of a case: the one on its finest 4:1 mesh with the default sampling
+    kinds = {c: next((r["type"] for m in ("192x48", "96x24", "48x12")
+                      if (r := results.get((*c, m, 32)))), None) for c in CASES}
     cost_path = HERE / "default_cost.json"
     cost = ({r["candidate"]: r["ratio"] for r in json.loads(cost_path.read_text())["points"]}
             if cost_path.exists() else {})
     cost["48x12/32"] = 1.0
-    if args.cases:
-        print("| speed | texture | 48x12 / 48x24 / 48x48 (128 exp.) | order p | limit (g mm) "
-              "| uncertainty | type |\n|---|---|---|---|---|---|---|")
-        for (speed, texture), (t_inf, unc, p, kind) in refs.items():
-            seq = " / ".join(
-                f"{r['threshold'] * 1e6:.5f}" if (r := results.get(
-                    (speed, texture, m, REFERENCE_SAMPLES))) else "-" for m in AXIAL)
-            ps = "-" if p is None else f"{p:.2f}"
-            print(f"| {speed:.0f} | {texture} | {seq} | {ps} | {t_inf:.5f} | "
-                  f"{unc / t_inf:.2%} | {kind} |")
+    if args.cases is not None:
+        names = args.cases
+        print("| speed | texture | limit (g mm) | its range | from | type | "
+              + " | ".join(names) + " |\n|---|---|---|---|---|---|" + "---|" * len(names))
+        for (speed, texture), (t_lim, (lo, hi), source) in refs.items():
+            devs = []
+            for name in names:
+                mesh, n = name.split("/")
+                r = results.get((speed, texture, mesh, int(n)))
+                devs.append("-" if r is None else f"{r['threshold'] * 1e6 / t_lim - 1:+.2%}"
+                            + ("" if r["type"] == kinds[speed, texture] else f" ({r['type']})"))
+            print(f"| {speed:.0f} | {texture} | {t_lim:.5f} | {lo:.5f}-{hi:.5f} | {source} | "
+                  f"{kinds[speed, texture]} | " + " | ".join(devs) + " |")
         print()
     settings = sorted({(k[2], k[3]) for k in results},
                       key=lambda s: (int(s[0].split("x")[0]) * int(s[0].split("x")[1]), s[1]))
@@ -129,12 +155,12 @@ def main() -> None:
     print("|---|---|---|---|---|---|---|")
     for mesh, n in settings:
         devs, same = [], 0
-        for case, (t_inf, _, _, kind) in refs.items():
+        for case, (t_lim, _, _) in refs.items():
             r = results.get((*case, mesh, n))
             if r is None:
                 continue
-            devs.append(r["threshold"] * 1e6 / t_inf - 1)
-            same += r["type"] == kind
+            devs.append(r["threshold"] * 1e6 / t_lim - 1)
+            same += r["type"] == kinds[case]
         if not devs:
             continue
         worst = max(devs, key=abs)
