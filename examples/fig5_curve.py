@@ -6,8 +6,9 @@ For each speed a threshold search (bracketing, then regula falsi on the Floquet
 spectral radius) finds the smallest unbalance whose synchronous orbit is stable;
 each search starts from the bracket of its neighbour, as ``texstab sweep`` does.
 By default the settings are those of ``studies/quick-fig5.yaml`` (coarse harmonic
-balance, 5 % tolerance, two speeds, the longitudinal texture only; about 5 s);
-``--full`` uses the default solver settings, six speeds, 1 % and the plain bearing
+balance, 48 x 12 film cells, 5 % tolerance, two speeds, the longitudinal texture only;
+about 5 s);
+``--full`` uses the default solver settings, six speeds, 0.1 % and the plain bearing
 too, as ``studies/paper-fig5.yaml`` (a few minutes).
 Writes ``fig5.png``.
 """
@@ -25,9 +26,10 @@ texstab.configure_process()
 args = [a for a in sys.argv[1:] if a != "--full"]
 full = "--full" in sys.argv
 out = Path(args[0] if args else ".")
-quick = [] if full else ["solver.harmonics=3", "solver.samples=16", "solver.floquet_modes=8"]
+quick = [] if full else ["solver.harmonics=3", "solver.samples=16", "solver.floquet_modes=8",
+                         "bearings[*].mesh={n_theta: 48, n_zeta: 12}"]
 speeds = np.linspace(2500.0, 3000.0, 6 if full else 2)  # rad/s
-tolerance = 0.01 if full else 0.05
+tolerance = 0.001 if full else 0.05
 textures = ["{kind: longitudinal, amplitude: 0.5}", *(["{kind: smooth}"] if full else [])]
 
 fig, ax = plt.subplots(figsize=(6, 4))

@@ -69,4 +69,4 @@ study:
     - {kind: smooth}
   unbalance_low: 0.3 g*mm
   unbalance_high: 1.5 g*mm
-  tolerance: 0.01
+  tolerance: 0.001                   # 0.1 %: a 1 % search returns thresholds up to 1 % high (docs/reproduction.md#default-mesh)

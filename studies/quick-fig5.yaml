@@ -44,6 +44,7 @@ bearings:
     viscosity: 0.002 Pa*s            # [paper]
     ambient_pressure: 0 bar          # [paper] atmospheric at the edges
     cavitation_pressure: -1 bar      # [paper]
+    mesh: {n_theta: 48, n_zeta: 12}    # coarse film mesh (the default is 48 x 24)
   - name: B
     position: 100 mm                 # [reconstructed]
     length: 5 mm
@@ -51,6 +52,7 @@ bearings:
     viscosity: 0.002 Pa*s
     ambient_pressure: 0 bar
     cavitation_pressure: -1 bar
+    mesh: {n_theta: 48, n_zeta: 12}    # coarse film mesh (the default is 48 x 24)
 
 unbalance:
   - position: 65 mm                  # [reconstructed] on the disk

@@ -22,9 +22,11 @@ couplings:
 
 bearings:
   - {name: A, position: 30 mm, length: 5 mm, clearance: 10 um, viscosity: 0.002 Pa*s,
-     ambient_pressure: 0 bar, cavitation_pressure: -1 bar}
+     ambient_pressure: 0 bar, cavitation_pressure: -1 bar,
+     mesh: {n_theta: 48, n_zeta: 12}}  # coarse film mesh (the default is 48 x 24)
   - {name: B, position: 100 mm, length: 5 mm, clearance: 10 um, viscosity: 0.002 Pa*s,
-     ambient_pressure: 0 bar, cavitation_pressure: -1 bar}
+     ambient_pressure: 0 bar, cavitation_pressure: -1 bar,
+     mesh: {n_theta: 48, n_zeta: 12}}  # coarse film mesh (the default is 48 x 24)
 
 unbalance:
   - {position: 65 mm, magnitude: 0.5 g*mm, phase: 0 deg}

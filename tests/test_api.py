@@ -38,8 +38,8 @@ def test_operating_point_in_five_lines(page: str) -> None:
     out, _ = run_block(code, ROOT / page)
     stable, rho, ecc = out.split()
     assert stable == "True"
-    assert float(rho) == pytest.approx(0.763789, abs=1e-6)
-    assert float(ecc) == pytest.approx(0.2068, abs=1e-4)
+    assert float(rho) == pytest.approx(0.758016, abs=1e-6)
+    assert float(ecc) == pytest.approx(0.2051, abs=1e-4)
 
 
 def test_bearing_example_models_and_placements() -> None:
@@ -72,14 +72,15 @@ def test_process_settings_block_runs() -> None:
 @pytest.mark.parametrize("page", ["docs/api.md", "README.md"])
 def test_fig5_curve_in_ten_lines(page: str) -> None:
     """The loop agrees, within its 1 % tolerance, with the paper-fig5 study's thresholds
-    (docs/reproduction.md: longitudinal 0.834 g mm at 2500 rad/s, 0.577 at 3000)."""
+    (docs/reproduction.md: longitudinal 0.832 g mm at 2500 rad/s, 0.579 at 3000, on the
+    default 48 x 24 film mesh)."""
     code = _block(ROOT / page, "threshold_search")
     assert len(code.strip().splitlines()) <= 10
     out, _ = run_block(code, ROOT / page)
     found = [float(v) for v in re.findall(r"([0-9.]+) g mm \(converged\)", out)]
     assert len(found) == 3
-    assert found[0] == pytest.approx(0.834, rel=0.015)
-    assert found[2] == pytest.approx(0.577, rel=0.015)
+    assert found[0] == pytest.approx(0.832, rel=0.015)
+    assert found[2] == pytest.approx(0.579, rel=0.015)
     assert found[0] > found[1] > found[2]
 
 

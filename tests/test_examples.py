@@ -52,8 +52,8 @@ def test_every_example_has_a_test() -> None:
 def test_operating_point(tmp_path: Path) -> None:
     """Regression: the values `texstab solve --speed 2500 --unbalance 1g*mm` prints (README)."""
     out = run_example("operating_point.py", tmp_path, tmp_path)
-    assert "stable: True, spectral radius 0.763789" in out
-    assert "bearing A: max |u|/C 0.2068" in out
+    assert "stable: True, spectral radius 0.758016" in out
+    assert "bearing A: max |u|/C 0.2051" in out
     assert (tmp_path / "orbit.png").stat().st_size > 10_000
 
 

@@ -61,7 +61,7 @@ def test_grid_json_points_omit_what_a_point_lacks(tmp_path):
     with ResultStore.open_read(out) as store:
         summary = store.summary()
     assert ok["scalars"]["orbit_max"] == summary["scalars/orbit_max"][0]
-    assert ok["scalars"]["spectral_radius"] == pytest.approx(0.7638, abs=1e-3)  # README: 0.763789
+    assert ok["scalars"]["spectral_radius"] == pytest.approx(0.7638, abs=1e-3)  # quick-grid, 48x12
     assert failed["status"] == "failed" and "film contact" in failed["reason"]
     assert "spectral_radius" not in failed["scalars"]  # NaN in the table: absent, not null
 

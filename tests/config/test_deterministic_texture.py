@@ -18,12 +18,12 @@ def config(texture: str, *more: str):
 @pytest.mark.parametrize(
     ("texture", "grid", "periods"),
     [
-        ("{kind: transverse, amplitude: 0.5, model: deterministic, periods: 32}", (256, 12),
+        ("{kind: transverse, amplitude: 0.5, model: deterministic, periods: 32}", (256, 24),
          (32, 1)),
         ("{kind: longitudinal, amplitude: 0.5, model: deterministic, periods: 16}", (48, 128),
          (1, 16)),
         ("{kind: transverse, amplitude: 0.3, model: deterministic, periods: 8, "
-         "cells_per_period: 4}", (32, 12), (8, 1)),
+         "cells_per_period: 4}", (32, 24), (8, 1)),
         ("{kind: grooves, amplitude: 0.3, groove_direction: longitudinal, model: "
          "deterministic, periods: 10}", (48, 80), (1, 10)),
         ("{kind: dimples, amplitude: 0.3, model: deterministic, periods: 22, axial_periods: 7}",
@@ -45,7 +45,7 @@ def test_deterministic_texture_sets_the_grid_along_the_texture(texture, grid, pe
 def test_homogenized_is_the_default_and_keeps_the_mesh() -> None:
     cfg = config("{kind: transverse, amplitude: 0.5}", "bearings[*].mesh.n_theta=64")
     assert cfg.bearings[0].texture.model == "homogenized"
-    assert cfg.bearings[0].grid == (64, 12)
+    assert cfg.bearings[0].grid == (64, 24)  # the default n_zeta
     assert film_bearing(cfg, 0).texture.kind == "transverse"
 
 

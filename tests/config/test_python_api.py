@@ -41,7 +41,7 @@ def test_solver_config_has_real_defaults_equal_to_the_yaml_ones():
     )
     b = BearingConfig(position=0.03, length=5e-3, clearance=1e-5, viscosity=2e-3)
     assert (b.ambient_pressure, b.cavitation_pressure) == (0.0, -1e5)
-    assert b.texture == TextureConfig() and b.mesh == FilmMeshConfig(n_theta=48, n_zeta=12)
+    assert b.texture == TextureConfig() and b.mesh == FilmMeshConfig(n_theta=48, n_zeta=24)
 
 
 def test_solve_operating_point_accepts_a_python_solver_config():

@@ -13,7 +13,8 @@ from texstab.testing import record_validation
 
 @pytest.fixture(scope="module")
 def film():
-    return film_bearing(load_config(), 0)  # bearing A of the reference rotor, 48 x 12
+    # bearing A of the reference rotor on the 48 x 12 grid its tolerances were set for
+    return film_bearing(load_config(None, ["bearings[0].mesh={n_theta: 48, n_zeta: 12}"]), 0)
 
 
 def test_full_film_coefficients_tend_to_the_concentric_identities(film):

@@ -37,7 +37,7 @@ def _growth_per_revolution(system, speed: float) -> tuple[float, float]:
 
 @pytest.mark.slow
 def test_continuation_bifurcation_agrees_with_simulation_either_side():
-    cfg = load_config()
+    cfg = load_config(None, ["bearings[*].mesh={n_theta: 48, n_zeta: 12}"])  # its numbers' mesh
     job = BranchJob(config=cfg, parameter="speed", start=2500.0, stop=3000.0, step=25.0,
                     max_step=60.0, max_points=60, speed=2500.0, unbalance=UNBALANCE)
     branch = continue_orbit(job)

@@ -31,6 +31,7 @@ STUDY = ("study={kind: motion-map, speeds: {start: 3000 rad/s, stop: 3000 rad/s,
          "unbalances: {start: 0.4 g*mm, stop: 0.9 g*mm, count: 2}, revolutions: 30, keep: 10, "
          "steps_per_revolution: 32, perturbation: 0.005}")
 SOLVER = "solver={harmonics: 3, samples: 16, floquet_modes: 8}"
+MESH = "bearings[*].mesh={n_theta: 48, n_zeta: 12}"  # coarse, as the quick studies
 
 
 def _records(path):
@@ -39,7 +40,7 @@ def _records(path):
 
 
 def test_motion_map_end_to_end_with_resume(tmp_path):
-    src = load_source(None, [STUDY, SOLVER])
+    src = load_source(None, [STUDY, SOLVER, MESH])
     cfg = build_config(src)
     seen = []
 
@@ -58,7 +59,7 @@ def test_motion_map_end_to_end_with_resume(tmp_path):
     with ResultStore.open_read(part) as store:
         assert store.kind == "motion-map" and store.finished
         recs = {r.params["unbalance"]: r for r in store.records()}
-    system = RotorBearingSystem.from_config(build_config(load_source(None, [SOLVER])))
+    system = RotorBearingSystem.from_config(build_config(load_source(None, [SOLVER, MESH])))
     for u, r in recs.items():
         op = solve_operating_point(system, 3000.0, u)
         print(u, op.stable, op.spectral_radius, r.strings, r.scalars)

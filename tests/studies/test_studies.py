@@ -29,7 +29,7 @@ def test_threshold_search_matches_brute_force_grid():
     at one of the few samples) and regula falsi ties with dichotomy (13 solves each,
     docs/performance.md); with 128 the jump is four times smaller and it wins.
     """
-    base = load_config()
+    base = load_config(None, ["bearings[*].mesh={n_theta: 48, n_zeta: 12}"])  # its numbers' mesh
     cfg = dataclasses.replace(base, solver=dataclasses.replace(base.solver, floquet_samples=128))
     system = RotorBearingSystem.from_config(cfg)
     grid = np.linspace(0.80e-6, 0.845e-6, 19)  # 0.0025 g mm spacing

@@ -29,7 +29,8 @@ SPEED = 2500.0
 
 def _system(model: str, extra: tuple[str, ...] = ()) -> RotorBearingSystem:
     return RotorBearingSystem.from_config(
-        load_config(None, [*extra, f"bearings[*].cavitation={model}"])
+        load_config(None, [*extra, f"bearings[*].cavitation={model}",
+                           "bearings[*].mesh={n_theta: 48, n_zeta: 12}"])  # its numbers' mesh
     )
 
 

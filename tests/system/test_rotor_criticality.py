@@ -41,7 +41,7 @@ def test_offset_for_growth_on_a_linear_spectral_radius():
 
 
 def quick_system():
-    cfg = load_config()
+    cfg = load_config(None, ["bearings[*].mesh={n_theta: 48, n_zeta: 12}"])  # coarse
     cfg = dataclasses.replace(cfg, solver=dataclasses.replace(
         cfg.solver, harmonics=3, samples=16, floquet_modes=8))
     return RotorBearingSystem.from_config(cfg)
@@ -73,7 +73,7 @@ def test_one_revolution_maps_the_critical_eigenvector_onto_its_multiplier():
 @pytest.mark.slow
 def test_transverse_boundary_verdict_against_a_quasi_static_sweep_both_ways():
     """Transverse texture (hr 0.5) at 2500 rad/s, Fig. 5 settings: Neimark-Sacker."""
-    cfg = load_config()
+    cfg = load_config(None, ["bearings[*].mesh={n_theta: 48, n_zeta: 12}"])  # its numbers' mesh
     texture = dataclasses.replace(cfg.bearings[0].texture, kind="transverse", amplitude=0.5)
     cfg = dataclasses.replace(cfg, bearings=tuple(
         dataclasses.replace(b, texture=texture) for b in cfg.bearings))

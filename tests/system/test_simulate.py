@@ -155,7 +155,10 @@ def test_generalized_alpha_matches_radau():
     Radau needs ~40 000 right-hand sides for this revolution (about 4 minutes) because
     the film force is only piecewise smooth; generalized-alpha takes 1 s.
     """
-    s = RotorBearingSystem.from_config(load_config(None, ["shaft.max_element_length=35 mm"]))
+    s = RotorBearingSystem.from_config(
+        load_config(None, ["shaft.max_element_length=35 mm",
+                           "bearings[*].mesh={n_theta: 48, n_zeta: 12}"])
+    )
     u = 1.0e-6
     x0, v0 = initial_state(s, SPEED, u, "hbm")
     x0 = x0.copy()

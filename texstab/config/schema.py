@@ -603,7 +603,11 @@ class FilmMeshConfig(Section):
         default=48, check=at_least(8), bounds=(0, 4096), doc="cells around the circumference"
     )
     n_zeta: int = spec(
-        default=12, check=at_least(2), bounds=(0, 4096), doc="cells along the bearing length"
+        default=24,
+        check=at_least(2),
+        bounds=(0, 4096),
+        doc="cells along the bearing length (default 24: the thresholds of the paper's Fig. 5 "
+        "and 6 within 0.3 % of their mesh limit, docs/reproduction.md#default-mesh)",
     )
 
     def _check(self) -> None:
