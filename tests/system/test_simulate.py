@@ -226,3 +226,17 @@ def test_newton_stopping_rule_keeps_the_step_within_its_tolerance(reference_syst
           f"{runs[0].newton_iterations.mean():.2f} vs {runs[1].newton_iterations.mean():.2f}")
     assert diff < 1e-10  # the Newton tolerance (a fraction of C)
     assert runs[0].newton_iterations.mean() < runs[1].newton_iterations.mean()
+
+
+def test_a_kicked_start_is_integrated_from_the_constant_velocity_predictor(reference_system):
+    """A state kicked by 0.05 C (as the run-up benchmark starts its whirl) has a huge
+    initial acceleration: the first steps must not extrapolate it (doing so put the
+    second step's first iterate 0.1 C into the wall, and the run stopped at once). The
+    kicked run completes and agrees with a 1000 x tighter tolerance to the tolerance."""
+    s = reference_system
+    runs = [simulate(s, 1500.0, 0.7e-6, revolutions=3, steps_per_revolution=32, start="hbm",
+                     perturbation=0.05, tol=tol) for tol in (1e-10, 1e-13)]
+    assert all(r.success for r in runs), [r.message for r in runs]
+    clear = runs[0].clearances[None, :, None]
+    diff = np.max(np.abs(runs[0].bearings[..., :2] - runs[1].bearings[..., :2]) / clear)
+    assert diff < 1e-10

@@ -306,13 +306,17 @@ def integrate(
             f_alpha = load(t_alpha)
             x_pred = x + dt * v + (0.5 - beta) * dt * dt * a
             v_pred = v + (1 - gamma) * dt * a
-            # initial iterate: on the first step the displacement extrapolated at
-            # constant velocity (the journals are strongly overdamped by the film, so a
-            # predictor using the initial acceleration can overshoot by a fraction of
-            # the clearance); later the acceleration extrapolated linearly from the last
-            # two steps (an O(dt^2) guess once the motion is smooth: about one Newton
-            # iteration fewer per step)
-            a1 = -(0.5 - beta) / beta * a if k == 0 else 2.0 * a - a_prev
+            # initial iterate: the acceleration extrapolated linearly from the last two
+            # steps (an O(dt^2) guess once the motion is smooth: about one Newton
+            # iteration fewer per step); on the first two steps, whose accelerations
+            # include the start's (a kicked state's can be huge), and whenever that
+            # guess reaches the bearing wall, the displacement extrapolated at constant
+            # velocity (the journals are strongly overdamped by the film, so a predictor
+            # using the previous acceleration can overshoot by a fraction of the clearance)
+            steady = -(0.5 - beta) / beta * a
+            extrapolated = k >= 2
+            a1 = 2.0 * a - a_prev if extrapolated else steady
+            restart = 0
             da = np.zeros(n)
             size_prev = np.inf
             for it in range(1, max_newton + 1):
@@ -329,8 +333,11 @@ def integrate(
                             fn = (1 - af) * f_trial + af * f_end
                         break
                     except FilmContactError:
-                        if it == 1 and halving == 0:
-                            raise
+                        if it == 1 and halving == restart:  # the step's start touched
+                            if not extrapolated:
+                                raise
+                            extrapolated, a1, restart = False, steady, halving + 1
+                            continue
                         da *= 0.5  # back off a Newton step that ran into the bearing wall
                         a1 = a1 + da
                 else:
