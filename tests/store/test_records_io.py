@@ -179,7 +179,8 @@ def test_point_key_distinguishes_different_floats(params):
     key = point_key(params)
     assert key == point_key(dict(reversed(list(params.items()))))
     for name, value in params.items():
-        bumped = np.nextafter(value, np.inf) if value != np.inf else np.nextafter(value, 0.0)
+        # the neighbouring float towards zero (the largest float has none above it but inf)
+        bumped = np.nextafter(value, 0.0) if value != 0.0 else np.nextafter(value, 1.0)
         assert point_key({**params, name: float(bumped)}) != key
 
 
