@@ -28,6 +28,7 @@ from texstab.system.criticality import (
     RotorSection,
     WallContact,
     offset_for_growth,
+    refine_offset,
     rotor_ns_criticality,
 )
 from texstab.system.model import RotorBearingSystem
@@ -40,6 +41,24 @@ def test_offset_for_growth_on_a_linear_spectral_radius():
     assert (p_star, side) == (pytest.approx(0.8), -1.0) and delta == pytest.approx(0.015)
     with pytest.raises(ValueError, match="no stability change"):
         offset_for_growth(0.81, 1.01, 0.79, 1.02, 0.03)
+
+
+def test_refine_offset_past_a_jump_of_the_spectral_radius():
+    """A narrow search bracket (0.1 %) across a jump of the spectral radius (0.999 ->
+    1.002, then slope 2 per unit of the parameter: the discrete cavitation boundary)
+    gives a bracket guess capped at 5 bracket widths, |mu| - 1 ten times too small;
+    the secant steps on the true rho reach the aimed 1.03 (closed form: u* - 0.014)."""
+    def rho(u):
+        return 0.999 + 2.0 * (0.8 - u) if u > 0.8 else 1.002 + 2.0 * (0.8 - u)
+
+    p_star, side, delta = offset_for_growth(0.8004, rho(0.8004), 0.7996, rho(0.7996), 0.03)
+    assert delta == pytest.approx(5 * 0.0008) and rho(p_star + side * delta) < 1.012
+    calls = []
+    refined = refine_offset(lambda u: calls.append(u) or rho(u), p_star, side, delta, 0.03)
+    assert abs(rho(p_star + side * refined) - 1.03) <= 0.3 * 0.03
+    assert len(calls) <= 4
+    # a side where rho never exceeds 1: pushed out by factors of 4, the last one returned
+    assert refine_offset(rho, 0.8, 1.0, 1e-4, 0.03) == pytest.approx(1e-4 * 4.0**4)
 
 
 def quick_system():

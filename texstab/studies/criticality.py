@@ -39,6 +39,7 @@ from texstab.system.criticality import (
     RotorCriticality,
     RotorSection,
     offset_for_growth,
+    refine_offset,
     rotor_ns_criticality,
 )
 from texstab.system.model import RotorBearingSystem
@@ -338,14 +339,17 @@ def boundary_record(task: Task) -> PointRecord:
     p_star, side, delta = offset_for_growth(
         job.p_stable, job.rho_stable, job.p_unstable, job.rho_unstable, job.settings.growth
     )
-    scalars = {"boundary": p_star, "unstable_side": side, "delta": delta,
-               "speed_rad_s": job.speed}
-    scalars |= {f"setting_{k}": float(v) for k, v in dataclasses.asdict(job.settings).items()}
-    arrays: dict[str, np.ndarray] = {}
     system = RotorBearingSystem.from_config(job.config)
-    branch_verdict = ""
     section = RotorSection(system, job.parameter, job.speed, job.unbalance,
                            job.settings.steps_per_revolution, job.warm)
+    bracket_delta = delta
+    delta = refine_offset(lambda p: section.orbit(p).spectral_radius, p_star, side, delta,
+                          job.settings.growth)
+    scalars = {"boundary": p_star, "unstable_side": side, "delta": delta,
+               "delta_bracket": bracket_delta, "speed_rad_s": job.speed}
+    scalars |= {f"setting_{k}": float(v) for k, v in dataclasses.asdict(job.settings).items()}
+    arrays: dict[str, np.ndarray] = {}
+    branch_verdict = ""
     if job.kind == "flip" and job.settings.fit:
         # the normal form of a transient first (cheap); the period-doubled branch and the
         # settled runs only where it does not confirm a supercritical flip

@@ -15,12 +15,13 @@ onto the stable orbit: the hysteresis width.
 The section is the full state ``z = (x, v)`` (``2 N``) at ``t = k T``; its
 distance from the orbit's point ``z*`` is measured on the journal
 displacements ``(u_x, u_y)`` of every bearing in units of its clearance (the
-other components get an infinite scale).  Each revolution is one call of
-:func:`~texstab.system.simulate.simulate` from the previous end state (the
-map is then a function of the state alone).  The offset ``delta`` is chosen
-from the spectral radius either side of the boundary (:func:`offset_for_growth`)
-so that the critical multiplier at ``delta`` has modulus ``1 + growth``
-(default 1.03): the departure is measurable in tens of revolutions.
+other components get an infinite scale).  A run of ``n`` revolutions is one
+continuous :func:`~texstab.system.simulate.simulate` call whose full state is
+kept once per revolution (``Simulation.section_states``).  The offset ``delta``
+is guessed from the spectral radius either side of the boundary
+(:func:`offset_for_growth`) and refined on the orbit's own spectral radius
+(:func:`refine_offset`) so that the critical multiplier at ``delta`` has modulus
+``1 + growth`` (default 1.03): the departure is measurable in tens of revolutions.
 
 A run that touches the bearing wall has left for a distant motion: the verdict
 is subcritical (no hysteresis width: the integration cannot go on past contact),
@@ -32,6 +33,7 @@ state of its own that a restart from ``(x, v)`` would not carry.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -180,6 +182,40 @@ def offset_for_growth(
     width = abs(p_unstable - p_stable)
     delta = float(np.clip(growth / abs(slope), 0.1 * width, 5.0 * width))
     return float(p_star), float(np.sign(p_unstable - p_stable)), delta
+
+
+def refine_offset(
+    spectral_radius: Callable[[float], float], p_star: float, side: float, delta: float,
+    growth: float, max_solves: int = 5,
+) -> float:
+    """The offset ``delta`` at which the orbit's spectral radius is ``1 + growth``
+    (within 30 %), refined from the bracket's guess by the secant rule on
+    ``spectral_radius(p* + side delta)`` (one harmonic-balance orbit per step).
+
+    The bracket's straight line is a poor guess when the search bracket is narrow: the
+    spectral radius jumps across the boundary (a film node joining the cavitated set)
+    and then grows at its own slope, so a guess capped by the bracket's width can land
+    at ``|mu| - 1`` ten times smaller than aimed (slow, inconclusive runs).  Each step
+    stays within a factor 4 of the previous offset.  Returns the last offset tried
+    whose spectral radius exceeded 1 closest to the aim (or the last offset)."""
+    aim = 1.0 + growth
+    tried: list[tuple[float, float]] = []
+    for _ in range(max_solves):
+        rho = spectral_radius(p_star + side * delta)
+        tried.append((delta, rho))
+        if abs(rho - aim) <= 0.3 * growth:
+            break
+        if len(tried) >= 2 and tried[-1][1] != tried[-2][1]:
+            (d0, r0), (d1, r1) = tried[-2], tried[-1]
+            guess = d1 + (aim - r1) * (d1 - d0) / (r1 - r0)
+        else:
+            guess = delta * (growth / (rho - 1.0) if rho > 1.0 else 4.0)
+        delta = float(np.clip(guess, delta / 4.0, 4.0 * delta)) if guess > 0 else 4.0 * delta
+    else:
+        above = [t for t in tried if t[1] > 1.0]
+        if above:
+            return min(above, key=lambda t: abs(t[1] - aim))[0]
+    return tried[-1][0]
 
 
 def kick_along(mode: np.ndarray, journal: np.ndarray, scale: np.ndarray,
