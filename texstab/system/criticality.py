@@ -186,7 +186,7 @@ def offset_for_growth(
 
 def refine_offset(
     spectral_radius: Callable[[float], float], p_star: float, side: float, delta: float,
-    growth: float, max_solves: int = 5,
+    growth: float, max_solves: int = 5, max_fraction: float = 0.05,
 ) -> float:
     """The offset ``delta`` at which the orbit's spectral radius is ``1 + growth``
     (within 30 %), refined from the bracket's guess by the secant rule on
@@ -196,14 +196,20 @@ def refine_offset(
     spectral radius jumps across the boundary (a film node joining the cavitated set)
     and then grows at its own slope, so a guess capped by the bracket's width can land
     at ``|mu| - 1`` ten times smaller than aimed (slow, inconclusive runs).  Each step
-    stays within a factor 4 of the previous offset.  Returns the last offset tried
-    whose spectral radius exceeded 1 closest to the aim (or the last offset)."""
+    stays within a factor 4 of the previous offset, and no offset exceeds
+    ``max_fraction |p*|`` (the verdict is local: where the spectral radius grows
+    slowly, an offset far past the boundary probes another motion; 5 % is the
+    largest offset the bracket rule gave at the 1 % searches the verdicts were
+    developed on).  Returns the last offset tried whose spectral radius exceeded 1
+    closest to the aim (or the last offset)."""
     aim = 1.0 + growth
+    cap = max_fraction * abs(p_star)
+    delta = min(delta, cap)
     tried: list[tuple[float, float]] = []
     for _ in range(max_solves):
         rho = spectral_radius(p_star + side * delta)
         tried.append((delta, rho))
-        if abs(rho - aim) <= 0.3 * growth:
+        if abs(rho - aim) <= 0.3 * growth or (rho < aim and delta >= cap):
             break
         if len(tried) >= 2 and tried[-1][1] != tried[-2][1]:
             (d0, r0), (d1, r1) = tried[-2], tried[-1]
@@ -211,6 +217,7 @@ def refine_offset(
         else:
             guess = delta * (growth / (rho - 1.0) if rho > 1.0 else 4.0)
         delta = float(np.clip(guess, delta / 4.0, 4.0 * delta)) if guess > 0 else 4.0 * delta
+        delta = min(delta, cap)
     else:
         above = [t for t in tried if t[1] > 1.0]
         if above:
