@@ -59,6 +59,8 @@ def test_refine_offset_past_a_jump_of_the_spectral_radius():
     assert len(calls) <= 4
     # a side where rho never exceeds 1: pushed out by factors of 4, the last one returned
     assert refine_offset(rho, 0.8, 1.0, 1e-4, 0.03) == pytest.approx(1e-4 * 4.0**4)
+    # and never past max_fraction |p*| (the verdict is local)
+    assert refine_offset(rho, 0.8, 1.0, 1e-4, 0.03, max_fraction=0.01) == pytest.approx(0.008)
 
 
 def quick_system():
