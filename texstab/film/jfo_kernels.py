@@ -15,23 +15,27 @@ numba is a runtime dependency (as for :mod:`texstab.film.kernels`).
 
 from __future__ import annotations
 
-import llvmlite.binding as llvm
 import numpy as np
-from numba import njit, types
-from numba.extending import get_cython_function_address
+from numba import njit
+
+from .lapack import external
+
+_DGBTRF = external("dgbtrf", 8)  # m, n, kl, ku, ab, ldab, ipiv, info
+_DGBTRS = external("dgbtrs", 11)  # trans, n, kl, ku, nrhs, ab, ldab, ipiv, b, ldb, info
 
 
-def _lapack(name: str, n_args: int) -> types.ExternalFunction:
-    """LAPACK routine ``name`` of ``scipy.linalg.cython_lapack`` as an external symbol
-    callable from compiled code with pointer arguments (bound in every process, so the
-    cached machine code stays valid)."""
-    symbol = f"texstab_jfo_{name}"
-    llvm.add_symbol(symbol, get_cython_function_address("scipy.linalg.cython_lapack", name))
-    return types.ExternalFunction(symbol, types.void(*([types.voidptr] * n_args)))
+@njit(cache=True)
+def _gb_ints(n, kd):
+    """int32 scalar arguments of ``dgbtrf``/``dgbtrs`` on an ``n`` x ``n`` band with
+    ``kl = ku = kd``: [0] n, [1] kd, [2] ldab = 3 kd + 1, [3] info, [4] nrhs = 1, [5] 'N'."""
+    ints = np.zeros(6, dtype=np.int32)
+    ints[0] = n
+    ints[1] = kd
+    ints[2] = 3 * kd + 1
+    ints[4] = 1
+    ints[5] = ord("N")
+    return ints
 
-
-_DGBTRF = _lapack("dgbtrf", 8)  # m, n, kl, ku, ab, ldab, ipiv, info
-_DGBTRS = _lapack("dgbtrs", 11)  # trans, n, kl, ku, nrhs, ab, ldab, ipiv, b, ldb, info
 
 #: :func:`mixed_active_set` status codes
 CONVERGED, NOT_CONVERGED, LU_FAILED, SOLVE_FAILED = 0, 1, 2, 3
@@ -60,17 +64,10 @@ def mixed_active_set(
     converged), the number of solves, a status code and LAPACK's ``info``.
     """
     n = rhs.size
-    ld = 3 * kd + 1
     flat = ab.ravel()
     x = np.empty(n)
     act = active.copy()
-    ints = np.empty(8, dtype=np.int32)  # n, kd, ld, info, nrhs = 1, 'N'
-    ints[0] = n
-    ints[1] = kd
-    ints[2] = ld
-    ints[3] = 0
-    ints[4] = 1
-    ints[5] = ord("N")
+    ints = _gb_ints(n, kd)
     status = NOT_CONVERGED
     it = 0
     for it in range(1, max_iter + 1):  # noqa: B007 (returned)
@@ -136,20 +133,13 @@ def linear_period(kd, lu, piv, active, p0, r0, h, void0, vol, a1, a2, d1, d2, ch
     active-set iteration's next partition), a start for marching that period again.
     """
     nt, n = active.shape
-    ld = 3 * kd + 1
     p = np.zeros((nt, n))
     r = np.zeros((nt, n))
     pred = active.copy()
     x = np.empty(n)
     d1 = d1.copy()
     d2 = d2.copy()
-    ints = np.empty(6, dtype=np.int32)  # n, kd, ld, info, nrhs = 1, 'N'
-    ints[0] = n
-    ints[1] = kd
-    ints[2] = ld
-    ints[3] = 0
-    ints[4] = 1
-    ints[5] = ord("N")
+    ints = _gb_ints(n, kd)
     for k in range(nt):
         for i in range(n):
             x[i] = vol * (a1 * d1[i] + a2 * d2[i])
