@@ -112,7 +112,7 @@ def one_case(speed: float, texture: str, mesh: str, bracket, tolerance: float,
     mult = np.asarray(solved[lo].multipliers)
     lead = complex(mult[np.argmax(np.abs(mult))]) if mult.size else None
     out.update(
-        threshold=hi, bracket=[lo, hi], amplitude=solved[hi].amplitudes["orbit_max"],
+        threshold=hi, bracket=[lo, hi], amplitude=solved[hi].amplitudes.orbit_max,
         type=solved[lo].bifurcation, rho_below=ok[lo], rho_above=ok[hi],
         rho_trend=trend, trend_ends=list(ends), slope=slope, jump=jump,
         multiplier_deg=None if lead is None else math.degrees(abs(np.angle(lead))),

@@ -57,7 +57,7 @@ def run_case(texture: str, mesh: str | None) -> dict:
         return out
     lo, hi = result.bracket
     op = solved[hi]
-    out.update(threshold_g_mm=hi * 1e6, low_g_mm=lo * 1e6, amplitude=op.amplitudes["orbit_max"],
+    out.update(threshold_g_mm=hi * 1e6, low_g_mm=lo * 1e6, amplitude=op.amplitudes.orbit_max,
                type=solved[lo].bifurcation, radius_low=solved[lo].spectral_radius,
                radius_high=op.spectral_radius)
     return out

@@ -51,7 +51,7 @@ def compare(system, unbalance: float, revolutions: int) -> dict[str, float]:
     for tol in (1e-3, 1e-4, 1e-5, 1e-6, 1e-7):
         loose = replace(system.config.solver, tolerance=tol)
         rough = solve_operating_point(system, SPEED, unbalance, loose, stability=False)
-        dev = abs(rough.amplitudes["orbit_A"] / op.amplitudes["orbit_A"] - 1)
+        dev = abs(rough.amplitudes.bearing("A").orbit_radius / op.amplitudes.bearing("A").orbit_radius - 1)
         if rough.converged and dev < 5e-3:
             break
     t_loose, _ = median_time(lambda: solve_operating_point(system, SPEED, unbalance, loose,
@@ -60,7 +60,7 @@ def compare(system, unbalance: float, revolutions: int) -> dict[str, float]:
     sim = simulate(system, SPEED, unbalance, revolutions=revolutions, steps_per_revolution=STEPS)
     t_sim_total = time.perf_counter() - t0
     assert not sim.message, sim.message
-    n = sim.settled_after([op.amplitudes["orbit_A"]], 5e-3)
+    n = sim.settled_after([op.amplitudes.bearing("A").orbit_radius], 5e-3)
     if n is None:
         raise RuntimeError(f"not settled within {revolutions} revolutions")
     t_sim = t_sim_total * n / revolutions

@@ -109,7 +109,10 @@ class FilmBearing:
         (``kind='deterministic'``; the grid must then resolve it, see
         :meth:`texstab.film.deterministic.DeterministicTexture.check_mesh`).
     n_theta, n_zeta:
-        Grid: nodes around the circumference, axial intervals.
+        Grid: nodes around the circumference, axial intervals.  The defaults (48 x 12)
+        are a quick grid for direct use of this class; a bearing built from a
+        configuration (every command and study) gets the configuration's default,
+        48 x 24 (:class:`texstab.config.schema.FilmMeshConfig`), unless it sets its own.
     max_iter, tol:
         Active-set LCP budget (linear solves) and relative complementarity tolerance;
         ``max_iter`` None: :func:`lcp_budget` of the grid.
