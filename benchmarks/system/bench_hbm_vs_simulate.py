@@ -51,7 +51,8 @@ def compare(system, unbalance: float, revolutions: int) -> dict[str, float]:
     for tol in (1e-3, 1e-4, 1e-5, 1e-6, 1e-7):
         loose = replace(system.config.solver, tolerance=tol)
         rough = solve_operating_point(system, SPEED, unbalance, loose, stability=False)
-        dev = abs(rough.amplitudes.bearing("A").orbit_radius / op.amplitudes.bearing("A").orbit_radius - 1)
+        radius = op.amplitudes.bearing("A").orbit_radius
+        dev = abs(rough.amplitudes.bearing("A").orbit_radius / radius - 1)
         if rough.converged and dev < 5e-3:
             break
     t_loose, _ = median_time(lambda: solve_operating_point(system, SPEED, unbalance, loose,
