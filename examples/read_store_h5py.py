@@ -4,7 +4,8 @@
 
 The layout is documented in docs/results-format.md: root attributes describe the
 study, ``summary/`` is a table with one row per point (one 1-D dataset per column),
-``points/<index>/`` holds each point in full and ``results/<name>/`` the study-level
+``points/`` holds each point in full (``header``: one JSON text per point, giving
+where its arrays start in the concatenated ``arrays/``) and ``results/<name>/`` the study-level
 results (here one threshold curve per texture).
 """
 
@@ -38,6 +39,9 @@ with h5py.File(path, "r") as f:
         print(f"  threshold {np.round(u * 1e6, 4)} g mm, "
               f"boundary amplitude/C {np.round(amplitude, 4)}")
 
-    first = f["points/000000"]  # one point in full: its multipliers (complex) at the boundary
-    mu = first["arrays/boundary_multipliers"][:]
-    print(f"point {first.attrs['key']}: |mu|max at the boundary {np.abs(mu).max():.5f}")
+    # one point in full (the one of index 0): its multipliers (complex) at the boundary
+    order = np.argsort(f["summary/index"][()])
+    first = json.loads(f["points/header"].asstr()[order[0]])
+    _, _, shape, start = next(a for a in first["arrays"] if a[0] == "boundary_multipliers")
+    mu = f["points/arrays/boundary_multipliers"][start : start + int(np.prod(shape))]
+    print(f"point {first['key']}: |mu|max at the boundary {np.abs(mu).max():.5f}")

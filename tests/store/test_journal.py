@@ -13,7 +13,9 @@ from store_helpers import FINGERPRINT, make_record
 
 from texstab.store import ResultStore, StoreError, describe, journal
 
-REFERENCE = Path(__file__).resolve().parents[2] / "results" / "reference"
+# layout-v1 files: the regression stores results/reference/*.h5 as committed before they were
+# regenerated in layout v2 (2026-12-18, threshold warm starts)
+REFERENCE = Path(__file__).resolve().parent / "v1"
 
 
 def die(store: ResultStore) -> None:

@@ -3,8 +3,10 @@
 :func:`threshold_search` runs the generic search :func:`texstab.hbm.threshold.find_threshold`
 on the rotor-bearing system: each trial unbalance is an operating point
 (:func:`~texstab.system.operating_point.solve_operating_point`: harmonic balance and
-Floquet multipliers), warm-started from the nearest stable orbit already found (a
-poor warm start is retried from the centred journals). Unstable below the threshold,
+Floquet multipliers), warm-started from the orbit interpolated linearly in the
+unbalance between the two nearest points already solved (:func:`predicted_orbit`), else
+(fewer than two, or Newton failed from it) from the nearest stable orbit; a poor warm
+start is retried from the centred journals. Unstable below the threshold,
 stable above it (the paper's dichotomy); the result says where, how it ended and
 every point evaluated.
 """
@@ -49,12 +51,18 @@ def threshold_search(job: ThresholdJob) -> tuple[ThresholdResult, dict[float, Op
     """
     system = RotorBearingSystem.from_config(job.config)
     solved: dict[float, OperatingPoint] = {}
-    # mass-conserving films start each point from the last one's periodic films
-    shared = system.forces(job.speed) if "jfo" in system.cavitation else None
+    # one film-force object for every point: its films start each point from the last
+    # one's active sets (mass-conserving films: from its periodic films)
+    shared = system.forces(job.speed)
 
     def evaluate(u: float, warm: Any) -> Outcome:
-        op = solve_operating_point(system, job.speed, u, initial=warm, forces=shared)
-        if not op.success and warm is not None:  # a poor warm start: retry from the centre
+        op = None
+        for start in (predicted_orbit(solved, u, system.nl_dofs), warm):
+            if start is not None and (op is None or not op.success):
+                op = solve_operating_point(system, job.speed, u, initial=start, forces=shared)
+        if op is None:
+            op = solve_operating_point(system, job.speed, u, forces=shared)
+        elif not op.success:  # poor warm starts: retry from the centre
             op = solve_operating_point(system, job.speed, u)
         solved[u] = op
         if not op.success:
@@ -73,3 +81,19 @@ def threshold_search(job: ThresholdJob) -> tuple[ThresholdResult, dict[float, Op
         stability_tol=job.config.solver.stability_tolerance,
     )
     return result, solved
+
+
+def predicted_orbit(
+    solved: dict[float, OperatingPoint], u: float, nl_dofs: np.ndarray
+) -> np.ndarray | None:
+    """Bearing-DOF harmonics (2Nh+1, 4 nb) at unbalance ``u`` interpolated (or
+    extrapolated) linearly in the unbalance from the two converged points of ``solved``
+    nearest to it (error second order in their distances, where a copy of the nearest is
+    first order); ``None`` when fewer than two have converged."""
+    ok = sorted((v for v in solved if solved[v].success), key=lambda v: abs(v - u))
+    if len(ok) < 2:
+        return None
+    a, b = ok[0], ok[1]
+    xa = solved[a].harmonics[:, nl_dofs]
+    xb = solved[b].harmonics[:, nl_dofs]
+    return xa + (u - a) / (b - a) * (xb - xa)
