@@ -53,7 +53,7 @@ from texstab.studies.points import (
     threshold_record,
 )
 from texstab.studies.progress import StudyProgress
-from texstab.system.model import check_cavitation
+from texstab.system.model import RotorBearingSystem, check_cavitation
 
 
 def texture_label(t: TextureConfig) -> str:
@@ -284,6 +284,8 @@ def run_study(
             settings=study_settings(cfg),
             overwrite=overwrite,
         )
+    if backend != "serial" and workers > 1 and scheduler is None:
+        compile_for_workers(cfg)
     try:
         _run_into(store, cfg, study, grid, workers, backend, scheduler, quiet, on_record,
                   retry_failed)
@@ -293,6 +295,16 @@ def run_study(
             store.path.unlink(missing_ok=True)
         raise
     return output
+
+
+def compile_for_workers(cfg: Config) -> None:
+    """Compile the film kernels here, before the local workers start, when numba's cache
+    does not hold them yet (a fresh install): the workers then load them instead of
+    each compiling its own copy (:mod:`texstab.film.warm_up`)."""
+    from texstab.film.warm_up import kernels_cached, warm_up
+
+    if not kernels_cached():
+        warm_up(RotorBearingSystem.from_config(texture_variants(cfg)[0][1]).films)
 
 
 def _run_into(
