@@ -75,3 +75,32 @@ def test_singular_linear_part_is_reported():
     k2 = np.array([[2.0, 0.0], [0.0, 1.0]])
     with pytest.raises(SingularDynamicStiffnessError, match="harmonic 1"):
         condense(LinearSystem(m, np.zeros((2, 2)), k2), exc, [0], 1.0, 1)
+
+
+def test_operator_reused_across_excitations_is_exact():
+    """The excitation-independent part is computed once per content of the matrices
+    (``_condensed_operator``): a second excitation on the same system (a cache hit) gives
+    what a fresh condensation gives, and both the full linear solution (per-harmonic
+    complex solve on all DOFs); a changed matrix is a new operator."""
+    import texstab.hbm.condensation as condensation
+
+    rng = np.random.default_rng(5)
+    n, nh, w = 8, 3, 0.7
+    system = random_system(n, rng)
+    retained = np.array([2, 6, 7])
+    condense(system, Excitation(rng.normal(size=(2 * nh + 1, n))), retained, w, nh)
+    exc = Excitation(rng.normal(size=(2 * nh + 1, n)))
+    hit = condense(system, exc, retained, w, nh)
+    condensation._OPERATORS.clear()
+    fresh = condense(system, exc, retained, w, nh)
+    for name in ("stiffness", "stiffness_dw", "excitation", "excitation_dw", "recovery_matrix",
+                 "recovery_offset", "left_factor"):  # fmt: skip
+        np.testing.assert_array_equal(getattr(hit, name), getattr(fresh, name), name)
+    xr = np.linalg.solve(hit.linear_matrix(), hit.real_excitation().ravel()).reshape(-1, 3)
+    fz = to_complex(exc.harmonics)
+    z = np.array([np.linalg.solve(dynamic_stiffness(system, k * w), fz[k]) for k in range(nh + 1)])
+    np.testing.assert_allclose(hit.recover(xr), from_complex(z), rtol=1e-11, atol=1e-12)
+    stiffer = LinearSystem(system.M, system.C, system.K + 0.5 * np.eye(n))
+    other = condense(stiffer, exc, retained, w, nh)
+    assert not np.allclose(other.stiffness, hit.stiffness)
+    assert len(condensation._OPERATORS) == 2

@@ -25,7 +25,9 @@ In the real sine-cosine layout, a complex matrix ``S = Sr + i Si`` acts on the
 
 from __future__ import annotations
 
+import hashlib
 import warnings
+from collections import OrderedDict
 from dataclasses import dataclass
 
 import numpy as np
@@ -285,42 +287,109 @@ def condense(
     r, el = retained, eliminated
     nr, ne = r.size, el.size
     nk = n_harmonics + 1
-    stiff = np.empty((nk, nr, nr), dtype=complex)
-    stiff_dw = np.empty_like(stiff)
+    op = _condensed_operator(system, retained, eliminated, float(w), n_harmonics)
     exc = np.empty((nk, nr), dtype=complex)
     exc_dw = np.empty_like(exc)
-    rec_mat = np.empty((nk, ne, nr), dtype=complex)
     rec_off = np.empty((nk, ne), dtype=complex)
-    left = np.empty((nk, nr, ne), dtype=complex)
     for k in range(nk):
-        kw = k * w
-        d = dynamic_stiffness(system, kw)
-        dd = -2.0 * k * kw * system.M + 1j * k * system.C  # dD_k/dw
         f = fz[k]
         if ne == 0:
-            stiff[k], stiff_dw[k], exc[k] = d, dd, f
+            exc[k] = f
             exc_dw[k] = 0.0
             continue
-        lu = _factor(d[np.ix_(el, el)], k)
-        d_rl, d_lr = d[np.ix_(r, el)], d[np.ix_(el, r)]
-        sol = sla.lu_solve(lu, np.column_stack([d_lr, f[el]]), check_finite=False)
-        y, u = sol[:, :nr], sol[:, nr]
-        wt = sla.lu_solve(lu, d_rl.T, trans=1, check_finite=False).T  # D_rl D_ll^-1
-        stiff[k] = d[np.ix_(r, r)] - d_rl @ y
-        exc[k] = f[r] - d_rl @ u
-        stiff_dw[k], exc_dw[k] = _schur_derivative(dd, np.zeros(n), y, u, wt, r, el)
-        rec_mat[k], rec_off[k], left[k] = y, u, wt
+        u = sla.lu_solve(op.factors[k], f[el], check_finite=False)
+        exc[k] = f[r] - op.d_rl[k] @ u
+        # the excitation part of _schur_derivative (dF/dw = 0)
+        exc_dw[k] = -(op.dd_rl[k] @ u) - op.left_factor[k] @ -(op.dd_ll[k] @ u)
+        rec_off[k] = u
     return CondensedSystem(
         n_harmonics=n_harmonics,
         w=float(w),
         n_dofs=n,
         retained=retained,
         eliminated=eliminated,
-        stiffness=stiff,
-        stiffness_dw=stiff_dw,
+        stiffness=op.stiffness,
+        stiffness_dw=op.stiffness_dw,
         excitation=exc,
         excitation_dw=exc_dw,
-        recovery_matrix=rec_mat,
+        recovery_matrix=op.recovery_matrix,
         recovery_offset=rec_off,
-        left_factor=left,
+        left_factor=op.left_factor,
     )
+
+
+@dataclass(frozen=True, eq=False)
+class _Operator:
+    """The excitation-independent part of :func:`condense` (shapes as in
+    :class:`CondensedSystem`; ``factors[k]`` the LU of ``D_ll``, ``d_rl``, ``dd_rl``,
+    ``dd_ll`` the blocks of ``D_k`` and ``dD_k/dw``). Read-only arrays (shared)."""
+
+    factors: tuple
+    stiffness: np.ndarray
+    stiffness_dw: np.ndarray
+    recovery_matrix: np.ndarray
+    left_factor: np.ndarray
+    d_rl: np.ndarray
+    dd_rl: np.ndarray
+    dd_ll: np.ndarray
+
+
+#: the operators of the last few condensations, by the content of their matrices
+#: (a threshold search condenses the same rotor at one speed for every unbalance)
+_OPERATORS: OrderedDict[bytes, _Operator] = OrderedDict()
+_OPERATORS_KEPT = 4
+
+
+def _condensed_operator(
+    system: LinearSystem, r: np.ndarray, el: np.ndarray, w: float, n_harmonics: int
+) -> _Operator:
+    """:class:`_Operator` of ``system`` at ``w``, computed once per content of ``M, C, K``,
+    ``r``, ``w`` and ``Nh`` (a BLAKE2 digest of their bytes) and kept for the next call."""
+    h = hashlib.blake2b(digest_size=20)
+    for a in (system.M, system.C, system.K, r):
+        h.update(repr((a.shape, a.dtype.str)).encode())
+        h.update(np.ascontiguousarray(a).tobytes())
+    h.update(np.array([w, n_harmonics], dtype=float).tobytes())
+    key = h.digest()
+    op = _OPERATORS.get(key)
+    if op is not None:
+        _OPERATORS.move_to_end(key)
+        return op
+    nr, ne = r.size, el.size
+    nk = n_harmonics + 1
+    stiff = np.empty((nk, nr, nr), dtype=complex)
+    stiff_dw = np.empty_like(stiff)
+    rec_mat = np.empty((nk, ne, nr), dtype=complex)
+    left = np.empty((nk, nr, ne), dtype=complex)
+    d_rls = np.empty((nk, nr, ne), dtype=complex)
+    dd_rls = np.empty_like(d_rls)
+    dd_lls = np.empty((nk, ne, ne), dtype=complex)
+    factors = []
+    for k in range(nk):
+        kw = k * w
+        d = dynamic_stiffness(system, kw)
+        dd = -2.0 * k * kw * system.M + 1j * k * system.C  # dD_k/dw
+        if ne == 0:
+            stiff[k], stiff_dw[k] = d, dd
+            continue
+        lu = _factor(d[np.ix_(el, el)], k)
+        d_rl, d_lr = d[np.ix_(r, el)], d[np.ix_(el, r)]
+        y = sla.lu_solve(lu, d_lr, check_finite=False)
+        wt = sla.lu_solve(lu, d_rl.T, trans=1, check_finite=False).T  # D_rl D_ll^-1
+        stiff[k] = d[np.ix_(r, r)] - d_rl @ y
+        dd_rl, dd_ll = dd[np.ix_(r, el)], dd[np.ix_(el, el)]
+        stiff_dw[k] = dd[np.ix_(r, r)] - dd_rl @ y - wt @ (dd[np.ix_(el, r)] - dd_ll @ y)
+        rec_mat[k], left[k] = y, wt
+        d_rls[k], dd_rls[k], dd_lls[k] = d_rl, dd_rl, dd_ll
+        factors.append(lu)
+    arrays = (stiff, stiff_dw, rec_mat, left, d_rls, dd_rls, dd_lls)
+    for a in arrays:
+        a.setflags(write=False)
+    for lu, piv in factors:
+        lu.setflags(write=False)
+        piv.setflags(write=False)
+    op = _Operator(tuple(factors), *arrays)
+    _OPERATORS[key] = op
+    while len(_OPERATORS) > _OPERATORS_KEPT:
+        _OPERATORS.popitem(last=False)
+    return op
