@@ -6,7 +6,9 @@
 the hot path before the compiled kernels
 (``reference_coefficients``, ``reference_solve_states``, ``reference_jacobians``: the
 numpy assembly, the lock-step active-set LCP on LAPACK ``dpbsv`` and the ``dpbtrs``
-adjoint solves) for the duration of a ``with`` block. Only the benchmarks use it.
+adjoint solves) for the duration of a ``with`` block, and condenses the rotor afresh at
+every point as today's path did (no reuse of the condensed operator,
+``texstab.hbm.condensation._OPERATORS``). Only the benchmarks use it.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 
 import texstab.film.bearing as film_bearing
+import texstab.hbm.condensation as condensation
 from texstab.film.reynolds import reference_coefficients
 from texstab.film.reynolds_lcp import reference_jacobians, reference_solve_states, solve_states
 
@@ -34,15 +37,19 @@ _SWITCH = {
 
 @contextmanager
 def todays_kernel() -> Iterator[None]:
-    """Run the film solves of the block on today's numpy kernel."""
+    """Run the film solves of the block on today's numpy kernel, condensing afresh."""
     saved = {name: getattr(film_bearing, name) for name in _SWITCH}
+    kept = condensation._OPERATORS_KEPT
     try:
         for name, func in _SWITCH.items():
             setattr(film_bearing, name, func)
+        condensation._OPERATORS_KEPT = 0
+        condensation._OPERATORS.clear()
         yield
     finally:
         for name, func in saved.items():
             setattr(film_bearing, name, func)
+        condensation._OPERATORS_KEPT = kept
 
 
 def _band_solve_states(op, coef, active, tol, max_iter, factor=None):
