@@ -6,7 +6,9 @@ afterwards (0.2 s). Study workers started on an empty cache would each compile t
 own copy; :func:`kernels_cached` tells, from the file system alone (importing numba
 takes 0.3-0.5 s), whether the cache already holds them, and :func:`warm_up` compiles
 them in the calling process, so that the workers started after it load them
-(docs/performance.md, "First-use compilation").
+(docs/performance.md, "First-use compilation"), for the films of a study's base
+configuration (a grid whose points change the mesh may still compile the other
+factorisation's signature in its workers).
 """
 
 from __future__ import annotations
@@ -50,10 +52,10 @@ def kernels_cached() -> bool:
 
 
 def warm_up(films: Sequence[FilmBearing], speed: float = 2500.0) -> None:
-    """Compile (or load) the kernels for ``films`` in this process: one two-sample batch
-    with Jacobians on each (the calls, argument types and factorisation of a study's
-    harmonic balance; journal at eccentricity 0.3-0.35, ``speed`` in rad/s)."""
+    """Compile (or load) the kernels for ``films`` in this process: one batch with
+    Jacobians on each (the calls, argument types and factorisation of a study's harmonic
+    balance; numba compiles a kernel whole, whatever branches the data take), the journal
+    centred (no contact whatever the texture), ``speed`` in rad/s."""
     for film in films:
-        c = film.clearance
-        q = np.array([[0.3 * c, -0.1 * c, 0.0, 0.0], [0.25 * c, -0.2 * c, 0.0, 0.0]])
-        film.batch_full(q, np.zeros_like(q), speed)
+        q = np.zeros((2, 4))
+        film.batch_full(q, q, speed)
