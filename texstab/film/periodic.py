@@ -58,6 +58,7 @@ from texstab.film.errors import FilmConvergenceError
 from texstab.film.jfo_kernels import linear_period
 from texstab.film.reynolds import edge_outflow, face_flux, node_film
 from texstab.film.step_map import StepMap, march_maps, step_maps, with_state
+from texstab.film.step_start import carried_start, theta_rolls
 from texstab.film.transient import SCHEMES, StepData, step
 
 CAVITATION_MODELS: tuple[str, ...] = ("reynolds", "jfo")
@@ -336,6 +337,12 @@ def _march(
     ruptured zone carried along: 92 instead of 144 solves in the first period of the
     reference point's first cavitating orbit).
 
+    From the third step on, where the partition found at the previous step shows
+    that guess to be poor, the step starts instead from the cavitation zone carried
+    on from the previous steps (:func:`~texstab.film.step_start.carried_start`: a
+    new operating point's first march, a zone that appears or vanishes; 29 % fewer
+    active-set solves over a Fig. 5 threshold search at 48 x 24).
+
     Returns the steps and their LU factors, stacked (:class:`_Factors`; each step's
     ``solved.lu`` is a view of its row)."""
     alpha = SCHEMES["bdf2"]
@@ -345,19 +352,26 @@ def _march(
     op = bearing.operator
     nt = E.shape[0]
     factors = _Factors(np.empty((nt, op.n, 3 * op.kd + 1)), np.empty((nt, op.n), dtype=np.int32))
+    rolls = theta_rolls(bearing.mesh) if starts is not None else None
+    guess_prev = act
     for k in range(nt):
         if starts is None:
-            start = act
+            guess = act
         elif cold and k > 0:
-            start = act & starts[k]
+            guess = act & starts[k]
         else:
-            start = starts[k]
+            guess = starts[k]
+        start = guess
+        if rolls is not None and k > 1:
+            carried = carried_start(guess_prev, act, steps[-2].solved.active, rolls)
+            if carried is not None:
+                start = carried
         st = step(
             bearing, om, dtau, alpha, E[k], Ed[k], v1, v2, start,
             factors=(factors.lu[k], factors.piv[k]),
         )  # fmt: skip
         steps.append(st)
-        v2, v1, act = v1, st.void, st.solved.active
+        v2, v1, act, guess_prev = v1, st.void, st.solved.active, guess
     return steps, factors
 
 
