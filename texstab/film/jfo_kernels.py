@@ -178,3 +178,85 @@ def linear_period(kd, lu, piv, active, p0, r0, h, void0, vol, a1, a2, d1, d2, ch
             d2[i] = d1[i]
             d1[i] = r[k, i] * h[k, i] - void0[k, i]
     return nt, p, r, pred
+
+
+@njit(cache=True)
+def ruptured_rows(rows, up, c, d, nbr, nbr_val, y_b):
+    """Rows of ``A^-1`` on the ruptured nodes from those on their pressurised
+    neighbours (:func:`texstab.film.step_map.step_map`).
+
+    The ruptured rows of ``A A^-1 = I`` read ``M_RB Y_B + M_RR Y_R = E_R^T``: ``M_RB``
+    couples a ruptured node to its pressurised neighbours (``-T_f``), ``M_RR`` is
+    the diagonal ``d`` and the upwind transport from the upstream ruptured node, so
+    ``Y_R = M_RR^-1 (E_R^T - M_RB Y_B)`` is a march down each chain of ruptured
+    nodes (a closed ring of them: the march with its last value left as unknown,
+    then closed; ``|c| < |d|`` with the implicit storage).
+
+    ``rows`` (m,): the ruptured nodes; ``up`` (m,): the local index of each one's
+    upstream node if it is ruptured, else -1; ``c``, ``d`` (m,): ``M_RR``'s transport
+    and diagonal entries; ``nbr``, ``nbr_val`` (m, 4): the pressurised neighbours'
+    rows in ``y_b`` (-1 none) and ``M_RB``'s entries; ``y_b`` (nb, n): the rows of
+    ``A^-1`` of those neighbours. Returns ``Y_R`` (m, n).
+    """
+    m = rows.size
+    n = y_b.shape[1]
+    w = np.zeros((m, n))
+    for a in range(m):
+        w[a, rows[a]] = 1.0
+        for q in range(4):
+            j = nbr[a, q]
+            if j >= 0:
+                v = nbr_val[a, q]
+                for col in range(n):
+                    w[a, col] -= v * y_b[j, col]
+    down = np.full(m, -1)
+    for a in range(m):
+        if up[a] >= 0:
+            down[up[a]] = a
+    z = np.empty((m, n))
+    done = np.zeros(m, dtype=np.bool_)
+    for head in range(m):  # open chains, from their upstream end
+        if up[head] >= 0:
+            continue
+        a = head
+        while a >= 0:
+            for col in range(n):
+                z[a, col] = w[a, col] / d[a]
+            if up[a] >= 0:
+                u = up[a]
+                for col in range(n):
+                    z[a, col] -= c[a] * z[u, col] / d[a]
+            done[a] = True
+            a = down[a]
+    q_coef = np.empty(m)
+    for start in range(m):  # closed rings: z = p + q x, x the value of the ring's last node
+        if done[start]:
+            continue
+        last = up[start]
+        a = start
+        while True:
+            u = up[a]
+            for col in range(n):
+                z[a, col] = w[a, col] / d[a]
+            if a == start:
+                q_coef[a] = -c[a] / d[a]
+            else:
+                for col in range(n):
+                    z[a, col] -= c[a] * z[u, col] / d[a]
+                q_coef[a] = -c[a] * q_coef[u] / d[a]
+            done[a] = True
+            if a == last:
+                break
+            a = down[a]
+        scale = 1.0 / (1.0 - q_coef[last])
+        x = z[last].copy()
+        for col in range(n):
+            x[col] *= scale
+        a = start
+        while True:
+            for col in range(n):
+                z[a, col] += q_coef[a] * x[col]
+            if a == last:
+                break
+            a = down[a]
+    return z

@@ -30,6 +30,8 @@ from numpy.typing import NDArray
 
 from texstab.film.bearing import FilmBearing
 from texstab.film.jfo import mixed_solve_again
+from texstab.film.jfo_kernels import ruptured_rows
+from texstab.film.reynolds import FaceOperator
 from texstab.film.transient import StepData, balance_sensitivity
 
 
@@ -58,19 +60,73 @@ class StepMap(NamedTuple):
 
 
 def step_map(bearing: FilmBearing, st: StepData) -> StepMap:
-    """The compressed map of the solved step ``st`` (one transposed solve with the
-    ``m_k + 4`` output rows as right-hand sides)."""
+    """The compressed map of the solved step ``st``: one transposed solve with the
+    rows of ``A^-1`` of the ``b_k`` pressurised neighbours of the ruptured nodes and
+    the 4 pressure integrals as right-hand sides; the ruptured rows follow from the
+    neighbours' by the ruptured rows of ``A A^-1 = I`` (:func:`_ruptured_rows`;
+    ``b_k`` ~ 31 against ``m_k`` ~ 67 at 48 x 24: half the right-hand sides)."""
     op = bearing.operator
     act = st.solved.active
     rows = np.flatnonzero(~act)
     mk = rows.size
-    rhs = np.zeros((op.n, mk + 4))
-    rhs[rows, np.arange(mk)] = st.h[rows]
-    rhs[:, mk:] = (op.forces * act).T
-    out = np.ascontiguousarray(mixed_solve_again(op, st.solved, rhs, transpose=True).T)
+    nbr, nbr_val, b_nodes = _neighbours(op, st.coef.t[0], act, rows)
+    nb = b_nodes.size
+    rhs = np.zeros((op.n, nb + 4))
+    rhs[b_nodes, np.arange(nb)] = 1.0
+    rhs[:, nb:] = (op.forces * act).T
+    y = mixed_solve_again(op, st.solved, rhs, transpose=True).T
+    out = np.empty((mk + 4, op.n))
+    out[mk:] = y[nb:]
+    if mk:
+        out[:mk] = _ruptured_rows(op, st, rows, nbr, nbr_val, y[:nb])
+        out[:mk] *= st.h[rows, None]
     _, a1, a2 = st.alpha
     vol = op.volume / st.dtau
     return StepMap(rows, out, _motion(bearing, st, rows, out), (vol * a1, vol * a2))
+
+
+def _neighbours(
+    op: FaceOperator, t: NDArray[np.float64], act: NDArray[np.bool_], rows: NDArray[np.intp]
+) -> tuple[NDArray[np.intp], NDArray[np.float64], NDArray[np.intp]]:
+    """The pressurised neighbours of the ruptured ``rows``: ``nbr`` (m, 4) their index
+    in ``b_nodes`` (-1: an edge, or a ruptured neighbour), ``nbr_val`` (m, 4) the
+    matrix entries ``-T_f`` of those couplings (face transmissibilities ``t`` (F,)),
+    and ``b_nodes`` (b,) the neighbours (sorted)."""
+    nodes = op.node_nbrs[:, rows].T  # (m, 4), n = edge
+    inside = nodes < op.n
+    coupled = inside & act[np.minimum(nodes, op.n - 1)]
+    b_nodes, idx = np.unique(nodes[coupled], return_inverse=True)
+    nbr = np.full(nodes.shape, -1, dtype=np.intp)
+    nbr[coupled] = idx
+    nbr_val = np.where(coupled, -t[op.node_faces[:, rows].T], 0.0)
+    return nbr, nbr_val, b_nodes
+
+
+def _ruptured_rows(
+    op: FaceOperator,
+    st: StepData,
+    rows: NDArray[np.intp],
+    nbr: NDArray[np.intp],
+    nbr_val: NDArray[np.float64],
+    y_b: NDArray[np.float64],
+) -> NDArray[np.float64]:
+    """Rows ``rows`` (the ruptured nodes) of the inverse of the step's mixed matrix
+    from the rows ``y_b`` of their pressurised neighbours
+    (:func:`~texstab.film.jfo_kernels.ruptured_rows`): the ruptured block of the
+    matrix (:func:`~texstab.film.reynolds.mixed_band`) is its diagonal ``-(|B| +
+    storage)`` and the upwind transport ``|B_f|`` from the upstream node."""
+    coef = st.coef
+    b_abs = np.abs(coef.b[0])
+    sign = coef.sign
+    out_face, in_face = (op.east, op.west) if sign > 0 else (op.west, op.east)
+    storage = (op.volume / st.dtau * st.alpha[0]) * st.h[rows]
+    d = -(b_abs[out_face[rows]] + storage)
+    f_in = in_face[rows]
+    local = np.full(op.n, -1, dtype=np.intp)
+    local[rows] = np.arange(rows.size)
+    up = local[op.upstream(sign)[f_in]]
+    c = np.where(up >= 0, b_abs[f_in], 0.0)
+    return ruptured_rows(rows, up, c, d, nbr, nbr_val, np.ascontiguousarray(y_b))
 
 
 def _motion(

@@ -1,0 +1,71 @@
+"""Compressed step maps (``texstab.film.step_map``): the ruptured rows of the inverse.
+
+Reference: the rows of the inverse of the step's mixed matrix by direct transposed
+solves with its LU factors (one right-hand side per ruptured node: the previous
+formulation), on the steps of a periodic film for both rotation senses, and on a
+partition with a closed ring of ruptured nodes (a whole circumference).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from texstab.film import FilmBearing, periodic_film
+from texstab.film.jfo import mixed_solve_again, solve_mixed
+from texstab.film.step_map import step_map
+
+from .test_periodic import ELLIPSE, OM, orbit
+
+
+def _bearing() -> FilmBearing:
+    return FilmBearing(2.5e-3, 5e-3, 1e-5, 0.002, 0.0, -1e5, n_theta=24, n_zeta=6)
+
+
+def _reference(b: FilmBearing, st) -> np.ndarray:
+    """``[diag(h0) E_R ; F_act] A^-1`` by transposed solves, one per output row."""
+    op, act = b.operator, st.solved.active
+    rows = np.flatnonzero(~act)
+    rhs = np.zeros((op.n, rows.size + 4))
+    rhs[rows, np.arange(rows.size)] = st.h[rows]
+    rhs[:, rows.size :] = (op.forces * act).T
+    return mixed_solve_again(op, st.solved, rhs, transpose=True).T
+
+
+def _error(b: FilmBearing, st) -> float:
+    ref = _reference(b, st)
+    out = step_map(b, st).out
+    assert out.shape == ref.shape
+    return float(np.abs(out - ref).max() / np.abs(ref).max())
+
+
+def test_step_map_rows_equal_direct_solves_both_senses() -> None:
+    """Every step of a periodic film (18-46 % of the area ruptured), shaft turning
+    either way."""
+    b = _bearing()
+    Q, Qd, T = orbit(16, **ELLIPSE)
+    worst = 0.0
+    for om in (OM, -OM):
+        pf = periodic_film(b, om, T, Q, Qd, "jfo", derivatives=False)
+        assert pf.cavitated_fraction.min() > 0.15
+        worst = max(worst, *(_error(b, st) for st in pf.steps))
+    assert worst < 1e-12
+
+
+def test_step_map_rows_with_a_closed_ruptured_ring() -> None:
+    """A partition with one whole circumference ruptured (its transport a closed
+    ring, solved by closing the march) and a second ruptured patch, both senses."""
+    b = _bearing()
+    op, mesh = b.operator, b.mesh
+    Q, Qd, T = orbit(16, **ELLIPSE)
+    worst = 0.0
+    for om in (OM, -OM):
+        st = periodic_film(b, om, T, Q, Qd, "jfo", derivatives=False).steps[3]
+        grid = np.ones((mesh.n_zeta - 1, mesh.n_theta), dtype=bool)
+        grid[2] = False
+        grid[0, 5:9] = False
+        act = mesh.to_vector(grid)
+        storage = (op.volume / st.dtau * st.alpha[0]) * st.h
+        one = solve_mixed(op, st.coef, np.ones(op.n), storage, act, max_iter=1)
+        ring = st._replace(solved=one._replace(active=act))  # the factors of ``act``
+        worst = max(worst, _error(b, ring))
+    assert worst < 1e-12
