@@ -146,3 +146,34 @@ def test_compiled_active_set_equals_the_numpy_loop(sign: float) -> None:
         assert np.abs(got - ref).max() <= 1e-13 * np.abs(ref).max()
     short = solve_mixed(op, coef, rhs, storage, start, 1)
     assert not short.converged and "not converged after 1 solves" in short.message
+
+
+def test_reused_factors_give_the_same_solve() -> None:
+    """``solve_mixed(..., factored=True)`` with the factors of the starting partition's
+    matrix (those of an earlier solve of the same state) against the same solve from
+    scratch: bit-equal unknowns, partition and factors, one factorisation fewer."""
+    from texstab.film.jfo import solve_mixed
+
+    b = FilmBearing(R, L, C, MU, 0.0, -1e5, n_theta=48, n_zeta=12)
+    op = b.operator
+    q = np.array([0.5 * C, 0.2 * C, 0.1 * C / L, 0.0])
+    e = b.eccentricity_state(q)
+    coef = b.coefficients(e[None], np.array([[0.02, -0.01, 0.0, 0.0]]), OM, derivatives=False)
+    start = b.mesh.to_vector(b.solve(q, np.zeros(4), OM).active)
+    storage = 0.02 * np.linspace(1.0, 2.0, op.n)
+    rhs = coef.rhs[0] - storage * 0.3
+    ref = solve_mixed(op, coef, rhs, storage, start, 100)
+    assert ref.iterations > 1
+    # the factors of ``start``'s matrix: one solve from it
+    buf = (np.empty((op.n, 3 * op.kd + 1)), np.empty(op.n, dtype=np.int32))
+    solve_mixed(op, coef, rhs, storage, start, 1, buf)
+    # reused: the same iterations, bit-equal results ...
+    again = solve_mixed(op, coef, rhs, storage, start, 100, buf, factored=True)
+    assert again.iterations == ref.iterations
+    for a, b_ in ((again.p, ref.p), (again.r, ref.r), (again.lu, ref.lu), (again.piv, ref.piv)):
+        assert np.array_equal(a, b_)
+    # ... and the final factors reused: converged in one solve, no factorisation
+    final = solve_mixed(op, coef, rhs, storage, ref.active, 100, (ref.lu.T.copy(), ref.piv + 1),
+                        factored=True)  # fmt: skip
+    assert final.iterations == 1 and np.array_equal(final.p, ref.p)
+    assert np.array_equal(final.r, ref.r)

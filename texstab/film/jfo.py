@@ -73,12 +73,15 @@ def solve_mixed(
     active: NDArray[np.bool_],
     max_iter: int,
     factors: tuple[NDArray[np.float64], NDArray[np.int32]] | None = None,
+    factored: bool = False,
 ) -> MixedSolve:
     """Mixed complementarity problem ``H p - (D + diag(storage)) r = rhs`` of one state
     (``coef`` with S = 1), ``rhs`` (n,), from the starting partition ``active`` (n,).
     ``factors``: buffers ``(n, 3 kd + 1)`` float and ``(n,)`` int32 to hold the LU
     factors and LAPACK's (1-based) pivots (e.g. rows of a period's stacks, for
     :func:`~texstab.film.jfo_kernels.linear_period`); allocated when not given.
+    ``factored``: they already hold the factors of this state's matrix with the
+    partition ``active`` (the first solve reuses them).
 
     Never raises on non-convergence: check ``converged`` (a void fraction above 1, i.e. a
     negative liquid content, is reported as not converged).
@@ -110,6 +113,7 @@ def solve_mixed(
         max_iter,
         ab,
         piv_1,
+        factored,
     )
     lu = ab.T  # LAPACK's (3 kd + 1, n) Fortran layout
     piv = piv_1 - 1  # scipy's wrappers take 0-based pivots

@@ -44,7 +44,7 @@ CONVERGED, NOT_CONVERGED, LU_FAILED, SOLVE_FAILED = 0, 1, 2, 3
 @njit(cache=True)
 def mixed_active_set(
     kd, gb_diag, gb_ab, gb_ba, target, up, diag_p, diag_r, t_in, a_in, b_in, b_abs, rhs,
-    active, max_iter, ab, piv,
+    active, max_iter, ab, piv, factored=False,
 ):  # fmt: skip
     """Active-set iteration of ``H p - (D + diag(storage)) r = rhs`` (band order).
 
@@ -57,7 +57,9 @@ def mixed_active_set(
     ``b_abs`` (n_tf,) ``|B_f|``; ``rhs`` (n,); ``active`` (n,) the starting partition;
     ``ab`` (n, 3 kd + 1) (C order: its transpose is LAPACK's Fortran ``(3 kd + 1, n)``
     band) and ``piv`` (n,) int32: filled with the LU factors of the last matrix and its
-    pivots (LAPACK's, 1-based).
+    pivots (LAPACK's, 1-based); with ``factored`` they already hold those of the
+    matrix of ``active`` (the same state's, e.g. an earlier march of the same motion),
+    and the first iteration only solves.
 
     Returns ``(x, act, iterations, status, info)``: the unknowns of the last solve
     (``p`` on ``act``, ``r`` elsewhere), the partition (that of the factors when
@@ -70,21 +72,22 @@ def mixed_active_set(
     ints = _gb_ints(n, kd)
     status = NOT_CONVERGED
     it = 0
-    for it in range(1, max_iter + 1):  # noqa: B007 (returned)
-        flat[:] = 0.0
-        for i in range(n):
-            flat[gb_diag[i]] = diag_p[i] if act[i] else diag_r[i]
-        for f in range(t_in.size):
-            flat[gb_ab[f]] = -t_in[f] * (1.0 if act[b_in[f]] else 0.0)
-            flat[gb_ba[f]] = -t_in[f] * (1.0 if act[a_in[f]] else 0.0)
-        for f in range(up.size):
-            if not act[up[f]]:
-                flat[target[f]] = b_abs[f]
-        _DGBTRF(ints[0:].ctypes, ints[0:].ctypes, ints[1:].ctypes, ints[1:].ctypes,
-                ab.ctypes, ints[2:].ctypes, piv.ctypes, ints[3:].ctypes)  # fmt: skip
-        if ints[3] != 0:
-            status = LU_FAILED
-            break
+    for it in range(1, max_iter + 1):
+        if it > 1 or not factored:
+            flat[:] = 0.0
+            for i in range(n):
+                flat[gb_diag[i]] = diag_p[i] if act[i] else diag_r[i]
+            for f in range(t_in.size):
+                flat[gb_ab[f]] = -t_in[f] * (1.0 if act[b_in[f]] else 0.0)
+                flat[gb_ba[f]] = -t_in[f] * (1.0 if act[a_in[f]] else 0.0)
+            for f in range(up.size):
+                if not act[up[f]]:
+                    flat[target[f]] = b_abs[f]
+            _DGBTRF(ints[0:].ctypes, ints[0:].ctypes, ints[1:].ctypes, ints[1:].ctypes,
+                    ab.ctypes, ints[2:].ctypes, piv.ctypes, ints[3:].ctypes)  # fmt: skip
+            if ints[3] != 0:
+                status = LU_FAILED
+                break
         x[:] = rhs
         _DGBTRS(ints[5:].ctypes, ints[0:].ctypes, ints[1:].ctypes, ints[1:].ctypes,
                 ints[4:].ctypes, ab.ctypes, ints[2:].ctypes, piv.ctypes, x.ctypes,

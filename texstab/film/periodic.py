@@ -327,6 +327,7 @@ def _march(
     active: NDArray[np.bool_],
     starts: NDArray[np.bool_] | None,
     cold: bool = False,
+    again: tuple[NDArray[np.bool_], _Factors] | None = None,
 ) -> tuple[list[StepData], _Factors]:
     """One period of BDF2 steps from ``state = (v^{-1}, v^{-2})`` (band order); each step
     starts from the partition of the same sample in ``starts`` (Nt, n) (the previous
@@ -343,6 +344,12 @@ def _march(
     new operating point's first march, a zone that appears or vanishes; 29 % fewer
     active-set solves over a Fig. 5 threshold search at 48 x 24).
 
+    ``again``: the partitions (Nt, n) and factors of an earlier march of the same
+    motion and time step (a period marched again from another state: the step
+    matrices do not depend on the state); a step starting from its partition there
+    reuses its factors (bit-equal: the same matrix), and they are overwritten in
+    place by the new ones.
+
     Returns the steps and their LU factors, stacked (:class:`_Factors`; each step's
     ``solved.lu`` is a view of its row)."""
     alpha = SCHEMES["bdf2"]
@@ -351,7 +358,12 @@ def _march(
     steps = []
     op = bearing.operator
     nt = E.shape[0]
-    factors = _Factors(np.empty((nt, op.n, 3 * op.kd + 1)), np.empty((nt, op.n), dtype=np.int32))
+    if again is None:
+        factors = _Factors(
+            np.empty((nt, op.n, 3 * op.kd + 1)), np.empty((nt, op.n), dtype=np.int32)
+        )
+    else:
+        factors = again[1]
     rolls = theta_rolls(bearing.mesh) if starts is not None else None
     guess_prev = act
     for k in range(nt):
@@ -369,6 +381,7 @@ def _march(
         st = step(
             bearing, om, dtau, alpha, E[k], Ed[k], v1, v2, start,
             factors=(factors.lu[k], factors.piv[k]),
+            factored=again is not None and np.array_equal(start, again[0][k]),
         )  # fmt: skip
         steps.append(st)
         v2, v1, act, guess_prev = v1, st.void, st.solved.active, guess
@@ -687,8 +700,9 @@ def _jfo(
     steps: list[StepData] = []
     closure: _Closure | None = None  # of the final period, when its partitions were fixed
     periods = 0
+    again: tuple[NDArray[np.bool_], _Factors] | None = None
     for periods in range(1, max_periods + 1):  # noqa: B007 (reported)
-        steps, factors = _march(bearing, om, dtau, E, Ed, state, act, guess, cold)
+        steps, factors = _march(bearing, om, dtau, E, Ed, state, act, guess, cold, again)
         cold = False
         parts = np.array([st.solved.active for st in steps])
         end = (steps[-1].void, steps[-2].void)
@@ -709,6 +723,7 @@ def _jfo(
         prev_parts = parts
         guess = parts if predicted is None else predicted
         act = parts[-1]
+        again = (parts, factors)  # the next march has the same step matrices
     else:
         raise FilmConvergenceError(
             f"periodic JFO film not converged in {max_periods} periods "

@@ -85,11 +85,13 @@ def step(
     active: NDArray[np.bool_],
     max_iter: int = 100,
     factors: tuple[NDArray[np.float64], NDArray[np.int32]] | None = None,
+    factored: bool = False,
 ) -> StepData:
     """One step at the new journal state ``e`` (4,) with rate ``edot = de/dtau`` (4,)
     from the void contents ``v1 = v^n``, ``v2 = v^{n-1}`` (n,) (``v2`` unused when
     ``alpha_2 = 0``), starting partition ``active`` (n,); ``factors``: buffers for the
-    LU factors (:func:`~texstab.film.jfo.solve_mixed`). Band order, dimensionless;
+    LU factors, holding those of the step's matrix with ``active`` if ``factored``
+    (:func:`~texstab.film.jfo.solve_mixed`). Band order, dimensionless;
     raises :class:`FilmConvergenceError` (contact is the caller's check)."""
     op = bearing.operator
     coef = bearing.coefficients(e[None], edot[None], omega, derivatives=True)
@@ -99,7 +101,7 @@ def step(
     rhs = coef.rhs[0] + (vol * a1) * v1
     if a2 != 0.0:
         rhs += (vol * a2) * v2
-    solved = solve_mixed(op, coef, rhs, (vol * a0) * h, active, max_iter, factors)
+    solved = solve_mixed(op, coef, rhs, (vol * a0) * h, active, max_iter, factors, factored)
     if not solved.converged:
         raise FilmConvergenceError(f"transient JFO step: {solved.message}")
     p, r = solved.p, solved.r
