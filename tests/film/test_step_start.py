@@ -71,3 +71,31 @@ def test_periodic_film_from_a_far_film_is_the_cold_one(monkeypatch) -> None:
     assert np.array_equal(warm.active, cold.active)
     err = np.abs(warm.force - cold.force).max() / np.abs(cold.force).max()
     assert err < 1e-10
+
+
+def test_nearby_predictor_changes_only_the_start() -> None:
+    """A step of an orbit 2 % larger started from the partition of the same sample of
+    this film, with and without that sample's factors as a predictor
+    (``step(..., nearby=)``): the same partition and unknowns to round-off, in no more
+    solves (one fewer where the predicted flips are the ones needed)."""
+    from texstab.film.transient import SCHEMES, step
+
+    b = _bearing(24, 6)
+    Q, Qd, T = orbit(16, **ELLIPSE)
+    pf = periodic_film(b, OM, T, Q, Qd, "jfo", derivatives=False)
+    sq = b.state_scale
+    dtau = OM * T / 16
+    fewer = 0
+    for k in range(16):
+        e, ed = 1.02 * Q[k] * sq, 1.02 * Qd[k] * sq / OM
+        prev1, prev2 = pf.steps[k - 1].void, pf.steps[k - 2].void
+        start = pf.steps[k].solved.active
+        args = (b, OM, dtau, SCHEMES["bdf2"], e, ed, prev1, prev2, start)
+        plain = step(*args)
+        pred = step(*args, nearby=pf.steps[k].solved)
+        assert np.array_equal(pred.solved.active, plain.solved.active)
+        assert np.abs(pred.solved.p - plain.solved.p).max() <= 1e-12 * plain.solved.p.max()
+        assert np.abs(pred.solved.r - plain.solved.r).max() <= 1e-12
+        assert pred.solved.iterations <= plain.solved.iterations
+        fewer += plain.solved.iterations - pred.solved.iterations
+    assert fewer > 0

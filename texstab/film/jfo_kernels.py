@@ -95,26 +95,37 @@ def mixed_active_set(
         if ints[3] != 0:
             status = SOLVE_FAILED
             break
-        pmax = 0.0
-        for i in range(n):
-            if act[i] and abs(x[i]) > pmax:
-                pmax = abs(x[i])
-        tol = 1e-10 * max(pmax, 1e-300)
-        changed = False
-        new = act.copy()
-        for i in range(n):
-            if act[i]:
-                if x[i] < -tol:
-                    new[i] = False
-                    changed = True
-            elif x[i] < -1e-10:
-                new[i] = True
-                changed = True
+        new, changed = next_partition(x, act)
         if not changed:
             status = CONVERGED
             break
         act = new
     return x, act, it, status, ints[3]
+
+
+@njit(cache=True)
+def next_partition(x, act):
+    """The active-set test of :func:`mixed_active_set`: the partition ``act`` (n,)
+    moved by the unknowns ``x`` (n,) of a solve with it (a pressurised node whose
+    pressure is negative ruptures, a ruptured node whose void fraction is negative
+    fills). Returns ``(new, changed)``."""
+    n = x.size
+    pmax = 0.0
+    for i in range(n):
+        if act[i] and abs(x[i]) > pmax:
+            pmax = abs(x[i])
+    tol = 1e-10 * max(pmax, 1e-300)
+    changed = False
+    new = act.copy()
+    for i in range(n):
+        if act[i]:
+            if x[i] < -tol:
+                new[i] = False
+                changed = True
+        elif x[i] < -1e-10:
+            new[i] = True
+            changed = True
+    return new, changed
 
 
 @njit(cache=True)

@@ -328,6 +328,7 @@ def _march(
     starts: NDArray[np.bool_] | None,
     cold: bool = False,
     again: tuple[NDArray[np.bool_], _Factors] | None = None,
+    nearby: tuple[StepData, ...] | None = None,
 ) -> tuple[list[StepData], _Factors]:
     """One period of BDF2 steps from ``state = (v^{-1}, v^{-2})`` (band order); each step
     starts from the partition of the same sample in ``starts`` (Nt, n) (the previous
@@ -348,7 +349,10 @@ def _march(
     motion and time step (a period marched again from another state: the step
     matrices do not depend on the state); a step starting from its partition there
     reuses its factors (bit-equal: the same matrix), and they are overwritten in
-    place by the new ones.
+    place by the new ones.  ``nearby``: the steps of a nearby motion's periodic film
+    (the previous Newton iterate's, whose partitions are ``starts``): a step starting
+    from its partition there first moves it by one active-set test on a solve with
+    its factors (:func:`~texstab.film.transient.step`).
 
     Returns the steps and their LU factors, stacked (:class:`_Factors`; each step's
     ``solved.lu`` is a view of its row)."""
@@ -378,10 +382,14 @@ def _march(
             carried = carried_start(guess_prev, act, steps[-2].solved.active, rolls)
             if carried is not None:
                 start = carried
+        near = None
+        if nearby is not None and start is guess and np.array_equal(start, nearby[k].solved.active):
+            near = nearby[k].solved
         st = step(
             bearing, om, dtau, alpha, E[k], Ed[k], v1, v2, start,
             factors=(factors.lu[k], factors.piv[k]),
             factored=again is not None and np.array_equal(start, again[0][k]),
+            nearby=near,
         )  # fmt: skip
         steps.append(st)
         v2, v1, act, guess_prev = v1, st.void, st.solved.active, guess
@@ -665,6 +673,7 @@ def _jfo(
     dtau = abs(om) * period / nt
     prev_parts: NDArray[np.bool_] | None = None
     guess: NDArray[np.bool_] | None = None  # starting partitions of the next period
+    nearby: tuple[StepData, ...] | None = None  # the start film's steps (their factors)
     cold = False  # guess: the Swift-Stieber sets (the first period of a film)
     if isinstance(start, PeriodicFilm):
         if start.cavitation != "jfo" or start.content.shape != (nt, *mesh.pos.shape):
@@ -678,8 +687,9 @@ def _jfo(
             state = _predicted_state(start.sensitivity, state, om, E, Ed, dtau)
         prev_parts = start.active.reshape(nt, -1)[:, mesh.perm]
         act, guess = prev_parts[-1], prev_parts
+        nearby = start.steps
         if prev_parts.all():  # a full film starts this one no better than a cold start
-            guess = None
+            guess = nearby = None
     else:
         if start is None:
             v0 = np.zeros(n)
@@ -702,8 +712,8 @@ def _jfo(
     periods = 0
     again: tuple[NDArray[np.bool_], _Factors] | None = None
     for periods in range(1, max_periods + 1):  # noqa: B007 (reported)
-        steps, factors = _march(bearing, om, dtau, E, Ed, state, act, guess, cold, again)
-        cold = False
+        steps, factors = _march(bearing, om, dtau, E, Ed, state, act, guess, cold, again, nearby)
+        cold, nearby = False, None
         parts = np.array([st.solved.active for st in steps])
         end = (steps[-1].void, steps[-2].void)
         periodicity = _periodicity(state, end)

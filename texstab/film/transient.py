@@ -45,6 +45,7 @@ from numpy.typing import ArrayLike, NDArray
 from texstab.film.bearing import FilmBearing
 from texstab.film.errors import FilmConvergenceError
 from texstab.film.jfo import MixedSolve, mixed_solve_again, solve_mixed
+from texstab.film.jfo_kernels import next_partition
 from texstab.film.reynolds import (
     FaceCoefficients,
     flux_sensitivity,
@@ -86,12 +87,17 @@ def step(
     max_iter: int = 100,
     factors: tuple[NDArray[np.float64], NDArray[np.int32]] | None = None,
     factored: bool = False,
+    nearby: MixedSolve | None = None,
 ) -> StepData:
     """One step at the new journal state ``e`` (4,) with rate ``edot = de/dtau`` (4,)
     from the void contents ``v1 = v^n``, ``v2 = v^{n-1}`` (n,) (``v2`` unused when
     ``alpha_2 = 0``), starting partition ``active`` (n,); ``factors``: buffers for the
     LU factors, holding those of the step's matrix with ``active`` if ``factored``
-    (:func:`~texstab.film.jfo.solve_mixed`). Band order, dimensionless;
+    (:func:`~texstab.film.jfo.solve_mixed`). ``nearby``: the solve of a nearby state
+    whose final partition is ``active`` (the same sample of the previous Newton
+    iterate's film): one back-substitution with its factors and the active-set test
+    move the start on before the first factorisation (a partition predictor: only
+    the start changes). Band order, dimensionless;
     raises :class:`FilmConvergenceError` (contact is the caller's check)."""
     op = bearing.operator
     coef = bearing.coefficients(e[None], edot[None], omega, derivatives=True)
@@ -101,6 +107,8 @@ def step(
     rhs = coef.rhs[0] + (vol * a1) * v1
     if a2 != 0.0:
         rhs += (vol * a2) * v2
+    if nearby is not None:
+        active = next_partition(mixed_solve_again(op, nearby, rhs), active)[0]
     solved = solve_mixed(op, coef, rhs, (vol * a0) * h, active, max_iter, factors, factored)
     if not solved.converged:
         raise FilmConvergenceError(f"transient JFO step: {solved.message}")
