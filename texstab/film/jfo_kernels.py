@@ -195,9 +195,9 @@ def linear_period(kd, lu, piv, active, p0, r0, h, void0, vol, a1, a2, d1, d2, ch
 
 
 @njit(cache=True)
-def ruptured_rows(rows, up, c, d, nbr, nbr_val, y_b):
+def ruptured_rows(rows, up, c, d, nbr, nbr_val, y_b, h, z):
     """Rows of ``A^-1`` on the ruptured nodes from those on their pressurised
-    neighbours (:func:`texstab.film.step_map.step_map`).
+    neighbours (:func:`texstab.film.step_map.step_map`), times the plain film.
 
     The ruptured rows of ``A A^-1 = I`` read ``M_RB Y_B + M_RR Y_R = E_R^T``: ``M_RB``
     couples a ruptured node to its pressurised neighbours (``-T_f``), ``M_RR`` is
@@ -210,67 +210,56 @@ def ruptured_rows(rows, up, c, d, nbr, nbr_val, y_b):
     upstream node if it is ruptured, else -1; ``c``, ``d`` (m,): ``M_RR``'s transport
     and diagonal entries; ``nbr``, ``nbr_val`` (m, 4): the pressurised neighbours'
     rows in ``y_b`` (-1 none) and ``M_RB``'s entries; ``y_b`` (nb, n): the rows of
-    ``A^-1`` of those neighbours. Returns ``Y_R`` (m, n).
+    ``A^-1`` of those neighbours; ``h`` (m,): the plain film at ``rows``. Fills ``z``
+    (m, n) with ``diag(h) Y_R``.
     """
     m = rows.size
     n = y_b.shape[1]
-    w = np.zeros((m, n))
-    for a in range(m):
-        w[a, rows[a]] = 1.0
-        for q in range(4):
-            j = nbr[a, q]
-            if j >= 0:
-                v = nbr_val[a, q]
-                for col in range(n):
-                    w[a, col] -= v * y_b[j, col]
     down = np.full(m, -1)
     for a in range(m):
         if up[a] >= 0:
             down[up[a]] = a
-    z = np.empty((m, n))
+    q_coef = np.zeros(m)  # closed rings: z = p + q x, x the value of the ring's last node
     done = np.zeros(m, dtype=np.bool_)
-    for head in range(m):  # open chains, from their upstream end
-        if up[head] >= 0:
+    for first in range(2 * m):  # the open chains from their upstream end, then the rings
+        start = first if first < m else first - m
+        if done[start] or (first < m and up[start] >= 0):
             continue
-        a = head
-        while a >= 0:
-            for col in range(n):
-                z[a, col] = w[a, col] / d[a]
-            if up[a] >= 0:
-                u = up[a]
-                for col in range(n):
-                    z[a, col] -= c[a] * z[u, col] / d[a]
-            done[a] = True
-            a = down[a]
-    q_coef = np.empty(m)
-    for start in range(m):  # closed rings: z = p + q x, x the value of the ring's last node
-        if done[start]:
-            continue
-        last = up[start]
+        ring = first >= m
         a = start
-        while True:
+        while a >= 0 and not done[a]:
+            inv = 1.0 / d[a]
+            for col in range(n):
+                z[a, col] = 0.0
+            z[a, rows[a]] = inv
+            for q in range(4):
+                j = nbr[a, q]
+                if j >= 0:
+                    v = nbr_val[a, q] * inv
+                    for col in range(n):
+                        z[a, col] -= v * y_b[j, col]
             u = up[a]
-            for col in range(n):
-                z[a, col] = w[a, col] / d[a]
             if a == start:
-                q_coef[a] = -c[a] / d[a]
+                q_coef[a] = -c[a] * inv if ring else 0.0
             else:
+                v = c[a] * inv
                 for col in range(n):
-                    z[a, col] -= c[a] * z[u, col] / d[a]
-                q_coef[a] = -c[a] * q_coef[u] / d[a]
+                    z[a, col] -= v * z[u, col]
+                q_coef[a] = -v * q_coef[u]
             done[a] = True
-            if a == last:
-                break
             a = down[a]
-        scale = 1.0 / (1.0 - q_coef[last])
-        x = z[last].copy()
+        if ring:
+            last = up[start]
+            scale = 1.0 / (1.0 - q_coef[last])
+            x = z[last].copy()
+            a = start
+            while True:
+                v = q_coef[a] * scale
+                for col in range(n):
+                    z[a, col] += v * x[col]
+                if a == last:
+                    break
+                a = down[a]
+    for a in range(m):
         for col in range(n):
-            x[col] *= scale
-        a = start
-        while True:
-            for col in range(n):
-                z[a, col] += q_coef[a] * x[col]
-            if a == last:
-                break
-            a = down[a]
-    return z
+            z[a, col] *= h[a]

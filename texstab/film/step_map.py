@@ -78,8 +78,7 @@ def step_map(bearing: FilmBearing, st: StepData) -> StepMap:
     out = np.empty((mk + 4, op.n))
     out[mk:] = y[nb:]
     if mk:
-        out[:mk] = _ruptured_rows(op, st, rows, nbr, nbr_val, y[:nb])
-        out[:mk] *= st.h[rows, None]
+        _ruptured_rows(op, st, rows, nbr, nbr_val, y[:nb], out[:mk])
     _, a1, a2 = st.alpha
     vol = op.volume / st.dtau
     return StepMap(rows, out, _motion(bearing, st, rows, out), (vol * a1, vol * a2))
@@ -109,8 +108,10 @@ def _ruptured_rows(
     nbr: NDArray[np.intp],
     nbr_val: NDArray[np.float64],
     y_b: NDArray[np.float64],
-) -> NDArray[np.float64]:
-    """Rows ``rows`` (the ruptured nodes) of the inverse of the step's mixed matrix
+    out: NDArray[np.float64],
+) -> None:
+    """Fill ``out`` (m, n) with ``diag(h0)`` times the rows ``rows`` (the ruptured
+    nodes) of the inverse of the step's mixed matrix
     from the rows ``y_b`` of their pressurised neighbours
     (:func:`~texstab.film.jfo_kernels.ruptured_rows`): the ruptured block of the
     matrix (:func:`~texstab.film.reynolds.mixed_band`) is its diagonal ``-(|B| +
@@ -126,7 +127,7 @@ def _ruptured_rows(
     local[rows] = np.arange(rows.size)
     up = local[op.upstream(sign)[f_in]]
     c = np.where(up >= 0, b_abs[f_in], 0.0)
-    return ruptured_rows(rows, up, c, d, nbr, nbr_val, np.ascontiguousarray(y_b))
+    ruptured_rows(rows, up, c, d, nbr, nbr_val, np.ascontiguousarray(y_b), st.h[rows], out)
 
 
 def _motion(
