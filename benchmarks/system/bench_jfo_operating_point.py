@@ -1,7 +1,8 @@
 """A JFO operating point against the Reynolds one (issue 10 target: <= 3 x).
 
-Reference rotor at 2500 rad/s and 1 g mm, default settings (Nh 5, Nt 32, 48 x 12
-films, 16 Craig-Bampton modes), the same mesh and Nt for both models; each repeat
+Reference rotor at 2500 rad/s and 1 g mm, default settings (Nh 5, Nt 32, 16
+Craig-Bampton modes) on each film mesh of ``--meshes`` (default the default 48 x 24
+and the former default 48 x 12), the same mesh and Nt for both models; each repeat
 solves the point (harmonic balance + Floquet) with Reynolds films, then with JFO
 films, then each again without the Floquet analysis, in this process, after one
 warm-up of each.  Timed in process CPU time (single-threaded: the process is
@@ -10,7 +11,7 @@ time; ratios are the medians of the per-repeat ratios.  The load average is prin
 with the table.  Also reports the split of the JFO point's CPU time (marched
 periods, linear periods, step maps, Floquet) from wrapped functions.
 
-    python benchmarks/system/bench_jfo_operating_point.py [--repeats 5]
+    python benchmarks/system/bench_jfo_operating_point.py [--repeats 5] [--meshes 48x24,48x12]
 """
 
 from __future__ import annotations
@@ -87,19 +88,21 @@ def _split(system: RotorBearingSystem) -> tuple[float, dict[str, float]]:
     return total, dict(acc)
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeats", type=int, default=5)
-    args = ap.parse_args()
-    systems = {
-        m: RotorBearingSystem.from_config(load_config(None, [f"bearings[*].cavitation={m}"]))
+def _systems(mesh: str) -> dict[str, RotorBearingSystem]:
+    n_theta, n_zeta = (int(v) for v in mesh.split("x"))
+    grid = [f"bearings[*].mesh={{n_theta: {n_theta}, n_zeta: {n_zeta}}}"]
+    return {
+        m: RotorBearingSystem.from_config(load_config(None, [*grid, f"bearings[*].cavitation={m}"]))
         for m in ("reynolds", "jfo")
     }
+
+
+def _report(mesh: str, systems: dict[str, RotorBearingSystem], repeats: int) -> None:
     _timed(systems, True)  # warm-up: Floquet models, compiled kernels
     load0 = os.getloadavg()[0]
     full: list[dict[str, tuple[float, float]]] = []
     hbm: list[dict[str, tuple[float, float]]] = []
-    for _ in range(args.repeats):
+    for _ in range(repeats):
         full.append(_timed(systems, True))
         hbm.append(_timed(systems, False))
     load1 = os.getloadavg()[0]
@@ -110,7 +113,7 @@ def main() -> None:
     def rat(rows, i):
         return statistics.median(r["jfo"][i] / r["reynolds"][i] for r in rows)
 
-    print(f"load average {load0:.2f} -> {load1:.2f}, {args.repeats} repeats, medians")
+    print(f"\n{mesh}: load average {load0:.2f} -> {load1:.2f}, {repeats} repeats, medians")
     print("| quantity | Reynolds | JFO | ratio |")
     print("|---|---|---|---|")
     for name, rows in (("solve + Floquet", full), ("harmonic balance only", hbm)):
@@ -127,6 +130,15 @@ def main() -> None:
     rest = total - sum(parts.values())
     print(f"  rest (harmonic balance algebra, film set-up): {rest:.3f} s "
           f"({100 * rest / total:.0f} %)")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--meshes", default="48x24,48x12", help="film meshes n_theta x n_zeta")
+    args = ap.parse_args()
+    for mesh in args.meshes.split(","):
+        _report(mesh, _systems(mesh), args.repeats)
 
 
 if __name__ == "__main__":
