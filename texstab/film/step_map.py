@@ -11,13 +11,15 @@ the time step ``dtau`` (the 9 motion entries ``mo``)::
 dres/dedot | dres/ddtau]``, ``F_act`` the pressure integrals of the pressurised nodes).
 The new void content vanishes on the pressurised nodes, so a tangent lives on the
 ``m_k`` ruptured nodes ``R_k`` of its step; only the ``m_k + 4`` outputs (the new void on
-``R_k``, the four pressure integrals) are needed.  :func:`step_map` forms them by one
-*transposed* solve with ``m_k + 4`` right-hand sides, ``L = [diag(h0) E_R ; F_act]
-A^-1`` (``(m_k + 4, n)``), independently of how many directions are later carried: a
-period of tangents with ``K`` columns is then small dense products on the ruptured
-nodes (``(m_k + 4) x m_{k-1}`` times ``m_{k-1} x K``) instead of ``K`` banded
-back-substitutions per step, and the same maps serve the harmonic balance's tangent
-period, the periodic closure and the Floquet analysis (:mod:`texstab.system.jfo`).
+``R_k``, the four pressure integrals) are needed.  :func:`step_map` forms them,
+``L = [diag(h0) E_R ; F_act] A^-1`` (``(m_k + 4, n)``), by one *transposed* solve for
+the rows of the ``b_k`` pressurised neighbours of ``R_k`` and the force rows (the
+ruptured rows follow from those by the transport along the ruptured chains),
+independently of how many directions are later carried: a period of tangents with ``K``
+columns is then small dense products on the ruptured nodes (``(m_k + 4) x m_{k-1}``
+times ``m_{k-1} x K``) instead of ``K`` banded back-substitutions per step, and the same
+maps serve the harmonic balance's tangent period, the periodic closure and the Floquet
+analysis (:mod:`texstab.system.jfo`).
 Exact: the same linear algebra re-associated (round-off only).
 """
 
