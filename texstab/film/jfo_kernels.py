@@ -44,7 +44,7 @@ CONVERGED, NOT_CONVERGED, LU_FAILED, SOLVE_FAILED = 0, 1, 2, 3
 @njit(cache=True)
 def mixed_active_set(
     kd, gb_diag, gb_ab, gb_ba, target, up, diag_p, diag_r, t_in, a_in, b_in, b_abs, rhs,
-    active, max_iter, ab, piv,
+    active, max_iter, ab, piv, factored=False,
 ):  # fmt: skip
     """Active-set iteration of ``H p - (D + diag(storage)) r = rhs`` (band order).
 
@@ -57,7 +57,9 @@ def mixed_active_set(
     ``b_abs`` (n_tf,) ``|B_f|``; ``rhs`` (n,); ``active`` (n,) the starting partition;
     ``ab`` (n, 3 kd + 1) (C order: its transpose is LAPACK's Fortran ``(3 kd + 1, n)``
     band) and ``piv`` (n,) int32: filled with the LU factors of the last matrix and its
-    pivots (LAPACK's, 1-based).
+    pivots (LAPACK's, 1-based); with ``factored`` they already hold those of the
+    matrix of ``active`` (the same state's, e.g. an earlier march of the same motion),
+    and the first iteration only solves.
 
     Returns ``(x, act, iterations, status, info)``: the unknowns of the last solve
     (``p`` on ``act``, ``r`` elsewhere), the partition (that of the factors when
@@ -70,21 +72,22 @@ def mixed_active_set(
     ints = _gb_ints(n, kd)
     status = NOT_CONVERGED
     it = 0
-    for it in range(1, max_iter + 1):  # noqa: B007 (returned)
-        flat[:] = 0.0
-        for i in range(n):
-            flat[gb_diag[i]] = diag_p[i] if act[i] else diag_r[i]
-        for f in range(t_in.size):
-            flat[gb_ab[f]] = -t_in[f] * (1.0 if act[b_in[f]] else 0.0)
-            flat[gb_ba[f]] = -t_in[f] * (1.0 if act[a_in[f]] else 0.0)
-        for f in range(up.size):
-            if not act[up[f]]:
-                flat[target[f]] = b_abs[f]
-        _DGBTRF(ints[0:].ctypes, ints[0:].ctypes, ints[1:].ctypes, ints[1:].ctypes,
-                ab.ctypes, ints[2:].ctypes, piv.ctypes, ints[3:].ctypes)  # fmt: skip
-        if ints[3] != 0:
-            status = LU_FAILED
-            break
+    for it in range(1, max_iter + 1):
+        if it > 1 or not factored:
+            flat[:] = 0.0
+            for i in range(n):
+                flat[gb_diag[i]] = diag_p[i] if act[i] else diag_r[i]
+            for f in range(t_in.size):
+                flat[gb_ab[f]] = -t_in[f] * (1.0 if act[b_in[f]] else 0.0)
+                flat[gb_ba[f]] = -t_in[f] * (1.0 if act[a_in[f]] else 0.0)
+            for f in range(up.size):
+                if not act[up[f]]:
+                    flat[target[f]] = b_abs[f]
+            _DGBTRF(ints[0:].ctypes, ints[0:].ctypes, ints[1:].ctypes, ints[1:].ctypes,
+                    ab.ctypes, ints[2:].ctypes, piv.ctypes, ints[3:].ctypes)  # fmt: skip
+            if ints[3] != 0:
+                status = LU_FAILED
+                break
         x[:] = rhs
         _DGBTRS(ints[5:].ctypes, ints[0:].ctypes, ints[1:].ctypes, ints[1:].ctypes,
                 ints[4:].ctypes, ab.ctypes, ints[2:].ctypes, piv.ctypes, x.ctypes,
@@ -92,26 +95,37 @@ def mixed_active_set(
         if ints[3] != 0:
             status = SOLVE_FAILED
             break
-        pmax = 0.0
-        for i in range(n):
-            if act[i] and abs(x[i]) > pmax:
-                pmax = abs(x[i])
-        tol = 1e-10 * max(pmax, 1e-300)
-        changed = False
-        new = act.copy()
-        for i in range(n):
-            if act[i]:
-                if x[i] < -tol:
-                    new[i] = False
-                    changed = True
-            elif x[i] < -1e-10:
-                new[i] = True
-                changed = True
+        new, changed = next_partition(x, act)
         if not changed:
             status = CONVERGED
             break
         act = new
     return x, act, it, status, ints[3]
+
+
+@njit(cache=True)
+def next_partition(x, act):
+    """The active-set test of :func:`mixed_active_set`: the partition ``act`` (n,)
+    moved by the unknowns ``x`` (n,) of a solve with it (a pressurised node whose
+    pressure is negative ruptures, a ruptured node whose void fraction is negative
+    fills). Returns ``(new, changed)``."""
+    n = x.size
+    pmax = 0.0
+    for i in range(n):
+        if act[i] and abs(x[i]) > pmax:
+            pmax = abs(x[i])
+    tol = 1e-10 * max(pmax, 1e-300)
+    changed = False
+    new = act.copy()
+    for i in range(n):
+        if act[i]:
+            if x[i] < -tol:
+                new[i] = False
+                changed = True
+        elif x[i] < -1e-10:
+            new[i] = True
+            changed = True
+    return new, changed
 
 
 @njit(cache=True)
@@ -178,3 +192,74 @@ def linear_period(kd, lu, piv, active, p0, r0, h, void0, vol, a1, a2, d1, d2, ch
             d2[i] = d1[i]
             d1[i] = r[k, i] * h[k, i] - void0[k, i]
     return nt, p, r, pred
+
+
+@njit(cache=True)
+def ruptured_rows(rows, up, c, d, nbr, nbr_val, y_b, h, z):
+    """Rows of ``A^-1`` on the ruptured nodes from those on their pressurised
+    neighbours (:func:`texstab.film.step_map.step_map`), times the plain film.
+
+    The ruptured rows of ``A A^-1 = I`` read ``M_RB Y_B + M_RR Y_R = E_R^T``: ``M_RB``
+    couples a ruptured node to its pressurised neighbours (``-T_f``), ``M_RR`` is
+    the diagonal ``d`` and the upwind transport from the upstream ruptured node, so
+    ``Y_R = M_RR^-1 (E_R^T - M_RB Y_B)`` is a march down each chain of ruptured
+    nodes (a closed ring of them: the march with its last value left as unknown,
+    then closed; ``|c| < |d|`` with the implicit storage).
+
+    ``rows`` (m,): the ruptured nodes; ``up`` (m,): the local index of each one's
+    upstream node if it is ruptured, else -1; ``c``, ``d`` (m,): ``M_RR``'s transport
+    and diagonal entries; ``nbr``, ``nbr_val`` (m, 4): the pressurised neighbours'
+    rows in ``y_b`` (-1 none) and ``M_RB``'s entries; ``y_b`` (nb, n): the rows of
+    ``A^-1`` of those neighbours; ``h`` (m,): the plain film at ``rows``. Fills ``z``
+    (m, n) with ``diag(h) Y_R``.
+    """
+    m = rows.size
+    n = y_b.shape[1]
+    down = np.full(m, -1)
+    for a in range(m):
+        if up[a] >= 0:
+            down[up[a]] = a
+    q_coef = np.zeros(m)  # closed rings: z = p + q x, x the value of the ring's last node
+    done = np.zeros(m, dtype=np.bool_)
+    for first in range(2 * m):  # the open chains from their upstream end, then the rings
+        start = first if first < m else first - m
+        if done[start] or (first < m and up[start] >= 0):
+            continue
+        ring = first >= m
+        a = start
+        while a >= 0 and not done[a]:
+            inv = 1.0 / d[a]
+            for col in range(n):
+                z[a, col] = 0.0
+            z[a, rows[a]] = inv
+            for q in range(4):
+                j = nbr[a, q]
+                if j >= 0:
+                    v = nbr_val[a, q] * inv
+                    for col in range(n):
+                        z[a, col] -= v * y_b[j, col]
+            u = up[a]
+            if a == start:
+                q_coef[a] = -c[a] * inv if ring else 0.0
+            else:
+                v = c[a] * inv
+                for col in range(n):
+                    z[a, col] -= v * z[u, col]
+                q_coef[a] = -v * q_coef[u]
+            done[a] = True
+            a = down[a]
+        if ring:
+            last = up[start]
+            scale = 1.0 / (1.0 - q_coef[last])
+            x = z[last].copy()
+            a = start
+            while True:
+                v = q_coef[a] * scale
+                for col in range(n):
+                    z[a, col] += v * x[col]
+                if a == last:
+                    break
+                a = down[a]
+    for a in range(m):
+        for col in range(n):
+            z[a, col] *= h[a]

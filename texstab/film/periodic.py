@@ -58,6 +58,7 @@ from texstab.film.errors import FilmConvergenceError
 from texstab.film.jfo_kernels import linear_period
 from texstab.film.reynolds import edge_outflow, face_flux, node_film
 from texstab.film.step_map import StepMap, march_maps, step_maps, with_state
+from texstab.film.step_start import carried_start, theta_rolls
 from texstab.film.transient import SCHEMES, StepData, step
 
 CAVITATION_MODELS: tuple[str, ...] = ("reynolds", "jfo")
@@ -326,6 +327,8 @@ def _march(
     active: NDArray[np.bool_],
     starts: NDArray[np.bool_] | None,
     cold: bool = False,
+    again: tuple[NDArray[np.bool_], _Factors] | None = None,
+    nearby: tuple[StepData, ...] | None = None,
 ) -> tuple[list[StepData], _Factors]:
     """One period of BDF2 steps from ``state = (v^{-1}, v^{-2})`` (band order); each step
     starts from the partition of the same sample in ``starts`` (Nt, n) (the previous
@@ -336,6 +339,21 @@ def _march(
     ruptured zone carried along: 92 instead of 144 solves in the first period of the
     reference point's first cavitating orbit).
 
+    From the third step on, where the partition found at the previous step shows
+    that guess to be poor, the step starts instead from the cavitation zone carried
+    on from the previous steps (:func:`~texstab.film.step_start.carried_start`: a
+    new operating point's first march, a zone that appears or vanishes; 29 % fewer
+    active-set solves over a Fig. 5 threshold search at 48 x 24).
+
+    ``again``: the partitions (Nt, n) and factors of an earlier march of the same
+    motion and time step (a period marched again from another state: the step
+    matrices do not depend on the state); a step starting from its partition there
+    reuses its factors (bit-equal: the same matrix), and they are overwritten in
+    place by the new ones.  ``nearby``: the steps of a nearby motion's periodic film
+    (the previous Newton iterate's, whose partitions are ``starts``): a step starting
+    from its partition there first moves it by one active-set test on a solve with
+    its factors (:func:`~texstab.film.transient.step`).
+
     Returns the steps and their LU factors, stacked (:class:`_Factors`; each step's
     ``solved.lu`` is a view of its row)."""
     alpha = SCHEMES["bdf2"]
@@ -344,20 +362,37 @@ def _march(
     steps = []
     op = bearing.operator
     nt = E.shape[0]
-    factors = _Factors(np.empty((nt, op.n, 3 * op.kd + 1)), np.empty((nt, op.n), dtype=np.int32))
+    if again is None:
+        factors = _Factors(
+            np.empty((nt, op.n, 3 * op.kd + 1)), np.empty((nt, op.n), dtype=np.int32)
+        )
+    else:
+        factors = again[1]
+    rolls = theta_rolls(bearing.mesh) if starts is not None else None
+    guess_prev = act
     for k in range(nt):
         if starts is None:
-            start = act
+            guess = act
         elif cold and k > 0:
-            start = act & starts[k]
+            guess = act & starts[k]
         else:
-            start = starts[k]
+            guess = starts[k]
+        start = guess
+        if rolls is not None and k > 1:
+            carried = carried_start(guess_prev, act, steps[-2].solved.active, rolls)
+            if carried is not None:
+                start = carried
+        near = None
+        if nearby is not None and start is guess and np.array_equal(start, nearby[k].solved.active):
+            near = nearby[k].solved
         st = step(
             bearing, om, dtau, alpha, E[k], Ed[k], v1, v2, start,
             factors=(factors.lu[k], factors.piv[k]),
+            factored=again is not None and np.array_equal(start, again[0][k]),
+            nearby=near,
         )  # fmt: skip
         steps.append(st)
-        v2, v1, act = v1, st.void, st.solved.active
+        v2, v1, act, guess_prev = v1, st.void, st.solved.active, guess
     return steps, factors
 
 
@@ -638,6 +673,7 @@ def _jfo(
     dtau = abs(om) * period / nt
     prev_parts: NDArray[np.bool_] | None = None
     guess: NDArray[np.bool_] | None = None  # starting partitions of the next period
+    nearby: tuple[StepData, ...] | None = None  # the start film's steps (their factors)
     cold = False  # guess: the Swift-Stieber sets (the first period of a film)
     if isinstance(start, PeriodicFilm):
         if start.cavitation != "jfo" or start.content.shape != (nt, *mesh.pos.shape):
@@ -651,8 +687,9 @@ def _jfo(
             state = _predicted_state(start.sensitivity, state, om, E, Ed, dtau)
         prev_parts = start.active.reshape(nt, -1)[:, mesh.perm]
         act, guess = prev_parts[-1], prev_parts
+        nearby = start.steps
         if prev_parts.all():  # a full film starts this one no better than a cold start
-            guess = None
+            guess = nearby = None
     else:
         if start is None:
             v0 = np.zeros(n)
@@ -673,9 +710,10 @@ def _jfo(
     steps: list[StepData] = []
     closure: _Closure | None = None  # of the final period, when its partitions were fixed
     periods = 0
+    again: tuple[NDArray[np.bool_], _Factors] | None = None
     for periods in range(1, max_periods + 1):  # noqa: B007 (reported)
-        steps, factors = _march(bearing, om, dtau, E, Ed, state, act, guess, cold)
-        cold = False
+        steps, factors = _march(bearing, om, dtau, E, Ed, state, act, guess, cold, again, nearby)
+        cold, nearby = False, None
         parts = np.array([st.solved.active for st in steps])
         end = (steps[-1].void, steps[-2].void)
         periodicity = _periodicity(state, end)
@@ -695,6 +733,7 @@ def _jfo(
         prev_parts = parts
         guess = parts if predicted is None else predicted
         act = parts[-1]
+        again = (parts, factors)  # the next march has the same step matrices
     else:
         raise FilmConvergenceError(
             f"periodic JFO film not converged in {max_periods} periods "
