@@ -5,10 +5,13 @@ workers (the baseline, same process), then ``run_criticality`` on its store on 2
 workers: wall times, their ratio (target <= 5), and the verdicts with the
 revolutions integrated and the evidence.
 
-    python benchmarks/studies/bench_criticality.py [--store FIG5.h5]
+    python benchmarks/studies/bench_criticality.py [--store FIG5.h5] [--cpu]
 
 ``--store`` classifies an existing Fig. 5 store (a copy of it) instead of running the
-study (no ratio is printed then).
+study (no ratio is printed then).  ``--cpu`` runs both in this process on one worker
+and compares their CPU times (``time.process_time``): the measure that a shared
+machine does not distort (the wall time on 2 workers is about half of it when the 18
+boundaries balance).
 """
 
 from __future__ import annotations
@@ -40,7 +43,11 @@ def main() -> None:
     parser.add_argument("--study-repeats", type=int, default=3,
                         help="runs of the Fig. 5 study (median: its wall time swings 2 x "
                         "from run to run on a shared machine)")
+    parser.add_argument("--cpu", action="store_true",
+                        help="both on one worker in this process: CPU times and their ratio")
     args = parser.parse_args()
+    workers = 1 if args.cpu else 2
+    clock = time.process_time if args.cpu else time.perf_counter
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "fig5.h5"
         study_s = None
@@ -51,15 +58,15 @@ def main() -> None:
             runs = []
             for k in range(max(1, args.study_repeats)):
                 out = path if k == 0 else Path(tmp) / f"fig5-{k}.h5"
-                t0 = time.perf_counter()
-                run_study(load_config(yaml), yaml.read_text(), out, workers=2, quiet=True)
-                runs.append(time.perf_counter() - t0)
+                t0 = clock()
+                run_study(load_config(yaml), yaml.read_text(), out, workers=workers, quiet=True)
+                runs.append(clock() - t0)
             study_s = statistics.median(runs)
             print("Fig. 5 study runs [s]: " + ", ".join(f"{r:.1f}" for r in runs))
         load = os.getloadavg()[0]
-        t0 = time.perf_counter()
-        results = run_criticality(path, workers=2)
-        crit_s = time.perf_counter() - t0
+        t0 = clock()
+        results = run_criticality(path, workers=workers)
+        crit_s = clock() - t0
         load = (load + os.getloadavg()[0]) / 2
         if args.keep:
             shutil.copy(path, args.keep)
@@ -92,10 +99,11 @@ def main() -> None:
         print(f"| {key} | {s.get('kind', '')} | {s.get('criticality', '')} {s.get('reason', '')}"
               f" | {ev} | {sc.get('revolutions', sc.get('integration_revolutions', 0)):.0f} |"
               f" {sc.get('wall_s', 0):.1f} |")
-    print(f"\ncriticality of {len(results)} boundaries on 2 workers: {crit_s:.1f} s "
+    what = "CPU time on 1 worker" if args.cpu else "wall time on 2 workers"
+    print(f"\ncriticality of {len(results)} boundaries, {what}: {crit_s:.1f} s "
           f"(load average {load:.1f})")
     if study_s is not None:
-        print(f"Fig. 5 study on 2 workers: {study_s:.1f} s (median); ratio {crit_s / study_s:.2f} "
+        print(f"Fig. 5 study, {what}: {study_s:.1f} s (median); ratio {crit_s / study_s:.2f} "
               "(target <= 5)")
 
 

@@ -262,3 +262,71 @@ def test_transient_verdicts_on_the_forced_oscillators():
         res = transient_criticality(traj, z, np.array([kick, 0.0]), "neimark-sacker")
         print("bistable", delta, res.criticality, res.fit.coefficient, res.note)
         assert res.criticality == "subcritical"
+
+
+# ---------------------------------------------------------------------------------------
+# A slow second mode: fitted in its own coordinate and eliminated onto the centre manifold
+# ---------------------------------------------------------------------------------------
+
+
+def slow_mode_map(kind, mu, c, d, b, rho):
+    """Critical ``z`` and slow ``s`` (multiplier ``rho``, real):
+    ``z -> mu z + c |z|^2 z + d z s``, ``s -> rho s + b |z|^2`` (Neimark-Sacker, complex
+    ``z``) or ``x -> mu x + c x^3 + d x s``, ``s -> rho s + b x^2`` (flip, real ``x``).
+
+    Closed form of the invariant set: on the circle ``|z| = r`` (the period-2 orbit
+    ``x = +-X``) ``s`` is constant, ``s = b r^2 / (1 - rho)``, so ``|mu + K r^2| = 1``
+    (``-X = mu X + K X^3``) with ``K = c + d b / (1 - rho)``: the slow mode adds
+    ``d b / (1 - rho)`` to the cubic coefficient, and can change its sign."""
+
+    def step(state):
+        z, s = state
+        r2 = abs(z) ** 2
+        return mu * z + c * r2 * z + d * z * s, rho * s + b * r2
+
+    def run(z0, n, s0=0.0):
+        out = [(z0, s0)]
+        for _ in range(n):
+            out.append(step(out[-1]))
+        z, s = (np.array(v) for v in zip(*out, strict=True))
+        cols = [z.real, z.imag, s.real] if kind == "neimark-sacker" else [z.real, s.real]
+        return np.stack(cols, axis=1)
+
+    return run
+
+
+@pytest.mark.parametrize("kind", ["neimark-sacker", "flip"])
+def test_a_slow_mode_is_eliminated_onto_the_centre_manifold(kind):
+    """A slow second multiplier (-0.96, next to the critical one as at the rotor's
+    longitudinal boundaries) whose coupling turns a subcritical cubic term into a
+    supercritical boundary: fitted in the critical coordinates and the slow one, the
+    reduced coefficient gives the closed-form invariant circle (period-2 orbit) of
+    :func:`slow_mode_map` to the reduction's ``O(|mu| - 1)``, and the multipliers
+    exactly (a polynomial map of the fitted form)."""
+    from scipy.optimize import brentq
+
+    from texstab.hbm.criticality import fit_section_map
+
+    theta = 2.27 if kind == "neimark-sacker" else np.pi
+    rho, b = -0.96, 1.5
+    e = np.exp(1j * theta) if kind == "neimark-sacker" else -1.0
+    c = 0.3 * e  # subcritical alone
+    d = -1.0 * (1 - rho) / b / np.cos(0.3) * e * (np.exp(0.3j) if kind == "neimark-sacker" else
+                                                   1.0 / np.cos(0.3))
+    mu = 1.02 * e
+    k_eff = c + d * b / (1 - rho)
+    if kind == "neimark-sacker":
+        exact = brentq(lambda r: abs(mu + k_eff * r * r) - 1.0, 1e-6, 1.0)
+    else:
+        exact = np.sqrt((-1.0 - mu.real) / k_eff.real)
+    run = slow_mode_map(kind, mu, c, d, b, rho)
+    # from outside the circle, as the rotor's kicks (0.04 C), and a little off the
+    # critical eigenvector (its slow part: a tenth of the kick)
+    pts = run(2.0 * exact + 0j, 40, 0.2 * exact)
+    fit = fit_section_map([pts], kind)
+    print(kind, "exact", exact, "fit", fit.radius, fit.multiplier, fit.slow_multipliers)
+    assert fit.criticality == "supercritical"
+    assert fit.radius == pytest.approx(exact, rel=0.005)  # O(|mu| - 1) of the reduction
+    assert abs(fit.multiplier) == pytest.approx(1.02, rel=1e-9)
+    assert fit.slow_multipliers.real == pytest.approx([rho], rel=1e-9)
+    record_validation(abs(fit.radius / exact - 1))

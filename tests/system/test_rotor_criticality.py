@@ -170,3 +170,51 @@ def test_a_wall_contact_is_a_distant_motion_only_far_from_the_orbit(margin, verd
     s = IntegrationSettings(fit=False)
     res = rotor_ns_criticality(_TouchingSection(margin), 1.0, -1.0, 0.01, s)
     assert res.criticality == verdict and "bearing wall" in res.note
+
+
+def test_refine_offset_stays_short_of_a_collision_of_multipliers():
+    """rho(u) = 1 + 2 (0.8 - u) with the critical multiplier changing kind (two real
+    multipliers meeting, as below the plain-bearing flip at 2500 rad/s) at u < 0.785:
+    the aimed 1.03 (u = 0.785) is past it; the offset is kept below half the first
+    offset found past it, where the kind is the boundary's."""
+    from texstab.system.criticality import critical_kind
+
+    def rho(u):
+        return 1.0 + 2.0 * (0.8 - u)
+
+    kinds = []
+    refined = refine_offset(rho, 0.8, -1.0, 0.02, 0.03,
+                            same_kind=lambda u: kinds.append(u) or u > 0.79)
+    assert 0.0 < refined <= 0.01 and 0.8 - refined > 0.79
+    assert len(kinds) >= 2  # the first offset (0.02) was past the collision
+    assert critical_kind(np.array([-1.02, 0.97])) == "flip"
+    assert critical_kind(np.array([-1.02 + 0.03j, -1.02 - 0.03j, 0.5])) == "neimark-sacker"
+
+
+def test_modal_coordinates_diagonalise_one_revolution_of_the_time_integration():
+    """The modal coordinates of the normal-form fit (left-eigenvector projections of the
+    full state, from the harmonic balance's monodromy) against the time integration: one
+    revolution maps a small offset along the critical eigenvector onto the block
+    ``[[Re mu, Im mu], [-Im mu, Re mu]]`` (or ``mu``) applied to its coordinates, and
+    leaves the slow coordinates (the modes next in modulus) at zero, to the integrator's
+    difference from the Floquet analysis (two runs kicked either way cancel the
+    fixed-point offset)."""
+    system = quick_system()
+    section = RotorSection(system, "unbalance", 2500.0, None, 64)
+    u = 0.70e-6
+    kind = section.orbit(u).bifurcation
+    project, direction, linear = section.modal_coordinates(
+        u, kind, dataclasses.replace(IntegrationSettings(), slow_decay=1e-4))
+    n_crit = 2 if kind == "neimark-sacker" else 1
+    assert project.shape[0] > n_crit  # slow coordinates are there
+    z0 = section.fixed_point(u)
+    eps = 1e-3
+    kick = eps * direction
+    np.testing.assert_allclose(project @ kick, np.eye(project.shape[0])[0] * eps, atol=1e-12)
+    ends = [section.poincare(u, z0 + s * kick, 1)[-1] for s in (1.0, -1.0)]
+    image = project @ (ends[0] - ends[1]) / 2
+    expected = linear @ (project @ kick)
+    err = np.linalg.norm(image - expected) / np.linalg.norm(expected)
+    print(kind, "image", image / eps, "expected", expected / eps, "relative error", err)
+    assert err < 5e-3
+    record_validation(err)

@@ -35,7 +35,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -213,13 +213,49 @@ def ns_criticality(
 # coordinates' units.
 
 DEGREE = 3
+#: Critical coordinates of each kind of boundary.
+CRITICAL = {"neimark-sacker": 2, "flip": 1}
 
 
 def _exponents(dim: int) -> list[tuple[int, ...]]:
     """Monomial exponents of ``dim`` variables up to :data:`DEGREE`, by degree."""
     if dim == 1:
         return [(k,) for k in range(DEGREE + 1)]
-    return [(i, k - i) for k in range(DEGREE + 1) for i in range(k, -1, -1)]
+    if dim == 2:
+        return [(i, k - i) for k in range(DEGREE + 1) for i in range(k, -1, -1)]
+    return [e for k in range(DEGREE + 1) for e in _compositions(k, dim)]
+
+
+def _compositions(k: int, dim: int) -> list[tuple[int, ...]]:
+    """Exponent tuples of ``dim`` variables of total degree ``k`` (lexicographic, high first)."""
+    if dim == 1:
+        return [(k,)]
+    return [(i, *rest) for i in range(k, -1, -1) for rest in _compositions(k - i, dim - 1)]
+
+
+def _monomials(dim: int, n_critical: int) -> tuple[list[tuple[int, ...]], np.ndarray]:
+    """Monomials of a section map in ``n_critical`` critical and ``dim - n_critical`` slow
+    modal coordinates, and which of them (m,) the slow coordinates' equations keep.
+
+    Without slow coordinates: the full cubic.  With them, the terms the centre-manifold
+    reduction needs at third order in the critical amplitude ``z`` (the slow
+    coordinates ``s`` are ``O(z^2)`` on the manifold, and the coordinates are modal:
+    no linear coupling): the critical equations keep ``1``, ``z``, ``z z``, ``z s``
+    and ``z z z``; the slow equations ``1``, ``s`` and ``z z``.  (A linear coupling
+    would be fitted from a slow coordinate that is nearly a quadratic function of
+    ``z`` on the transient: undetermined, and it would move the fitted multipliers.)
+    """
+    exps = _exponents(dim)
+    if dim == n_critical:
+        return exps, np.ones(len(exps), dtype=bool)
+    slow = np.array([sum(e[n_critical:]) for e in exps])
+    degree = np.array([sum(e) for e in exps])
+    crit_eq = ((degree == 0) | ((degree == 1) & (slow == 0)) | ((degree == 2) & (slow <= 1))
+               | ((degree == 3) & (slow == 0)))
+    slow_eq = (degree == 0) | ((degree == 1) & (slow == 1)) | ((degree == 2) & (slow == 0))
+    keep = crit_eq | slow_eq
+    exps = [e for e, k in zip(exps, keep, strict=True) if k]
+    return exps, np.column_stack([crit_eq[keep], slow_eq[keep]])
 
 
 def _design(x: np.ndarray, exps: list[tuple[int, ...]]) -> np.ndarray:
@@ -256,16 +292,18 @@ class SectionMapFit:
     """Normal form of a section map fitted to transients (coordinates of the fit).
 
     Attributes:
-        kind: ``'neimark-sacker'`` (2 coordinates) or ``'flip'`` (1).
+        kind: ``'neimark-sacker'`` (2 critical coordinates) or ``'flip'`` (1), followed
+            by ``dim - n_critical`` slow coordinates (eliminated onto the centre manifold).
         fixed: (dim,) the fitted map's fixed point.
         multiplier: the critical multiplier of its Jacobian there (upper half plane).
         coefficient: first Lyapunov coefficient ``d`` (Neimark-Sacker) or ``-kappa``
-            (flip); negative: supercritical.
+            (flip) of the map reduced to its centre manifold; negative: supercritical.
         radius: predicted invariant circle / period-2 amplitude (``inf`` when
             ``coefficient >= 0`` or ``|multiplier| <= 1``: none on this side).
         residual: rms one-step residual of the fit / rms step.
         points: section points fitted.
         q, p: (dim,) complex eigenvector (scaled as above) and its adjoint.
+        slow_multipliers: the fitted Jacobian's other eigenvalues (the slow modes).
     """
 
     kind: str
@@ -277,6 +315,7 @@ class SectionMapFit:
     points: int
     q: np.ndarray
     p: np.ndarray
+    slow_multipliers: np.ndarray = field(default_factory=lambda: np.zeros(0, complex))
 
     @property
     def criticality(self) -> str:
@@ -287,80 +326,140 @@ class SectionMapFit:
         return np.abs((np.asarray(x, dtype=float) - self.fixed) @ self.p.conj())
 
 
-def fit_section_map(runs: list[np.ndarray], kind: str) -> SectionMapFit:
+def fit_section_map(runs: list[np.ndarray], kind: str,
+                    linear: np.ndarray | None = None, centred: bool = False) -> SectionMapFit:
     """Fit a cubic map to consecutive section points and compute its normal form.
 
+    The first 2 (Neimark-Sacker) or 1 (flip) coordinates are critical: they span the
+    critical eigenvector(s) of the Jacobian; any further coordinates are slow ones (the
+    modes whose multipliers are next in modulus, e.g. left-eigenvector projections of
+    the section states), fitted with the terms of :func:`_monomials` and eliminated by
+    the multilinear formulas (the centre manifold's second-order terms ``(I - A)^-1
+    B(q, qb)``, ``(e^{2 i theta} I - A)^-1 B(q, q)``, ``(I - A)^-1 B(q, q)`` carry them).
+
     Args:
-        runs: section coordinates of one or more runs, each (n_i, dim) with ``dim`` 2
-            (Neimark-Sacker) or 1 (flip), in consecutive periods.
+        runs: section coordinates of one or more runs, each (n_i, dim) with ``dim`` at
+            least 2 (Neimark-Sacker) or 1 (flip), in consecutive periods.
         kind: ``'neimark-sacker'`` or ``'flip'``.
+        linear: (dim, dim) the linear part of the map about the coordinates' origin where
+            it is known (e.g. from a Floquet analysis; a row of NaN: fitted).  The slow
+            coordinates are driven at second order by the critical ones on a transient
+            started along the critical eigenvector, so their own multipliers are barely
+            determined by it: a known linear part for them keeps the reduction exact.
+        centred: the origin is the map's fixed point (no constant term fitted).  Points
+            that stay near a circle about it (a transient started near the invariant
+            circle) determine neither the constant term (collinear with ``|z|^2``) nor,
+            with it, the linear and cubic parts apart (``|z|^2 z`` with ``z``): a known
+            fixed point and linear part leave the fit well posed.
     """
-    dim = {"neimark-sacker": 2, "flip": 1}.get(kind)
-    if dim is None:
+    n_crit = CRITICAL.get(kind)
+    if n_crit is None:
         raise ValueError(f"kind must be 'neimark-sacker' or 'flip', got {kind!r}")
     runs = [np.asarray(r, dtype=float).reshape(len(r), -1) for r in runs]
-    if any(r.shape[1] != dim for r in runs):
-        raise ValueError(f"a {kind} map is fitted in {dim} coordinate(s)")
+    dim = runs[0].shape[1]
+    if dim < n_crit or any(r.shape[1] != dim for r in runs):
+        raise ValueError(f"a {kind} map is fitted in {n_crit} critical coordinate(s) (and "
+                         "the same slow ones in every run)")
     if not all(np.all(np.isfinite(r)) for r in runs):
         raise ValueError("the section points to fit are not all finite")
     x = np.concatenate([r[:-1] for r in runs])
     y = np.concatenate([r[1:] for r in runs])
-    exps = _exponents(dim)
+    exps, masks = _monomials(dim, n_crit)
     if x.shape[0] < 2 * len(exps):
         raise ValueError(f"{x.shape[0]} steps are too few to fit {len(exps)} monomials")
-    s = float(np.max(np.abs(x))) or 1.0  # fit in O(1) coordinates
-    design = _design(x / s, exps)
-    g, *_ = np.linalg.lstsq(design, y / s, rcond=None)
-    step = y - x
-    residual = float(np.sqrt(np.mean((design @ g - y / s) ** 2)) * s
-                     / max(np.sqrt(np.mean(step**2)), 1e-300))
-    x0 = np.zeros(dim)  # the fixed point (the coordinates are centred near it)
+    # fit in O(1) coordinates: the critical ones by one scale (their ellipse keeps its
+    # shape), each slow one by its own
+    sc = np.max(np.abs(x), axis=0)
+    sc[:n_crit] = np.max(sc[:n_crit])
+    sc[sc == 0] = 1.0
+    xs, ys = x / sc, y / sc
+    design = _design(xs, exps)
+    g = np.zeros((len(exps), dim))
+    lin = np.array([sum(e) == 1 for e in exps])
+    known = np.full((dim, dim), np.nan) if linear is None else np.asarray(linear, float)
+    if known.shape != (dim, dim):
+        raise ValueError(f"the known linear part must be ({dim}, {dim}), got {known.shape}")
+    fixed_rows = np.all(np.isfinite(known), axis=1)
+    free = np.array([not (centred and sum(e) == 0) for e in exps])
+    for k in range(dim):
+        keep = (masks if masks.ndim == 1 else masks[:, 0 if k < n_crit else 1]) & free
+        target = ys[:, k]
+        if fixed_rows[k]:  # in the scaled coordinates: row k of D^-1 L D
+            row = known[k] * sc / sc[k]
+            lin_idx = [i for i, e in enumerate(exps) if sum(e) == 1]
+            for i in lin_idx:
+                g[i, k] = row[exps[i].index(1)]
+            target = target - design[:, lin_idx] @ g[lin_idx, k]
+            keep = keep & ~lin
+        g[keep, k] = np.linalg.lstsq(design[:, keep], target, rcond=None)[0]
+    # one-step residual of the critical coordinates (the slow ones are small and carry
+    # the projection's share of the faster modes)
+    step = (y - x)[:, :n_crit] / sc[:n_crit]
+    miss = (design @ g - ys)[:, :n_crit]
+    residual = float(np.sqrt(np.mean(miss**2)) / max(np.sqrt(np.mean(step**2)), 1e-300))
+    u0 = np.zeros(dim)  # the fixed point (the coordinates are centred near it)
     for _ in range(50):
-        f = _derivative(g, exps, x0, (0,) * dim) - x0
-        jac = _tensor(g, exps, x0, 1) - np.eye(dim)
-        dx = np.linalg.solve(jac, -f)
-        x0 = x0 + dx
-        if np.linalg.norm(dx) < 1e-14:
+        f = _derivative(g, exps, u0, (0,) * dim) - u0
+        jac = _tensor(g, exps, u0, 1) - np.eye(dim)
+        du = np.linalg.solve(jac, -f)
+        u0 = u0 + du
+        if np.linalg.norm(du) < 1e-14:
             break
-    a = _tensor(g, exps, x0, 1)
-    b = _tensor(g, exps, x0, 2)
-    c = _tensor(g, exps, x0, 3)
+    # derivatives in the original coordinates: F(x) = D G(D^-1 x)
+    inv = 1.0 / sc
+    a = np.einsum("k,ki,i->ki", sc, _tensor(g, exps, u0, 1), inv)
+    b = np.einsum("k,kij,i,j->kij", sc, _tensor(g, exps, u0, 2), inv, inv)
+    c = np.einsum("k,kijl,i,j,l->kijl", sc, _tensor(g, exps, u0, 3), inv, inv, inv)
+    x0 = u0 * sc
+    eye = np.eye(dim)
+
+    def bil(u, v):
+        return np.einsum("kij,i,j->k", b, u, v)
+
+    mus, vecs = np.linalg.eig(a)
+    # the critical eigenvector: the one lying most in the critical coordinates
+    along = np.linalg.norm(vecs[:n_crit], axis=0) / np.linalg.norm(vecs, axis=0)
     if kind == "flip":
-        mu = complex(a[0, 0])
-        kappa = (b[0, 0, 0] / 2) ** 2 + c[0, 0, 0, 0] / 6
-        coefficient = -float(kappa)
-        q, pv = np.ones(1, complex), np.ones(1, complex)
-        grow = abs(mu) - 1.0
+        real = np.abs(mus.imag) <= 1e-9 * np.abs(mus)
+        i = int(np.argmax(np.where(real, along, -1.0)))
+        mu = complex(mus[i].real)
+        q = vecs[:, i].real.astype(complex)
+        q = q / (np.sign(q[0].real or 1.0) * np.linalg.norm(q[:n_crit]))
+        lmu, lvecs = np.linalg.eig(a.T)
+        pv = lvecs[:, int(np.argmin(np.abs(lmu - mu)))].real.astype(complex)
+        pv = pv / np.vdot(pv, q).real
+        g2 = 0.5 * np.vdot(pv, bil(q, q))
+        w = np.linalg.solve(eye - a, bil(q, q) - 2.0 * g2 * q)
+        g3 = np.vdot(pv, np.einsum("kijl,i,j,l->k", c, q, q, q) + 3.0 * bil(q, w)) / 6.0
+        coefficient = -float((g2**2 + g3).real)
     else:
-        mus, vecs = np.linalg.eig(a)
-        i = int(np.argmax(mus.imag))
+        i = int(np.argmax(np.where(mus.imag > 1e-12 * np.abs(mus), along, -1.0)))
         mu = complex(mus[i])
         if abs(mu.imag) < 1e-12:
             raise ValueError(f"the fitted map's multipliers {mus} are real: not a "
                              "Neimark-Sacker point")
         q = vecs[:, i]
-        q = q / (2.0 * np.linalg.norm(np.stack([q.real, -q.imag], 1), 2))
+        q = q / (2.0 * np.linalg.norm(np.stack([q.real, -q.imag], 1)[:n_crit], 2))
         lmu, lvecs = np.linalg.eig(a.T)
         pv = lvecs[:, int(np.argmin(np.abs(lmu - mu.conjugate())))].astype(complex)
         pv = pv / np.conj(np.vdot(pv, q))  # <p, q> = conj(p) . q = 1
-
-        def bil(u, v):
-            return np.einsum("kij,i,j->k", b, u, v)
-
         e = mu / abs(mu)
-        eye = np.eye(2)
         h11 = np.linalg.solve(eye - a, bil(q, q.conj()))
         h20 = np.linalg.solve(e**2 * eye - a, bil(q, q))
         inner = (np.einsum("kijl,i,j,l->k", c, q, q, q.conj()) + 2 * bil(q, h11)
                  + bil(q.conj(), h20))
         c1 = 0.5 / e * np.vdot(pv, inner)
         coefficient = float(c1.real)
-        grow = abs(mu) - 1.0
+    grow = abs(mu) - 1.0
     radius = float(np.sqrt(grow / -coefficient)) if coefficient < 0 and grow > 0 else np.inf
-    return SectionMapFit(kind=kind, fixed=x0 * s, multiplier=mu, coefficient=coefficient / s**2,
-                         radius=radius * s, residual=residual, points=int(x.shape[0]),
-                         q=q, p=pv)
+    others = np.delete(mus, [i] if kind == "flip" else
+                       [i, int(np.argmin(np.abs(mus - mu.conjugate())))])
+    return SectionMapFit(kind=kind, fixed=x0, multiplier=mu, coefficient=coefficient,
+                         radius=radius, residual=residual, points=int(x.shape[0]),
+                         q=q, p=pv, slow_multipliers=others)
 
+
+_fit = fit_section_map
 
 #: ``trajectory(z0, n) -> (coordinates (n + 1, dim), z_end)``: ``n`` periods from ``z0``,
 #: the section points in the centre-manifold coordinates of the caller's projection.
@@ -404,6 +503,10 @@ def transient_criticality(
     check_tol: float = 0.2,
     extensions: int = 2,
     max_residual: float = 0.05,
+    max_reach: float = 5.0,
+    linear: np.ndarray | None = None,
+    centred: bool = False,
+    rechecks: int = 1,
 ) -> TransientCriticality:
     """Criticality from the normal form of a transient, checked by one short settled run.
 
@@ -420,17 +523,29 @@ def transient_criticality(
        supercritical if the final coefficient is negative and the check run's median
        amplitude over its last ``n_keep`` periods is within ``check_tol`` of the final
        predicted radius (an attracting invariant circle (period-2 orbit) where the
-       normal form puts it), else undetermined.
+       normal form puts it).  A check that misses with a negative coefficient is
+       repeated from the radius of the fit to all runs so far (at most ``rechecks``
+       times: a prediction from the transient alone can be 20-30 % off where it
+       stayed near the circle); then undetermined.
 
+    A predicted radius beyond ``max_reach`` times the largest amplitude fitted is an
+    extrapolation of the cubic map: undetermined, no check run.
     A fit whose rms one-step residual exceeds ``max_residual`` of the rms step (the
     motion went far from the orbit, where a cubic map does not describe it: typically
     a subcritical jump) is undetermined: the caller follows the motion instead.
 
     Args:
-        trajectory: the system's section map in centre-manifold coordinates.
+        trajectory: the system's section map in centre-manifold coordinates (critical,
+            then slow ones, as :func:`fit_section_map` takes them).
         z_star: (d,) the orbit's section state; kick: (d,) the initial offset.
         kind: ``'neimark-sacker'`` or ``'flip'``.
+        linear, centred: a known linear part and fixed point of the map in those
+            coordinates (:func:`fit_section_map`).
     """
+
+    def fit_section_map(runs, kind):
+        return _fit(runs, kind, linear, centred)
+
     coords, z_end = trajectory(np.asarray(z_star) + kick, n_fit)
     revolutions = n_fit
     fit = fit_section_map([coords], kind)
@@ -458,20 +573,37 @@ def transient_criticality(
             f"fitted coefficient {fit.coefficient:.4g} >= 0 ({fit.points} steps fitted, "
             f"{revolutions} periods integrated)")
     predicted = fit.radius
-    scale = predicted / float(fit.amplitude(coords[:1])[0])
-    check, _ = trajectory(np.asarray(z_star) + scale * kick, n_check)
-    revolutions += n_check
-    runs = (coords, check)
-    try:
-        final = fit_section_map([coords, check], kind)
-    except ValueError as err:
-        return TransientCriticality("undetermined", fit, runs, predicted, np.nan, revolutions,
-                                    f"the check run does not fit with the transient: {err}")
-    settled = float(np.median(final.amplitude(check[-n_keep:])))
-    ok = (final.coefficient < 0 and final.residual <= max_residual
-          and abs(settled / final.radius - 1.0) <= check_tol)
+    reach = float(np.max(fit.amplitude(coords)))
+    if predicted > max_reach * reach:
+        return TransientCriticality(
+            "undetermined", fit, (coords,), predicted, np.nan, revolutions,
+            f"predicted radius {predicted:.4g} beyond {max_reach:g} x the largest amplitude "
+            f"fitted ({reach:.4g}): the cubic map is extrapolated")
+    runs: tuple[np.ndarray, ...] = (coords,)
+    final, radius, checks = fit, predicted, 0
+    for _ in range(1 + rechecks):
+        checks += 1
+        # a check run started at the radius of the latest fit (the kick rescaled)
+        scale = radius / float(fit.amplitude(coords[:1])[0])
+        check, _ = trajectory(np.asarray(z_star) + scale * kick, n_check)
+        revolutions += n_check
+        runs = (*runs, check)
+        try:
+            final = fit_section_map(list(runs), kind)
+        except ValueError as err:
+            return TransientCriticality("undetermined", fit, runs, predicted, np.nan,
+                                        revolutions,
+                                        f"the check run does not fit with the transient: {err}")
+        settled = float(np.median(final.amplitude(check[-n_keep:])))
+        ok = (final.coefficient < 0 and final.residual <= max_residual
+              and abs(settled / final.radius - 1.0) <= check_tol)
+        if ok or not (final.coefficient < 0 and final.residual <= max_residual
+                      and np.isfinite(final.radius)):
+            break
+        radius = final.radius
     note = "" if ok else (
         f"check run settled at {settled:.4g}, predicted {final.radius:.4g} (coefficient "
-        f"{final.coefficient:.4g}, residual {final.residual:.3g}): outside {check_tol:.0%}")
+        f"{final.coefficient:.4g}, residual {final.residual:.3g}): outside {check_tol:.0%}"
+        + (f" after {checks} check runs" if checks > 1 else ""))
     return TransientCriticality("supercritical" if ok else "undetermined", final, runs,
                                 predicted, settled, revolutions, note)

@@ -38,6 +38,7 @@ from texstab.system.criticality import (
     IntegrationSettings,
     RotorCriticality,
     RotorSection,
+    critical_kind,
     offset_for_growth,
     refine_offset,
     rotor_ns_criticality,
@@ -341,10 +342,13 @@ def boundary_record(task: Task) -> PointRecord:
     )
     system = RotorBearingSystem.from_config(job.config)
     section = RotorSection(system, job.parameter, job.speed, job.unbalance,
-                           job.settings.steps_per_revolution, job.warm)
+                           job.settings.steps_per_revolution, job.warm,
+                           newton_tol=job.settings.newton_tol)
     bracket_delta = delta
     delta = refine_offset(lambda p: section.orbit(p).spectral_radius, p_star, side, delta,
-                          job.settings.growth)
+                          job.settings.growth,
+                          same_kind=lambda p: critical_kind(section.orbit(p).multipliers)
+                          == job.kind)
     scalars = {"boundary": p_star, "unstable_side": side, "delta": delta,
                "delta_bracket": bracket_delta, "speed_rad_s": job.speed}
     scalars |= {f"setting_{k}": float(v) for k, v in dataclasses.asdict(job.settings).items()}
@@ -430,6 +434,7 @@ def _integration_scalars(rc: RotorCriticality, pre: str) -> dict[str, float]:
                 pre + "fit_multiplier_modulus": abs(f.multiplier),
                 pre + "fit_multiplier_angle_deg": float(np.degrees(np.angle(f.multiplier))),
                 pre + "fit_residual": f.residual,
+                pre + "fit_slow_coordinates": float(f.slow_multipliers.size),
                 pre + "fit_revolutions": float(rc.fit.revolutions)}
         if np.isfinite(rc.fit.predicted):
             out[pre + "fit_radius_predicted"] = rc.fit.predicted

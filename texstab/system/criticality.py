@@ -37,6 +37,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.linalg as sla
 
 from texstab.hbm.criticality import (
     NSCriticality,
@@ -46,7 +47,7 @@ from texstab.hbm.criticality import (
 )
 from texstab.hbm.floquet import floquet_hbm
 from texstab.hbm.fourier import nabla_matrix, synthesis_matrix
-from texstab.hbm.reduction import craig_bampton
+from texstab.hbm.reduction import CraigBampton, craig_bampton
 from texstab.system.model import RotorBearingSystem
 from texstab.system.operating_point import (
     OperatingPoint,
@@ -67,6 +68,10 @@ class IntegrationSettings:
 
     Attributes:
         steps_per_revolution: fixed time steps per revolution.
+        newton_tol: Newton tolerance of each step (journal displacement increment,
+            fraction of C): 1e-7 moves the section states by 1e-8 C against 1e-10 (20
+            revolutions at a transverse boundary), four orders below the smallest tori,
+            for 2.05 instead of 2.41 film solves a step.
         growth: ``|mu| - 1`` aimed at the first offset ``delta``.
         kick: initial offset along the critical eigenvector, fraction of the clearance
             (largest journal displacement).
@@ -83,9 +88,10 @@ class IntegrationSettings:
             of ``n_check`` at the predicted radius, its last ``check_keep`` within
             ``check_tol``); the settled runs above decide only where it does not
             confirm a supercritical boundary (and measure the hysteresis).  The fit is
-            not tried where the transient would not reach the centre manifold within
-            its run: the largest non-critical multiplier ``rho_2`` has
-            ``rho_2 ** n_fit > manifold_decay``.
+            made in the critical and the slow modal coordinates: the modes whose
+            multiplier ``rho`` has ``|rho| ** n_fit > slow_decay``, at most ``max_slow``
+            coordinates; it is not tried where a mode left out would not have decayed
+            within the run (``|rho| ** n_fit > manifold_decay``: no spectral gap).
         contact_margin: a run that touches the wall has left for a distant motion
             (subcritical) only if the orbit's own smallest film is at least this many
             clearances above the contact gap (else undetermined: the orbit is next to
@@ -93,6 +99,7 @@ class IntegrationSettings:
     """
 
     steps_per_revolution: int = 32
+    newton_tol: float = 1e-7
     growth: float = 0.03
     kick: float = 0.01
     departure: float = 1.5
@@ -109,6 +116,8 @@ class IntegrationSettings:
     check_keep: int = 10
     check_tol: float = 0.2
     manifold_decay: float = 0.1
+    slow_decay: float = 0.02
+    max_slow: int = 3
     contact_margin: float = 0.25
 
 
@@ -187,6 +196,7 @@ def offset_for_growth(
 def refine_offset(
     spectral_radius: Callable[[float], float], p_star: float, side: float, delta: float,
     growth: float, max_solves: int = 5, max_fraction: float = 0.05,
+    same_kind: Callable[[float], bool] | None = None,
 ) -> float:
     """The offset ``delta`` at which the orbit's spectral radius is ``1 + growth``
     (within 30 %), refined from the bracket's guess by the secant rule on
@@ -200,13 +210,20 @@ def refine_offset(
     ``max_fraction |p*|`` (the verdict is local: where the spectral radius grows
     slowly, an offset far past the boundary probes another motion; 5 % is the
     largest offset the bracket rule gave at the 1 % searches the verdicts were
-    developed on).  Returns the last offset tried whose spectral radius exceeded 1
-    closest to the aim (or the last offset)."""
+    developed on).  ``same_kind(p)`` false (the critical multiplier is no longer of
+    the boundary's kind there: two real multipliers near -1 met and left as a complex
+    pair, or a pair split on the real axis) caps the offset at half the offset tried:
+    past such a collision the runs would probe another bifurcation.  Returns the last
+    offset tried whose spectral radius exceeded 1 closest to the aim (or the last
+    offset)."""
     aim = 1.0 + growth
     cap = max_fraction * abs(p_star)
     delta = min(delta, cap)
     tried: list[tuple[float, float]] = []
     for _ in range(max_solves):
+        if same_kind is not None and not same_kind(p_star + side * delta):
+            cap = delta = 0.5 * delta
+            continue
         rho = spectral_radius(p_star + side * delta)
         tried.append((delta, rho))
         if abs(rho - aim) <= 0.3 * growth or (rho < aim and delta >= cap):
@@ -219,10 +236,20 @@ def refine_offset(
         delta = float(np.clip(guess, delta / 4.0, 4.0 * delta)) if guess > 0 else 4.0 * delta
         delta = min(delta, cap)
     else:
-        above = [t for t in tried if t[1] > 1.0]
+        above = [t for t in tried if t[1] > 1.0 and t[0] <= cap]
         if above:
             return min(above, key=lambda t: abs(t[1] - aim))[0]
-    return tried[-1][0]
+    return tried[-1][0] if tried and tried[-1][0] <= cap else delta
+
+
+def critical_kind(multipliers: np.ndarray) -> str:
+    """``'flip'`` if the multiplier of largest modulus is real and negative, else
+    ``'neimark-sacker'`` (complex) or ``'fold'`` (real, positive)."""
+    mu = np.asarray(multipliers)
+    m = mu[int(np.argmax(np.abs(mu)))]
+    if abs(m.imag) > 1e-6 * abs(m):
+        return "neimark-sacker"
+    return "flip" if m.real < 0 else "fold"
 
 
 def kick_along(mode: np.ndarray, journal: np.ndarray, scale: np.ndarray,
@@ -241,6 +268,7 @@ class RotorSection:
         parameter: ``'speed'`` or ``'unbalance'``; the other is held at ``speed`` /
             ``unbalance`` (None: the configured unbalance).
         warm: (2Nh+1, 4 nb) bearing-DOF harmonics near the boundary (Newton's start).
+        newton_tol: the time integration's Newton tolerance (fraction of C).
     """
 
     def __init__(
@@ -251,6 +279,7 @@ class RotorSection:
         unbalance: float | None,
         steps_per_revolution: int,
         warm: np.ndarray | None = None,
+        newton_tol: float = 1e-10,
     ) -> None:
         if parameter not in PARAMETERS:
             raise ValueError(
@@ -270,6 +299,7 @@ class RotorSection:
         self.unbalance = unbalance
         self.steps = steps_per_revolution
         self.warm = warm
+        self.newton_tol = newton_tol
         self.revolutions = 0
         self._orbits: dict[float, OperatingPoint] = {}
         n = system.rotor.n_dof
@@ -280,7 +310,8 @@ class RotorSection:
         # journal (u_x, u_y) of every bearing, in the order of the films (the order of
         # the simulation's sections)
         self._journal = np.array([4 * node + k for node in system.bearing_nodes for k in (0, 1)])
-        self._modes: dict[float, tuple[complex, np.ndarray]] = {}
+        self._modes: dict[float, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        self._cb: dict[float, CraigBampton] = {}
 
     def point(self, p: float) -> tuple[float, float | None]:
         """(speed, unbalance) at parameter ``p``."""
@@ -314,11 +345,26 @@ class RotorSection:
 
         From the monodromy of the Craig-Bampton model (:data:`KICK_SAMPLES`
         exponentials; its eigenvector is the state at ``-T / (2 n)``), expanded; cached."""
+        mu, vecs, _ = self.floquet(p)
+        return complex(mu[0]), self._expand(p, vecs[:, 0])
+
+    def floquet(self, p: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The monodromy's multipliers (2m,) by decreasing modulus, its right
+        eigenvectors (2m, 2m) in the Craig-Bampton state and the projection (2m, 2N) of
+        a full state onto them (the rows of ``V^-1`` composed with the mass-weighted
+        left inverse of the reduction: modal coordinates); cached."""
         if p not in self._modes:
-            self._modes[p] = self._critical_mode(p)
+            self._modes[p] = self._floquet(p)
         return self._modes[p]
 
-    def _critical_mode(self, p: float) -> tuple[complex, np.ndarray]:
+    def _expand(self, p: float, vec: np.ndarray) -> np.ndarray:
+        """A Craig-Bampton state vector (2m,) as a full one (2N,), its largest entry 1."""
+        t = self._cb[p].transformation
+        m = t.shape[1]
+        z = np.concatenate([t @ vec[:m], t @ vec[m:]])
+        return z / z[np.argmax(np.abs(z))]
+
+    def _floquet(self, p: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         system = self.system
         op = self.orbit(p)
         speed, _ = self.point(p)
@@ -326,6 +372,7 @@ class RotorSection:
         n_int = system.rotor.n_dof - system.nl_dofs.size
         modes = n_int if settings.floquet_modes is None else min(settings.floquet_modes, n_int)
         cb = craig_bampton(system.linear(speed), system.nl_dofs, modes)
+        self._cb[p] = cb
         fl = floquet_hbm(
             cb.system,
             system.forces(speed),
@@ -336,10 +383,83 @@ class RotorSection:
         )
         assert fl.monodromy is not None
         mu, vecs = np.linalg.eig(fl.monodromy)
-        i = int(np.argmax(np.abs(mu)))
-        m = cb.system.n_dofs
-        z = np.concatenate([cb.expand(vecs[:m, i]), cb.expand(vecs[m:, i])])
-        return complex(mu[i]), z / z[np.argmax(np.abs(z))]
+        order = np.argsort(-np.abs(mu), kind="stable")
+        mu, vecs = mu[order], vecs[:, order]
+        t, mass = cb.transformation, system.rotor.M
+        left = np.linalg.solve(t.T @ mass @ t, t.T @ mass)  # q = left x (exact on span T)
+        inv = np.linalg.inv(vecs)
+        m = t.shape[1]
+        project = np.concatenate([inv[:, :m] @ left, inv[:, m:] @ left], axis=1)
+        return mu, vecs, project
+
+    def modal_coordinates(self, p: float, kind: str, settings: IntegrationSettings
+                          ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Real modal coordinates of the section states at ``p``: the critical mode(s)
+        and the slow ones, the modes next in modulus that a transient of
+        ``settings.n_fit`` revolutions does not shed (``|rho| ** n_fit >
+        settings.slow_decay``; at most ``settings.max_slow`` coordinates).
+
+        A complex pair ``v, conj(v)`` gives the coordinates ``(a, b)`` of
+        ``z - z* = a Re v + b Im v + ...``, a real mode its amplitude along ``v``; each
+        ``v`` scaled so that the largest journal entry of ``Re v`` is 1 clearance
+        (coordinates in clearances).
+
+        Returns:
+            the projection (dim, 2N) (``coords = (z - z*) @ projection.T``), the
+            critical direction ``Re v`` (2N,) so scaled, and the linear map (dim, dim)
+            in these coordinates (block diagonal: ``[[Re mu, Im mu], [-Im mu, Re mu]]``
+            for a pair, ``mu`` for a real mode).
+
+        Raises:
+            ValueError: the critical multiplier is not of ``kind``, or no spectral gap:
+                the first mode left out has ``|rho| ** n_fit > settings.manifold_decay``.
+        """
+        mu, vecs, project = self.floquet(p)
+        j = self._journal
+        taken: set[int] = set()
+        rows, mults, direction = [], [], None
+        n_crit = 2 if kind == "neimark-sacker" else 1
+        for k in range(mu.size):
+            if k in taken:
+                continue
+            pair = abs(mu[k].imag) > 1e-8 * abs(mu[k])
+            if pair:
+                k = k if mu[k].imag > 0 else int(np.argmin(np.abs(mu - mu[k].conjugate())))
+                taken.add(int(np.argmin(np.abs(mu - mu[k].conjugate()))))
+            taken.add(k)
+            size = 2 if pair else 1
+            if not rows:  # the critical mode
+                if size != n_crit:
+                    raise ValueError(f"the critical multiplier {mu[k]:.4f} is not that of a "
+                                     f"{kind} point")
+            elif abs(mu[k]) ** settings.n_fit <= settings.slow_decay:
+                break
+            elif len(rows) + size > n_crit + settings.max_slow:
+                if abs(mu[k]) ** settings.n_fit > settings.manifold_decay:
+                    raise ValueError(
+                        f"no spectral gap for a fit: the modulus {abs(mu[k]):.4f} of the next "
+                        f"multiplier leaves {abs(mu[k]) ** settings.n_fit:.2g} of its transient "
+                        f"after {settings.n_fit} revolutions (> {settings.manifold_decay:g}) and "
+                        f"{settings.max_slow} slow coordinates are fitted already")
+                break
+            v = self._expand(p, vecs[:, k])
+            alpha = np.max(np.abs(v[j].real / self.scale[j]))
+            # coordinate of v / alpha: xi alpha, with the largest-entry phase of _expand
+            t = self._cb[p].transformation
+            m = t.shape[1]
+            full = np.concatenate([t @ vecs[:m, k], t @ vecs[m:, k]])
+            factor = full[np.argmax(np.abs(full))] * alpha
+            row = factor * project[k]
+            if pair:
+                rows += [2.0 * row.real, -2.0 * row.imag]
+                mults.append(np.array([[mu[k].real, mu[k].imag], [-mu[k].imag, mu[k].real]]))
+            else:
+                rows.append(row.real)
+                mults.append(np.array([[mu[k].real]]))
+            if direction is None:
+                direction = v.real / alpha
+        assert direction is not None
+        return np.array(rows), direction, sla.block_diag(*mults)
 
     def critical_kick(self, p: float, amplitude: float) -> np.ndarray:
         """State offset (2N,) along the critical Floquet eigenvector at ``p`` (its real
@@ -357,7 +477,8 @@ class RotorSection:
         nd = self.system.rotor.n_dof
         z0 = np.asarray(z0, dtype=float)
         sim = simulate(self.system, speed, unbalance, revolutions=n,
-                       steps_per_revolution=self.steps, state0=(z0[:nd], z0[nd:]))
+                       steps_per_revolution=self.steps, state0=(z0[:nd], z0[nd:]),
+                       tol=self.newton_tol)
         self.revolutions += n
         if not sim.success:
             raise WallContact(p, sim.message)
@@ -498,46 +619,41 @@ def rotor_transient_criticality(
 ) -> tuple[TransientCriticality, tuple[np.ndarray, ...]]:
     """The normal form of the rotor's section map at ``p`` fitted to a transient.
 
-    The centre-manifold coordinates are the least-squares coefficients of the journal
-    section offsets ``(u - u*) / C`` (2 nb) on ``Re v``, ``Im v`` (Neimark-Sacker) or
-    ``Re v`` (flip) of the critical Floquet eigenvector ``v``, scaled so that the
-    largest journal entry of ``Re v`` is 1 (the radius is then about the largest
-    journal offset, clearances).  Each run is one continuous integration.
+    The coordinates are the modal ones of :meth:`RotorSection.modal_coordinates`: the
+    critical mode(s) and the slow modes next in modulus (left-eigenvector projections
+    of the full section state, in clearances), so that the slow modes' transient is
+    fitted, not mistaken for the centre manifold's dynamics, and eliminated by the
+    normal form (:func:`~texstab.hbm.criticality.fit_section_map`).  The runs start on
+    the orbit kicked along the critical eigenvector (``Re v``, ``settings.fit_kick``
+    clearances): the slow modes are then excited at second order only.  Each run is one
+    continuous integration.
 
     Returns:
         the verdict and the journal section points (n + 1, 2 nb) / C of its runs.
 
     Raises:
-        ValueError: no spectral gap (see :class:`IntegrationSettings`), or the fit failed.
+        ValueError: no spectral gap (see :meth:`RotorSection.modal_coordinates`), or
+            the fit failed.
         WallContact: a run touched the wall.
     """
-    n_crit = 2 if kind == "neimark-sacker" else 1
-    rho = np.sort(np.abs(np.asarray(section.orbit(p).multipliers)))[::-1]
-    rho2 = float(rho[n_crit]) if rho.size > n_crit else 0.0
-    if rho2**settings.n_fit > settings.manifold_decay:
-        raise ValueError(
-            f"no spectral gap for a fit: the next multiplier's modulus {rho2:.4f} leaves "
-            f"{rho2**settings.n_fit:.2g} of the off-manifold transient after {settings.n_fit} "
-            f"revolutions (> {settings.manifold_decay:g})")
-    _, v = section.critical_mode(p)
-    j = section._journal
-    vj = v[j] / section.scale[j]
-    basis = np.stack([vj.real, vj.imag], axis=1) if kind == "neimark-sacker" else vj.real[:, None]
-    basis = basis / np.max(np.abs(vj.real))
-    project = np.linalg.pinv(basis)
+    project, direction, linear = section.modal_coordinates(p, kind, settings)
     z_star = section.fixed_point(p)
-    u_star = section.journals(z_star[None])[0]
+    # the time integration's own fixed point (the harmonic balance's orbit is one of a
+    # truncated Fourier series, the integrator's one of a discrete map: ~1e-4 C apart):
+    # one Newton step on one revolution from the orbit, with the Floquet linear part
+    step = (section.poincare(p, z_star, 1)[1] - z_star) @ project.T
+    centre = np.linalg.solve(np.eye(linear.shape[0]) - linear, step)
     runs: list[np.ndarray] = []
 
     def trajectory(z0: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
-        points, z_end = section.trajectory(p, z0, n)
-        runs.append(points)
-        return (points - u_star) @ project.T, z_end
+        states = section.poincare(p, z0, n)
+        runs.append(section.journals(states))
+        return (states - z_star) @ project.T - centre, states[-1]
 
-    kick = kick_along(v, j, section.scale, settings.fit_kick)
     res = transient_criticality(
-        trajectory, z_star, kick, kind, n_fit=settings.n_fit, n_check=settings.n_check,
-        n_keep=settings.check_keep, check_tol=settings.check_tol)
+        trajectory, z_star, settings.fit_kick * direction, kind, n_fit=settings.n_fit,
+        n_check=settings.n_check, n_keep=settings.check_keep, check_tol=settings.check_tol,
+        linear=linear, centred=True)
     return res, tuple(runs)
 
 

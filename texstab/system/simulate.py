@@ -284,6 +284,7 @@ def integrate(
     iters = np.zeros(n_steps, dtype=int)
     failure = ""
     done = 0
+    states: list[np.ndarray] = []
     try:
         w0 = profile.speed_at(0.0)
         if history is None:
@@ -297,7 +298,8 @@ def integrate(
         c0, k0 = damping(w0), stiffness(w0)
         a = sla.solve(mass, load(0.0) + fnl - c0 @ v - k0 @ x, assume_a="pos")
         hist[0] = x[record]
-        states = [np.concatenate([x, v])] if every else []
+        if every:
+            states.append(np.concatenate([x, v]))
         a_prev = a
         for k in range(n_steps):
             t_alpha = times[k] + (1 - af) * dt
