@@ -65,7 +65,7 @@ def main() -> None:
             print("Fig. 5 study runs [s]: " + ", ".join(f"{r:.1f}" for r in runs))
         load = os.getloadavg()[0]
         t0 = clock()
-        results = run_criticality(path, workers=workers)
+        results = run_criticality(path, workers=workers, backend="serial" if args.cpu else "loky")
         crit_s = clock() - t0
         load = (load + os.getloadavg()[0]) / 2
         if args.keep:

@@ -365,8 +365,21 @@ def fit_section_map(runs: list[np.ndarray], kind: str,
     x = np.concatenate([r[:-1] for r in runs])
     y = np.concatenate([r[1:] for r in runs])
     exps, masks = _monomials(dim, n_crit)
-    if x.shape[0] < 2 * len(exps):
-        raise ValueError(f"{x.shape[0]} steps are too few to fit {len(exps)} monomials")
+    known = np.full((dim, dim), np.nan) if linear is None else np.asarray(linear, float)
+    if known.shape != (dim, dim):
+        raise ValueError(f"the known linear part must be ({dim}, {dim}), got {known.shape}")
+    fixed_rows = np.all(np.isfinite(known), axis=1)
+    lin = np.array([sum(e) == 1 for e in exps])
+    free = np.array([not (centred and sum(e) == 0) for e in exps])
+
+    def fitted(k: int) -> np.ndarray:
+        """The monomials fitted in equation ``k``."""
+        keep = (masks if masks.ndim == 1 else masks[:, 0 if k < n_crit else 1]) & free
+        return keep & ~lin if fixed_rows[k] else keep
+
+    unknowns = max(int(fitted(k).sum()) for k in range(dim))
+    if x.shape[0] < 2 * unknowns:
+        raise ValueError(f"{x.shape[0]} steps are too few to fit {unknowns} monomials")
     # fit in O(1) coordinates: the critical ones by one scale (their ellipse keeps its
     # shape), each slow one by its own
     sc = np.max(np.abs(x), axis=0)
@@ -375,22 +388,15 @@ def fit_section_map(runs: list[np.ndarray], kind: str,
     xs, ys = x / sc, y / sc
     design = _design(xs, exps)
     g = np.zeros((len(exps), dim))
-    lin = np.array([sum(e) == 1 for e in exps])
-    known = np.full((dim, dim), np.nan) if linear is None else np.asarray(linear, float)
-    if known.shape != (dim, dim):
-        raise ValueError(f"the known linear part must be ({dim}, {dim}), got {known.shape}")
-    fixed_rows = np.all(np.isfinite(known), axis=1)
-    free = np.array([not (centred and sum(e) == 0) for e in exps])
     for k in range(dim):
-        keep = (masks if masks.ndim == 1 else masks[:, 0 if k < n_crit else 1]) & free
         target = ys[:, k]
         if fixed_rows[k]:  # in the scaled coordinates: row k of D^-1 L D
             row = known[k] * sc / sc[k]
-            lin_idx = [i for i, e in enumerate(exps) if sum(e) == 1]
+            lin_idx = np.flatnonzero(lin)
             for i in lin_idx:
                 g[i, k] = row[exps[i].index(1)]
             target = target - design[:, lin_idx] @ g[lin_idx, k]
-            keep = keep & ~lin
+        keep = fitted(k)
         g[keep, k] = np.linalg.lstsq(design[:, keep], target, rcond=None)[0]
     # one-step residual of the critical coordinates (the slow ones are small and carry
     # the projection's share of the faster modes)
