@@ -111,8 +111,8 @@ class IntegrationSettings:
     collapse: float = 0.1
     fit: bool = True
     fit_kick: float = 0.04
-    n_fit: int = 40
-    n_check: int = 30
+    n_fit: int = 30
+    n_check: int = 20
     check_keep: int = 10
     check_tol: float = 0.2
     manifold_decay: float = 0.1
