@@ -110,10 +110,9 @@ def test_transverse_boundary_verdict_against_a_quasi_static_sweep_both_ways():
     print(verdict.criticality, verdict.method, verdict.moduli, verdict.revolutions)
     print("settled runs:", settled.criticality, settled.result.distances)
     assert verdict.method == "normal form of the transient"
-    fit = verdict.fit.fit  # the fitted map's multiplier against the harmonic balance's Floquet
+    fit = verdict.fit.fit  # its linear part is Floquet's (not fitted): no check of its own
     print("fit", fit.multiplier, abs(fit.multiplier), "Floquet", verdict.moduli, fit.coefficient,
           verdict.fit.predicted, verdict.fit.settled)
-    assert abs(fit.multiplier) == pytest.approx(verdict.moduli[0], abs=2e-3)
     assert settled.criticality == verdict.criticality
     # brute force: from the orbit at p* - delta down to p* - 4 delta, back up and across
     # the boundary to p* + delta (stable side), 200 revolutions a step from the end state
@@ -218,3 +217,53 @@ def test_modal_coordinates_diagonalise_one_revolution_of_the_time_integration():
     print(kind, "image", image / eps, "expected", expected / eps, "relative error", err)
     assert err < 5e-3
     record_validation(err)
+
+
+@pytest.mark.slow
+def test_plain_flip_at_2500_verdict_against_a_quasi_static_sweep_both_ways():
+    """Plain bearings at 2500 rad/s, Fig. 5 at the default 48 x 24 mesh: the flip whose
+    period-doubled branch (born at a jump of the discrete film's multiplier) said
+    subcritical.  The normal form at the offset short of the multipliers' collision says
+    supercritical; the brute force: from the orbit kicked at u* - 2.5 %, the unbalance
+    stepped up through the boundary to u* + 0.5 % and back down, 200 revolutions a step
+    from the previous end state.  A supercritical flip: the period-2 motion shrinks
+    towards the boundary, decays on the stable side and grows again on the way back; a
+    subcritical one would keep a large motion on the stable side."""
+    from pathlib import Path
+
+    from texstab.config import TextureConfig
+    from texstab.studies.runner import with_texture
+    from texstab.system.criticality import critical_kind
+
+    yaml = Path(__file__).resolve().parents[2] / "studies" / "paper-fig5.yaml"
+    cfg = with_texture(dataclasses.replace(load_config(yaml), study=None),
+                       TextureConfig(kind="smooth", amplitude=0.0))
+    system = RotorBearingSystem.from_config(cfg)
+    # the stored Fig. 5 bracket at 48 x 24 / 0.1 % (docs/reproduction.md)
+    p_star, side, delta = offset_for_growth(8.254107e-07, 0.999109, 8.249940e-07, 1.000385, 0.03)
+    section = RotorSection(system, "unbalance", 2500.0, None, 32, newton_tol=1e-7)
+    delta = refine_offset(lambda p: section.orbit(p).spectral_radius, p_star, side, delta, 0.03,
+                          same_kind=lambda p: critical_kind(section.orbit(p).multipliers)
+                          == "flip")
+    assert delta < 0.035 * p_star  # short of the collision (3-4 % below the threshold)
+    verdict = rotor_ns_criticality(section, p_star, side, delta, IntegrationSettings(),
+                                   kind="flip", settle=False)
+    print(verdict.criticality, verdict.note, verdict.fit.predicted, verdict.fit.settled)
+    steps = np.array([-2.5, -1.25, -0.5, 0.5, -0.5]) / 100
+    z = section.fixed_point(p_star * (1 + steps[0]))
+    z = z + section.critical_kick(p_star * (1 + steps[0]), 0.04)
+    start, end = [], []
+    for f in steps:
+        u = p_star * (1 + f)
+        pts = section.poincare(u, z, 200)
+        z = pts[-1]
+        off = section.journals(pts) - section.journals(section.fixed_point(u)[None])
+        d = np.linalg.norm(off, axis=1)
+        start.append(float(np.median(d[:5])))
+        end.append(float(np.median(d[-20:])))
+    print("sweep", steps, "start", start, "end", end)
+    assert verdict.criticality == "supercritical"
+    assert end[0] > end[1] > end[2]  # shrinking towards the boundary (up)
+    assert end[3] < 0.6 * start[3]  # decaying on the stable side: no coexisting motion
+    assert end[4] > 1.5 * start[4]  # growing again from the orbit (down)
+    assert end[4] < 1.3 * end[2]  # and no larger than on the way up
