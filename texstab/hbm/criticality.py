@@ -206,6 +206,14 @@ def ns_criticality(
 # * flip, ``f(x) = mu x + a x^2 + b x^3``, ``mu ~ -1``: the second iterate is
 #   ``x -> mu^2 x - 2 (a^2 + b) x^3 + ...``; ``kappa = a^2 + b > 0``: a stable period-2
 #   orbit of amplitude ``sqrt((|mu| - 1) / kappa)`` on the unstable side (supercritical).
+#   In more coordinates, ``A q = mu q``, ``A^T p = mu p``, ``<p, q> = 1``: the map on the
+#   centre manifold ``x = x0 + z q + w z^2 / 2 + ...`` has ``a = <p, B(q, q)> / 2``,
+#   ``b = <p, C(q, q, q) + 3 B(q, w)> / 6`` with ``w = (I - A)^-1 (B(q, q) - 2 a q)``.
+#
+# Slow modes (coordinates after the critical ones) enter both formulas through the
+# ``(. I - A)^-1`` terms: the adiabatic elimination onto the centre manifold.  For
+# ``z' = mu z + c |z|^2 z + d z s``, ``s' = rho s + b |z|^2`` it gives the cubic
+# coefficient ``c + d b / (1 - rho)``.
 #
 # Both are reported as ``coefficient`` with the sign convention "negative: supercritical"
 # (``d`` and ``-kappa``).  ``q`` is scaled so that ``x - x0 = 2 Re(xi q)`` at

@@ -23,6 +23,12 @@ is guessed from the spectral radius either side of the boundary
 (:func:`refine_offset`) so that the critical multiplier at ``delta`` has modulus
 ``1 + growth`` (default 1.03): the departure is measurable in tens of revolutions.
 
+Before the settled runs, the normal form of the section map fitted to one transient
+and one check run (:func:`rotor_transient_criticality`) decides a supercritical
+boundary: in the modal coordinates of the critical and the slow Floquet modes
+(:meth:`RotorSection.modal_coordinates`), with the Floquet linear part and the
+integrator's own fixed point, the slow modes eliminated onto the centre manifold.
+
 A run that touches the bearing wall has left for a distant motion: the verdict
 is subcritical (no hysteresis width: the integration cannot go on past contact),
 unless the orbit itself is within ``contact_margin`` of contact (undetermined).
