@@ -86,14 +86,22 @@ def test_jfo_hbm_residual_jacobian_matches_finite_differences(cavitating):
     record_validation(max(errors))
 
 
-def test_film_part_of_the_hybrid_monodromy_is_the_films_memory(cavitating):
-    system, op = cavitating
-    nt = system.config.solver.samples
+def _periodic_films(system: RotorBearingSystem, op):
+    """The film-force object at ``SPEED`` and its periodic evaluation on the samples of
+    ``op``'s orbit."""
     forces = system.forces(SPEED)
     harm = op.harmonics[:, system.nl_dofs]
     nh = (harm.shape[0] - 1) // 2
-    e = synthesis_matrix(nh, sample_phases(nt))
-    out = forces.evaluate_periodic(e @ harm, SPEED * (e @ nabla_matrix(nh)) @ harm, SPEED)
+    e = synthesis_matrix(nh, sample_phases(system.config.solver.samples))
+    return forces, forces.evaluate_periodic(
+        e @ harm, SPEED * (e @ nabla_matrix(nh)) @ harm, SPEED
+    )
+
+
+def test_film_part_of_the_hybrid_monodromy_is_the_films_memory(cavitating):
+    system, op = cavitating
+    nt = system.config.solver.samples
+    forces, out = _periodic_films(system, op)
     steps = out.steps
     support = steps.support()
     assert 0 < support.size < steps.n_states  # the void lives on the ruptured nodes only
@@ -117,11 +125,7 @@ def test_film_steps_equal_the_step_tangents(cavitating):
 
     system, op = cavitating
     nt = system.config.solver.samples
-    forces = system.forces(SPEED)
-    harm = op.harmonics[:, system.nl_dofs]
-    nh = (harm.shape[0] - 1) // 2
-    e = synthesis_matrix(nh, sample_phases(nt))
-    out = forces.evaluate_periodic(e @ harm, SPEED * (e @ nabla_matrix(nh)) @ harm, SPEED)
+    forces, out = _periodic_films(system, op)
     steps, films = out.steps, forces.last
     rng = np.random.default_rng(2)
     k = 3
