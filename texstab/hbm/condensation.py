@@ -107,10 +107,30 @@ def _schur_derivative(
     ``dd``, ``df``: derivatives of ``D`` (N, N) and ``F`` (N,); ``y = D_ll^-1 D_lr``,
     ``u = D_ll^-1 F_l``, ``wt = W``. Uses ``dW = (dD_rl - W dD_ll) D_ll^-1``.
     """
-    dd_rl, dd_ll = dd[np.ix_(r, el)], dd[np.ix_(el, el)]
-    d_stiff = dd[np.ix_(r, r)] - dd_rl @ y - wt @ (dd[np.ix_(el, r)] - dd_ll @ y)
-    d_exc = df[r] - dd_rl @ u - wt @ (df[el] - dd_ll @ u)
+    d_stiff = _stiffness_derivative(dd, y, wt, r, el)
+    d_exc = _excitation_derivative(df[r], df[el], dd[np.ix_(r, el)], dd[np.ix_(el, el)], u, wt)
     return d_stiff, d_exc
+
+
+def _stiffness_derivative(
+    dd: np.ndarray, y: np.ndarray, wt: np.ndarray, r: np.ndarray, el: np.ndarray
+) -> np.ndarray:
+    """``dS`` of :func:`_schur_derivative`."""
+    dd_rl, dd_ll = dd[np.ix_(r, el)], dd[np.ix_(el, el)]
+    return dd[np.ix_(r, r)] - dd_rl @ y - wt @ (dd[np.ix_(el, r)] - dd_ll @ y)
+
+
+def _excitation_derivative(
+    df_r: np.ndarray | float,
+    df_l: np.ndarray | float,
+    dd_rl: np.ndarray,
+    dd_ll: np.ndarray,
+    u: np.ndarray,
+    wt: np.ndarray,
+) -> np.ndarray:
+    """``dG`` of :func:`_schur_derivative` from the blocks ``dF_r``, ``dF_l``, ``dD_rl``,
+    ``dD_ll`` (``dF = 0``: pass 0.0)."""
+    return df_r - dd_rl @ u - wt @ (df_l - dd_ll @ u)
 
 
 @dataclass(frozen=True, eq=False)
@@ -299,8 +319,8 @@ def condense(
             continue
         u = sla.lu_solve(op.factors[k], f[el], check_finite=False)
         exc[k] = f[r] - op.d_rl[k] @ u
-        # the excitation part of _schur_derivative (dF/dw = 0)
-        exc_dw[k] = -(op.dd_rl[k] @ u) - op.left_factor[k] @ -(op.dd_ll[k] @ u)
+        exc_dw[k] = _excitation_derivative(0.0, 0.0, op.dd_rl[k], op.dd_ll[k], u,
+                                           op.left_factor[k])  # dF/dw = 0
         rec_off[k] = u
     return CondensedSystem(
         n_harmonics=n_harmonics,
@@ -378,7 +398,7 @@ def _condensed_operator(
         wt = sla.lu_solve(lu, d_rl.T, trans=1, check_finite=False).T  # D_rl D_ll^-1
         stiff[k] = d[np.ix_(r, r)] - d_rl @ y
         dd_rl, dd_ll = dd[np.ix_(r, el)], dd[np.ix_(el, el)]
-        stiff_dw[k] = dd[np.ix_(r, r)] - dd_rl @ y - wt @ (dd[np.ix_(el, r)] - dd_ll @ y)
+        stiff_dw[k] = _stiffness_derivative(dd, y, wt, r, el)
         rec_mat[k], left[k] = y, wt
         d_rls[k], dd_rls[k], dd_lls[k] = d_rl, dd_rl, dd_ll
         factors.append(lu)
