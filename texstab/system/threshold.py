@@ -58,9 +58,11 @@ def threshold_search(job: ThresholdJob) -> tuple[ThresholdResult, dict[float, Op
     def evaluate(u: float, warm: Any) -> Outcome:
         op = None
         for start in (predicted_orbit(solved, u, system.nl_dofs), warm):
-            if start is not None and (op is None or not op.success):
+            if start is not None:
                 op = solve_operating_point(system, job.speed, u, initial=start, forces=shared)
-        if op is None:
+                if op.success:
+                    break
+        if op is None:  # nothing solved yet to start from
             op = solve_operating_point(system, job.speed, u, forces=shared)
         elif not op.success:  # poor warm starts: retry from the centre
             op = solve_operating_point(system, job.speed, u)
