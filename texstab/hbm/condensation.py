@@ -29,6 +29,7 @@ import hashlib
 import warnings
 from collections import OrderedDict
 from dataclasses import dataclass
+from weakref import WeakKeyDictionary
 
 import numpy as np
 import scipy.linalg as sla
@@ -317,6 +318,11 @@ def condense(
             exc[k] = f
             exc_dw[k] = 0.0
             continue
+        if not f.any():  # no force at this harmonic (the solve would give exact zeros)
+            exc[k] = 0.0
+            exc_dw[k] = 0.0
+            rec_off[k] = 0.0
+            continue
         u = sla.lu_solve(op.factors[k], f[el], check_finite=False)
         exc[k] = f[r] - op.d_rl[k] @ u
         exc_dw[k] = _excitation_derivative(0.0, 0.0, op.dd_rl[k], op.dd_ll[k], u,
@@ -360,15 +366,31 @@ _OPERATORS: OrderedDict[bytes, _Operator] = OrderedDict()
 _OPERATORS_KEPT = 4
 
 
+#: BLAKE2 digests of the matrices of the systems seen (a LinearSystem's arrays are
+#: read-only copies, so its content is fixed for its lifetime)
+_DIGESTS: WeakKeyDictionary[LinearSystem, bytes] = WeakKeyDictionary()
+
+
+def _matrices_digest(system: LinearSystem) -> bytes:
+    """Digest of the shapes, dtypes and bytes of ``M, C, K``, computed once per system."""
+    digest = _DIGESTS.get(system)
+    if digest is None:
+        h = hashlib.blake2b(digest_size=20)
+        for a in (system.M, system.C, system.K):
+            h.update(repr((a.shape, a.dtype.str)).encode())
+            h.update(np.ascontiguousarray(a).tobytes())
+        digest = _DIGESTS[system] = h.digest()
+    return digest
+
+
 def _condensed_operator(
     system: LinearSystem, r: np.ndarray, el: np.ndarray, w: float, n_harmonics: int
 ) -> _Operator:
     """:class:`_Operator` of ``system`` at ``w``, computed once per content of ``M, C, K``,
     ``r``, ``w`` and ``Nh`` (a BLAKE2 digest of their bytes) and kept for the next call."""
-    h = hashlib.blake2b(digest_size=20)
-    for a in (system.M, system.C, system.K, r):
-        h.update(repr((a.shape, a.dtype.str)).encode())
-        h.update(np.ascontiguousarray(a).tobytes())
+    h = hashlib.blake2b(_matrices_digest(system), digest_size=20)
+    h.update(repr((r.shape, r.dtype.str)).encode())
+    h.update(np.ascontiguousarray(r).tobytes())
     h.update(np.array([w, n_harmonics], dtype=float).tobytes())
     key = h.digest()
     op = _OPERATORS.get(key)

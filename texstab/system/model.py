@@ -78,6 +78,7 @@ class RotorBearingSystem:
     bearing_nodes: tuple[int, ...]
     nl_dofs: np.ndarray
     _floquet_models: dict = field(default_factory=dict, init=False, repr=False)
+    _linear: dict = field(default_factory=dict, init=False, repr=False)
 
     @classmethod
     def from_config(cls, cfg: Config) -> RotorBearingSystem:
@@ -98,10 +99,16 @@ class RotorBearingSystem:
         return tuple(b.name for b in self.config.bearings)
 
     def linear(self, speed: float) -> LinearSystem:
-        """Rotor matrices at shaft speed ``speed`` (rad/s)."""
-        return LinearSystem(
-            M=self.rotor.M, C=self.rotor.damping(speed), K=self.rotor.stiffness(speed)
-        )
+        """Rotor matrices at shaft speed ``speed`` (rad/s), built once per speed and kept
+        (read-only; a threshold search asks for them at every point)."""
+        key = float(speed)
+        if key not in self._linear:
+            if len(self._linear) > 16:
+                self._linear.clear()
+            self._linear[key] = LinearSystem(
+                M=self.rotor.M, C=self.rotor.damping(speed), K=self.rotor.stiffness(speed)
+            )
+        return self._linear[key]
 
     def floquet_model(self, speed: float, modes: int | None) -> tuple[LinearSystem, np.ndarray]:
         """The Floquet model at ``speed`` (rad/s) and where the bearing DOFs sit in it:
