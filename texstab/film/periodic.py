@@ -55,11 +55,13 @@ from numpy.typing import ArrayLike, NDArray
 from texstab.film.bearing import FilmBearing
 from texstab.film.characteristics import striated_fill_fraction
 from texstab.film.errors import FilmConvergenceError
+from texstab.film.jfo import solve_mixed
 from texstab.film.jfo_kernels import linear_period
 from texstab.film.reynolds import edge_outflow, face_flux, node_film
-from texstab.film.step_map import StepMap, march_maps, step_maps, with_state
+from texstab.film.step_map import StepMap, march_maps, step_map, step_maps, with_state
 from texstab.film.step_start import carried_start, theta_rolls
 from texstab.film.transient import SCHEMES, StepData, step
+from texstab.film.whirl_start import whirl_start
 
 CAVITATION_MODELS: tuple[str, ...] = ("reynolds", "jfo")
 
@@ -396,6 +398,54 @@ def _march(
     return steps, factors
 
 
+def _static_step(
+    bearing: FilmBearing,
+    om: float,
+    dtau: float,
+    e: NDArray,
+    edot: NDArray,
+    active: NDArray[np.bool_],
+    tol: float,
+) -> tuple[StepData, float] | None:
+    """The periodic film of a static journal (every sample at ``e``, ``edot`` (4,)):
+    the steady JFO film, whose constant void content ``v`` the BDF2 step keeps (its
+    storage terms cancel: ``a0 + a1 + a2 = 0``), so that every step of the period is the
+    same solved step, with the same factors (one or two LUs instead of a marched
+    period; the journals at rest, the first residual of a harmonic balance).
+
+    Starting partition ``active`` (n,) (the Swift-Stieber set, or the start film's):
+    all pressurised, one step from a void-free film (a full film is periodic at once,
+    bit-equal to the first step of a march); else the steady mixed problem from it
+    (:func:`~texstab.film.jfo.solve_mixed`, no storage), then one step from its void
+    content. Returns ``(step, periodicity)``, or ``None`` when that step does not
+    reproduce the film to ``tol`` (the caller marches)."""
+    op = bearing.operator
+    alpha = SCHEMES["bdf2"]
+    v = np.zeros(op.n)
+    if not active.all():
+        coef = bearing.coefficients(e[None], edot[None], om, derivatives=False)
+        steady = solve_mixed(op, coef, coef.rhs[0], 0.0, active, 100)
+        if not steady.converged:
+            return None
+        v = steady.r * node_film(op, e[None])[0]
+        active = steady.active
+    st = step(bearing, om, dtau, alpha, e, edot, v, v, active)
+    periodicity = _periodicity((v, v), (st.void, st.void)) if np.any(v) else 0.0
+    if not np.any(v) and not st.solved.active.all():
+        return None  # the full film ruptured: not steady
+    return (st, periodicity) if periodicity <= tol else None
+
+
+def _step_maps(bearing: FilmBearing, steps: list[StepData]) -> list[StepMap]:
+    """:func:`~texstab.film.step_map.step_maps`, one map per distinct step object (the
+    period of a static journal repeats one step)."""
+    done: dict[int, StepMap] = {}
+    for st in steps:
+        if id(st) not in done:
+            done[id(st)] = step_map(bearing, st)
+    return [done[id(st)] for st in steps]
+
+
 class _Factors(NamedTuple):
     """LU factors of a marched period's steps: ``lu`` (Nt, n, 3 kd + 1) (row ``k`` the
     C-order transpose of step ``k``'s LAPACK band), ``piv`` (Nt, n) LAPACK's 1-based
@@ -699,46 +749,59 @@ def _jfo(
                 raise ValueError("start must be a finite non-negative void content field")
         state = (v0, v0)
         act = v0 <= 0.0
-    if guess is None:
+    static = None
+    if np.all(E == E[0]) and np.all(Ed == Ed[0]):  # a static journal: the steady film
+        first = bearing.batch_full(Q[:1], Qd[:1], om).active[0].ravel()[mesh.perm]
+        static = _static_step(bearing, om, dtau, E[0], Ed[0], first if guess is None else act, tol)
+        # (None where its step does not reproduce it to tol: marched as any motion)
+    if guess is None and static is None:
         # the first period's steps start from the Swift-Stieber sets of their samples (a
         # film that has not yet cavitated would otherwise grow its ruptured zone node by
         # node from the previous step's, several factorisations a step)
         guess = bearing.batch_full(Q, Qd, om).active.reshape(nt, -1)[:, mesh.perm]
         cold = True
+        if not (np.any(state[0]) or np.any(state[1])):  # and the whirling frame's void
+            whirl = whirl_start(bearing, om, Q, E, Ed)
+            state = state if whirl is None else whirl
     mm: NDArray[np.float64] | None = None
     periodicity = np.inf
     steps: list[StepData] = []
     closure: _Closure | None = None  # of the final period, when its partitions were fixed
-    periods = 0
+    periods = 1
     again: tuple[NDArray[np.bool_], _Factors] | None = None
-    for periods in range(1, max_periods + 1):  # noqa: B007 (reported)
-        steps, factors = _march(bearing, om, dtau, E, Ed, state, act, guess, cold, again, nearby)
-        cold, nearby = False, None
-        parts = np.array([st.solved.active for st in steps])
-        end = (steps[-1].void, steps[-2].void)
-        periodicity = _periodicity(state, end)
-        if periodicity <= tol and (
-            (prev_parts is not None and np.array_equal(parts, prev_parts))
-            or (parts.all() and not np.any(state))
-        ):
-            break  # (a full film without void is periodic after one period)
-        # whether or not the partitions repeated, the next periods with this period's
-        # partitions follow by linearity; that checks the partitions exactly
-        settled, state, closure, predicted = _settle(
-            bearing, steps, factors, state, end, periodicity, tol
-        )
-        if settled is not None:
-            steps, periodicity = settled
-            break
-        prev_parts = parts
-        guess = parts if predicted is None else predicted
-        act = parts[-1]
-        again = (parts, factors)  # the next march has the same step matrices
+    if static is not None:  # every sample the same step (and its factors)
+        steps, periodicity = [static[0]] * nt, static[1]
     else:
-        raise FilmConvergenceError(
-            f"periodic JFO film not converged in {max_periods} periods "
-            f"(periodicity {periodicity:.3g}, required {tol:.3g})"
-        )
+        for periods in range(1, max_periods + 1):  # noqa: B007 (reported)
+            steps, factors = _march(
+                bearing, om, dtau, E, Ed, state, act, guess, cold, again, nearby
+            )
+            cold, nearby = False, None
+            parts = np.array([st.solved.active for st in steps])
+            end = (steps[-1].void, steps[-2].void)
+            periodicity = _periodicity(state, end)
+            if periodicity <= tol and (
+                (prev_parts is not None and np.array_equal(parts, prev_parts))
+                or (parts.all() and not np.any(state))
+            ):
+                break  # (a full film without void is periodic after one period)
+            # whether or not the partitions repeated, the next periods with this period's
+            # partitions follow by linearity; that checks the partitions exactly
+            settled, state, closure, predicted = _settle(
+                bearing, steps, factors, state, end, periodicity, tol
+            )
+            if settled is not None:
+                steps, periodicity = settled
+                break
+            prev_parts = parts
+            guess = parts if predicted is None else predicted
+            act = parts[-1]
+            again = (parts, factors)  # the next march has the same step matrices
+        else:
+            raise FilmConvergenceError(
+                f"periodic JFO film not converged in {max_periods} periods "
+                f"(periodicity {periodicity:.3g}, required {tol:.3g})"
+            )
     unit = bearing.force_unit(om)
     force = np.array([st.fint for st in steps]) * unit
     jq = jd = jt = jdir = sens = maps = None
@@ -753,7 +816,7 @@ def _jfo(
         if closure is None:  # one tangent period with the state and motion columns
             support = _support(np.array([st.solved.active for st in steps]))
             m = support[0].size + support[1].size
-            maps = step_maps(bearing, steps)
+            maps = _step_maps(bearing, steps)
             dv1, dv2, dforces = _state_tangent(maps, True, dirs)
             tan = _restricted_map(dv1, dv2)
             mm, psi = tan[:, :m], tan[:, m:]
