@@ -9,7 +9,9 @@ warm-up of each.  Timed in process CPU time (single-threaded: the process is
 configured as the ``texstab`` command configures it, one BLAS thread) and in wall
 time; ratios are the medians of the per-repeat ratios.  The load average is printed
 with the table.  Also reports the split of the JFO point's CPU time (marched
-periods, linear periods, step maps, Floquet) from wrapped functions.
+periods, linear periods, step maps, Floquet) from wrapped functions, and its work:
+marched periods, marched steps, active-set solves and banded LUs (a solve that reuses
+the factors of an earlier march of the same motion is no LU).
 
     python benchmarks/system/bench_jfo_operating_point.py [--repeats 5] [--meshes 48x24,48x12]
 """
@@ -27,6 +29,7 @@ import statistics
 import time
 from collections import defaultdict
 
+import texstab.film.jfo as jfo
 import texstab.film.periodic as periodic
 import texstab.system.operating_point as operating_point
 from texstab.config import load_config
@@ -40,6 +43,7 @@ PARTS = (
     (periodic, "_march", "marched periods"),
     (periodic, "_settle", "linear periods (and closure)"),
     (periodic, "step_maps", "step maps (tangent solves)"),
+    (periodic, "_step_maps", "step maps (tangent solves)"),
     (periodic, "_state_tangent", "tangent period (dense products)"),
     (operating_point, "orbit_stability", "Floquet analysis"),
 )
@@ -57,16 +61,20 @@ def _timed(
     return out
 
 
-def _split(system: RotorBearingSystem) -> tuple[float, dict[str, float]]:
-    """CPU time of one JFO point and of its parts (outermost calls only)."""
+def _split(system: RotorBearingSystem) -> tuple[float, dict[str, float], dict[str, int]]:
+    """CPU time of one JFO point and of its parts (outermost calls only), and its work
+    (marched periods, steps, active-set solves, LUs)."""
     acc: dict[str, float] = defaultdict(float)
+    work = dict(marched_periods=0, steps=0, active_set_solves=0, lus=0)
     depth = [0]
     saved = []
     for mod, name, label in PARTS:
         f = getattr(mod, name)
         saved.append((mod, name, f))
 
-        def wrapped(*a, _f=f, _label=label, **k):
+        def wrapped(*a, _f=f, _label=label, _name=name, **k):
+            if _name == "_march":
+                work["marched_periods"] += 1
             if depth[0]:
                 return _f(*a, **k)
             depth[0] += 1
@@ -78,6 +86,17 @@ def _split(system: RotorBearingSystem) -> tuple[float, dict[str, float]]:
                 depth[0] -= 1
 
         setattr(mod, name, wrapped)
+    active_set = jfo.mixed_active_set
+    saved.append((jfo, "mixed_active_set", active_set))
+
+    def counted(*a):
+        out = active_set(*a)
+        work["steps"] += 1
+        work["active_set_solves"] += out[2]
+        work["lus"] += out[2] - (1 if a[-1] else 0)  # a[-1]: the factors are given
+        return out
+
+    jfo.mixed_active_set = counted
     try:
         t = time.process_time()
         solve_operating_point(system, SPEED, UNBALANCE)
@@ -85,7 +104,7 @@ def _split(system: RotorBearingSystem) -> tuple[float, dict[str, float]]:
     finally:
         for mod, name, f in saved:
             setattr(mod, name, f)
-    return total, dict(acc)
+    return total, dict(acc), work
 
 
 def _systems(mesh: str) -> dict[str, RotorBearingSystem]:
@@ -123,8 +142,9 @@ def _report(mesh: str, systems: dict[str, RotorBearingSystem], repeats: int) -> 
     ratio = rat(full, 0)
     print(f"target <= 3 x (solve + Floquet, CPU): {'met' if ratio <= 3 else 'MISSED'} "
           f"({ratio:.1f} x)")
-    total, parts = _split(systems["jfo"])
-    print(f"\nJFO point, CPU {total:.3f} s:")
+    total, parts, work = _split(systems["jfo"])
+    print(f"\nJFO point, CPU {total:.3f} s (split timed with counters, not the table's run); work: "
+          + ", ".join(f"{k.replace('_', ' ')} {v}" for k, v in work.items()))
     for label, t in parts.items():
         print(f"  {label}: {t:.3f} s ({100 * t / total:.0f} %)")
     rest = total - sum(parts.values())
