@@ -120,7 +120,8 @@ def test_film_steps_equal_the_step_tangents(cavitating):
     """The Floquet analysis's film steps (compressed step maps) against the step tangent
     of ``texstab.film.transient.tangent`` on full vectors: the force of previous-content
     perturbations and the new state after a step with journal motion, for random
-    perturbations on the ruptured nodes of the two previous steps."""
+    perturbations on the ruptured nodes of the two previous steps (the state holds the
+    void contents on the nodes that rupture at some step: ``FilmSteps.nodes``)."""
     from texstab.film.transient import tangent
 
     system, op = cavitating
@@ -133,13 +134,16 @@ def test_film_steps_equal_the_step_tangents(cavitating):
     for j in (0, 5, nt - 1):
         dy = np.zeros((steps.n_states, k))
         offset = 0
-        for film in films:
-            n = film.steps[0].h.size
+        for film, nodes in zip(films, steps.nodes, strict=True):
+            n, m = film.steps[0].h.size, nodes.size
+            position = np.full(n, -1)
+            position[nodes] = np.arange(m)
             r1 = np.flatnonzero(~film.steps[j - 1].solved.active)
             r2 = np.flatnonzero(~film.steps[(j - 2) % nt].solved.active)
-            dy[offset + r1] = rng.standard_normal((r1.size, k))
-            dy[offset + n + r2] = rng.standard_normal((r2.size, k))
-            offset += 2 * n
+            assert (position[r1] >= 0).all() and (position[r2] >= 0).all()
+            dy[offset + position[r1]] = rng.standard_normal((r1.size, k))
+            dy[offset + m + position[r2]] = rng.standard_normal((r2.size, k))
+            offset += 2 * m
         dx = rng.standard_normal((steps.n_dofs, k)) * 1e-7
         dv = rng.standard_normal((steps.n_dofs, k)) * 1e-4
         f = steps.memory_force(j, dy)
@@ -148,8 +152,13 @@ def test_film_steps_equal_the_step_tangents(cavitating):
         offset = 0
         for i, (bearing, film) in enumerate(zip(forces.bearings, films, strict=True)):
             n, sl = film.steps[0].h.size, slice(4 * i, 4 * i + 4)
+            nodes = steps.nodes[i]
+            m = nodes.size
             sq, unit = bearing.state_scale, bearing.force_unit(SPEED)
-            dv1, dv2 = dy[offset : offset + n], dy[offset + n : offset + 2 * n]
+            dv1, dv2 = np.zeros((n, k)), np.zeros((n, k))  # full vectors of the state
+            dv1[nodes], dv2[nodes] = dy[offset : offset + m], dy[offset + m : offset + 2 * m]
+            new = np.zeros((n, k))
+            new[nodes] = y[offset : offset + m]
             df, dnew = tangent(bearing, film.steps[j], dv1, dv2, k, de=dx[sl] * sq[:, None],
                                dedot=dv[sl] * (sq / SPEED)[:, None])  # fmt: skip
             df_mem, _ = tangent(bearing, film.steps[j], dv1, dv2, k)
@@ -159,10 +168,10 @@ def test_film_steps_equal_the_step_tangents(cavitating):
                 np.abs(f[sl] - ref_f).max() / np.abs(ref_f).max(),
                 np.abs(f[sl] + fx[sl, sl] @ dx[sl] + fv[sl, sl] @ dv[sl] - unit[:, None] * df).max()
                 / np.abs(unit[:, None] * df).max(),
-                np.abs(y[offset : offset + n] - dnew).max() / np.abs(dnew).max(),
+                np.abs(new - dnew).max() / np.abs(dnew).max(),
             )
-            assert np.array_equal(y[offset + n : offset + 2 * n], dv1)
-            offset += 2 * n
+            assert np.array_equal(y[offset + m : offset + 2 * m], dy[offset : offset + m])
+            offset += 2 * m
     assert worst < 1e-10
 
 

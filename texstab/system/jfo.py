@@ -41,8 +41,10 @@ from texstab.system.forces import _same, film_errors
 class FilmSteps:
     """Step linearisation of the periodic films of a rotor's bearings (matrix-free).
 
-    State layout: for each JFO bearing in order, ``(dv^j, dv^{j-1})`` in the band
-    order of its film (``2 n_b`` entries); Reynolds bearings have none.  Implements
+    State layout: for each JFO bearing in order, ``(dv^j, dv^{j-1})`` on the nodes
+    that rupture at some step of its periodic film (``nodes[i]``, sorted band
+    positions of its film: a void content vanishes elsewhere; ``2 len(nodes[i])``
+    entries); Reynolds bearings have none (``nodes[i]`` is ``None``).  Implements
     the interface of :class:`texstab.hbm.memory.StepLinearization` used by
     :class:`texstab.hbm.memory.HybridMonodromy`: ``instantaneous(j)``,
     ``memory_force(j, dy)``, ``advance(j, dx, dv, dy)``.
@@ -56,19 +58,29 @@ class FilmSteps:
         self.speed = float(speed)
         self.n_samples = int(self.films[0].force.shape[0])
         self.n_dofs = 4 * len(self.bearings)
-        self._offsets: list[int | None] = []
-        offset = 0
-        for bearing, film in zip(self.bearings, self.films, strict=True):
-            if film.cavitation == "jfo":
-                self._offsets.append(offset)
-                offset += 2 * bearing.operator.n
-            else:
-                self._offsets.append(None)
-        self.n_states = offset
         # the compressed step maps of the JFO films (their tangents without solves)
         self._maps = [f.step_maps if f.cavitation == "jfo" else None for f in self.films]
         if any(f.cavitation == "jfo" and f.step_maps is None for f in self.films):
             raise ValueError("FilmSteps needs JFO films solved with derivatives (step_maps)")
+        self._offsets: list[int | None] = []
+        self.nodes: list[np.ndarray | None] = []
+        # per JFO bearing and step: the step's ruptured nodes as positions in nodes[i]
+        self._local: list[list[np.ndarray] | None] = []
+        offset = 0
+        for bearing, maps in zip(self.bearings, self._maps, strict=True):
+            if maps is None:
+                self._offsets.append(None)
+                self.nodes.append(None)
+                self._local.append(None)
+                continue
+            nodes = np.unique(np.concatenate([mp.rows for mp in maps]))
+            position = np.full(bearing.operator.n, -1, dtype=np.intp)
+            position[nodes] = np.arange(nodes.size)
+            self._offsets.append(offset)
+            self.nodes.append(nodes)
+            self._local.append([position[mp.rows] for mp in maps])
+            offset += 2 * nodes.size
+        self.n_states = offset
         nt, nd = self.n_samples, self.n_dofs
         self._fx = np.zeros((nt, nd, nd))
         self._fv = np.zeros((nt, nd, nd))
@@ -110,11 +122,11 @@ class FilmSteps:
         """State entries that can be nonzero entering the period: the void contents
         ``v^{-1}``, ``v^{-2}`` live on the nodes ruptured at the last two steps."""
         out = []
-        for bearing, maps, offset in zip(self.bearings, self._maps, self._offsets, strict=True):
+        for nodes, local, offset in zip(self.nodes, self._local, self._offsets, strict=True):
             if offset is None:
                 continue
-            out.append(offset + maps[-1].rows)
-            out.append(offset + bearing.operator.n + maps[-2].rows)
+            out.append(offset + local[-1])
+            out.append(offset + nodes.size + local[-2])
         return np.concatenate(out) if out else np.zeros(0, dtype=int)
 
     def _units(self, bearing: FilmBearing) -> tuple[np.ndarray, np.ndarray]:
@@ -139,10 +151,9 @@ class FilmSteps:
         ):
             if offset is None:
                 continue
-            mp, n = maps[j], bearing.operator.n
-            prev1, prev2 = maps[j - 1].rows, maps[(j - 2) % nt].rows
-            g1, g2 = mp.previous(prev1, prev2)
-            y = g1 @ dy[offset + prev1] + g2 @ dy[offset + n + prev2]
+            mp, m, local = maps[j], self.nodes[i].size, self._local[i]
+            g1, g2 = mp.previous(maps[j - 1].rows, maps[(j - 2) % nt].rows)
+            y = g1 @ dy[offset + local[j - 1]] + g2 @ dy[offset + m + local[(j - 2) % nt]]
             mk = mp.rows.size
             out[4 * i : 4 * i + 4] = bearing.force_unit(self.speed)[:, None] * y[mk:]
             responses[i] = y[:mk]
@@ -158,15 +169,14 @@ class FilmSteps:
             cached = self._dv_memory
         assert cached is not None
         self._step_derivatives(j)
-        for i, (bearing, offset) in enumerate(zip(self.bearings, self._offsets, strict=True)):
+        for i, offset in enumerate(self._offsets):
             if offset is None:
                 continue
             sl = slice(4 * i, 4 * i + 4)
             dv_q, dv_qdot = self._dv_motion[(i, j)]
-            n = bearing.operator.n
-            rows = offset + self._maps[i][j].rows
-            out[rows] = cached[2][i] + dv_q @ dx[sl] + dv_qdot @ dv[sl]
-            out[offset + n : offset + 2 * n] = dy[offset : offset + n]
+            m = self.nodes[i].size
+            out[offset + self._local[i][j]] = cached[2][i] + dv_q @ dx[sl] + dv_qdot @ dv[sl]
+            out[offset + m : offset + 2 * m] = dy[offset : offset + m]
         return out
 
 
