@@ -1,17 +1,25 @@
 """Starting partitions of marched JFO steps (``texstab.film.step_start``).
 
 References: the grid roll of ``numpy`` (band-order gathers), a cavitation zone turned
-by a known number of cells (closed form), and the periodic film from a cold start
-(the start changes the number of solves, never the film).
+by a known number of cells (closed form), a zone of a smooth field turned by a
+fraction of a cell (the field evaluated at the turned positions), and the periodic film
+from a cold start (the start changes the number of solves, never the film).
 """
 
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 import texstab.film.periodic as periodic
 from texstab.film import FilmBearing, periodic_film
-from texstab.film.step_start import SHIFTS, carried_start, theta_rolls
+from texstab.film.step_start import (
+    SHIFTS,
+    carried_start,
+    journal_advance,
+    theta_rolls,
+    turned_partition,
+)
 
 from .test_periodic import ELLIPSE, OM, orbit
 
@@ -99,3 +107,29 @@ def test_nearby_predictor_changes_only_the_start() -> None:
         assert pred.solved.iterations <= plain.solved.iterations
         fewer += plain.solved.iterations - pred.solved.iterations
     assert fewer > 0
+
+
+def test_turned_partition_follows_a_zone_by_fractions_of_a_cell() -> None:
+    """A whole-cell angle turns the zone as the grid roll does (exact); a fractional one
+    gives the zone of the smooth field ``cos(theta - a) + 0.3 z`` evaluated at the
+    turned positions, but for nodes within the interpolation error of its zero line;
+    and the journal's angle advance is the polar angle difference, wrapped."""
+    mesh = _bearing(24, 6).mesh
+    theta = mesh.theta[None, :]
+    z = np.linspace(-0.5, 0.5, mesh.n_zeta - 1)[:, None]
+
+    def field(a: float) -> np.ndarray:
+        return mesh.to_vector(np.cos(theta - a) + 0.3 * z)
+
+    f0 = field(0.0)
+    whole = turned_partition(mesh, f0, 2 * mesh.d_theta)
+    assert np.array_equal(whole, mesh.to_vector(np.roll(mesh.to_grid(f0 > 0), 2, axis=1)))
+    a = 1.5 * mesh.d_theta
+    turned = turned_partition(mesh, f0, a)
+    exact = field(a)
+    wrong = turned != (exact > 0)
+    assert np.all(np.abs(exact[wrong]) < 0.5 * (1 - np.cos(mesh.d_theta)) + 1e-12)
+    assert np.count_nonzero(turned != (field(mesh.d_theta) > 0)) > 0  # a roll is off
+    e0 = np.array([0.3 * np.cos(3.0), 0.3 * np.sin(3.0), 0, 0])
+    e1 = np.array([0.3 * np.cos(-3.0), 0.3 * np.sin(-3.0), 0, 0])
+    assert journal_advance(e0, e1) == pytest.approx(2 * np.pi - 6.0)

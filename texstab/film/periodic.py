@@ -59,7 +59,12 @@ from texstab.film.jfo import solve_mixed
 from texstab.film.jfo_kernels import linear_period
 from texstab.film.reynolds import edge_outflow, face_flux, node_film
 from texstab.film.step_map import StepMap, march_maps, step_map, step_maps, with_state
-from texstab.film.step_start import carried_start, theta_rolls
+from texstab.film.step_start import (
+    carried_start,
+    journal_advance,
+    theta_rolls,
+    turned_partition,
+)
 from texstab.film.transient import SCHEMES, StepData, step
 from texstab.film.whirl_start import whirl_start
 
@@ -331,6 +336,7 @@ def _march(
     cold: bool = False,
     again: tuple[NDArray[np.bool_], _Factors] | None = None,
     nearby: tuple[StepData, ...] | None = None,
+    turn: bool = False,
 ) -> tuple[list[StepData], _Factors]:
     """One period of BDF2 steps from ``state = (v^{-1}, v^{-2})`` (band order); each step
     starts from the partition of the same sample in ``starts`` (Nt, n) (the previous
@@ -356,6 +362,13 @@ def _march(
     from its partition there first moves it by one active-set test on a solve with
     its factors (:func:`~texstab.film.transient.step`).
 
+    ``turn`` (a cold march from the whirling-frame films of
+    :func:`~texstab.film.whirl_start.whirl_start`, whose zone has about its periodic
+    size from the start): each step starts instead from the previous step's zone
+    (step 0: the state's) turned by the journal's angle advance
+    (:func:`~texstab.film.step_start.turned_partition`; 456 -> 425 LUs for the
+    reference operating point).
+
     Returns the steps and their LU factors, stacked (:class:`_Factors`; each step's
     ``solved.lu`` is a view of its row)."""
     alpha = SCHEMES["bdf2"]
@@ -380,7 +393,14 @@ def _march(
         else:
             guess = starts[k]
         start = guess
-        if rolls is not None and k > 1:
+        if turn and (k > 0 or np.any(v1)):  # the previous zone turned with the journal
+            if k > 0:
+                solved = steps[-1].solved
+                signed = np.where(solved.active, np.maximum(solved.p, 1e-300), -solved.r)
+            else:
+                signed = np.where(v1 > 0.0, -v1, 1.0)
+            start = turned_partition(bearing.mesh, signed, journal_advance(E[k - 1], E[k]))
+        elif rolls is not None and k > 1:
             carried = carried_start(guess_prev, act, steps[-2].solved.active, rolls)
             if carried is not None:
                 start = carried
@@ -750,6 +770,7 @@ def _jfo(
         state = (v0, v0)
         act = v0 <= 0.0
     static = None
+    turn = False  # a cold start from the whirling-frame films (see _march)
     if np.all(E == E[0]) and np.all(Ed == Ed[0]):  # a static journal: the steady film
         first = bearing.batch_full(Q[:1], Qd[:1], om).active[0].ravel()[mesh.perm]
         static = _static_step(bearing, om, dtau, E[0], Ed[0], first if guess is None else act, tol)
@@ -762,7 +783,8 @@ def _jfo(
         cold = True
         if not (np.any(state[0]) or np.any(state[1])):  # and the whirling frame's void
             whirl = whirl_start(bearing, om, Q, E, Ed)
-            state = state if whirl is None else whirl
+            if whirl is not None:
+                state, turn = whirl, True
     mm: NDArray[np.float64] | None = None
     periodicity = np.inf
     steps: list[StepData] = []
@@ -774,9 +796,9 @@ def _jfo(
     else:
         for periods in range(1, max_periods + 1):  # noqa: B007 (reported)
             steps, factors = _march(
-                bearing, om, dtau, E, Ed, state, act, guess, cold, again, nearby
+                bearing, om, dtau, E, Ed, state, act, guess, cold, again, nearby, turn
             )
-            cold, nearby = False, None
+            cold, nearby, turn = False, None, False
             parts = np.array([st.solved.active for st in steps])
             end = (steps[-1].void, steps[-2].void)
             periodicity = _periodicity(state, end)

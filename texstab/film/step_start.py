@@ -51,3 +51,28 @@ def carried_start(
     if wrong[j] >= np.count_nonzero(guess_prev != final_prev):
         return None
     return final_prev[rolls[j]]
+
+
+def turned_partition(
+    mesh: FilmMesh, signed: NDArray[np.float64], angle: float
+) -> NDArray[np.bool_]:
+    """The zone of ``signed`` (n,) (band order; positive on the pressurised nodes, e.g.
+    the pressure, and minus the void elsewhere) turned by ``angle`` (rad, positive
+    towards increasing theta): the field interpolated linearly between its two nearest
+    whole-cell rolls, pressurised where positive.  A cavitation zone that turns with a
+    whirling journal by a fraction of a cell per sample (a synchronous orbit at 48 x
+    32: 1.5 cells) is followed where any whole-cell roll is a cell off every other
+    sample."""
+    shift = angle / mesh.d_theta
+    whole = int(np.floor(shift))
+    frac = shift - whole
+    grid = mesh.to_grid(signed)
+    turned = (1.0 - frac) * np.roll(grid, whole, axis=1) + frac * np.roll(grid, whole + 1, axis=1)
+    return mesh.to_vector(turned) > 0.0
+
+
+def journal_advance(e0: NDArray[np.float64], e1: NDArray[np.float64]) -> float:
+    """Angle (rad, in [-pi, pi)) the journal centre ``e[:2]`` turns about the bearing
+    centre from the state ``e0`` to ``e1`` (4,)."""
+    d = np.arctan2(e1[1], e1[0]) - np.arctan2(e0[1], e0[0])
+    return float((d + np.pi) % (2.0 * np.pi) - np.pi)
