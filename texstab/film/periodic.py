@@ -367,7 +367,7 @@ def _march(
     size from the start): each step starts instead from the previous step's zone
     (step 0: the state's) turned by the journal's angle advance
     (:func:`~texstab.film.step_start.turned_partition`; 456 -> 425 LUs for the
-    reference operating point).
+    reference operating point; ``starts`` is then not read: ``None``).
 
     Returns the steps and their LU factors, stacked (:class:`_Factors`; each step's
     ``solved.lu`` is a view of its row)."""
@@ -776,15 +776,17 @@ def _jfo(
         static = _static_step(bearing, om, dtau, E[0], Ed[0], first if guess is None else act, tol)
         # (None where its step does not reproduce it to tol: marched as any motion)
     if guess is None and static is None:
-        # the first period's steps start from the Swift-Stieber sets of their samples (a
-        # film that has not yet cavitated would otherwise grow its ruptured zone node by
-        # node from the previous step's, several factorisations a step)
-        guess = bearing.batch_full(Q, Qd, om).active.reshape(nt, -1)[:, mesh.perm]
-        cold = True
-        if not (np.any(state[0]) or np.any(state[1])):  # and the whirling frame's void
+        whirl = None
+        if not (np.any(state[0]) or np.any(state[1])):  # a film without void yet
             whirl = whirl_start(bearing, om, Q, E, Ed)
-            if whirl is not None:
-                state, turn = whirl, True
+        if whirl is not None:  # the whirling frame's void; its zone turned step by step
+            state, turn = whirl, True
+        else:
+            # the first period's steps start from the Swift-Stieber sets of their samples
+            # (a film that has not yet cavitated would otherwise grow its ruptured zone
+            # node by node from the previous step's, several factorisations a step)
+            guess = bearing.batch_full(Q, Qd, om).active.reshape(nt, -1)[:, mesh.perm]
+            cold = True
     mm: NDArray[np.float64] | None = None
     periodicity = np.inf
     steps: list[StepData] = []

@@ -18,7 +18,8 @@ the void contents of those steady films as the state entering the period: about 
 fewer LUs for the reference point's first cavitating orbit.  Only a start (the march
 and its checks decide the periodic film, which does not depend on it); ``None`` where
 the frame is not defined well enough to help (journal near the centre, ``nu`` near
-1/2 where the whirling-frame film has no Couette flow, a steady solve that fails).
+1/2 where the whirling-frame film has no Couette flow, a steady solve that fails, a
+whirling-frame film without void).
 """
 
 from __future__ import annotations
@@ -73,4 +74,6 @@ def whirl_start(
         active = st.active  # the next sample's zone is close: start its solve there
         h = node_film(op, E[k][None])[0]
         out.append(mesh.to_vector(1.0 - st.saturation) * h)
+    if not np.any(out[0]):
+        return None  # no void: no start beyond the full film's
     return out[0], out[1]
