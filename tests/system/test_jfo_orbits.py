@@ -10,7 +10,10 @@ Independent references:
 * the exact Jacobian of the harmonic-balance residual with JFO films against
   central finite differences of the residual on a cavitating orbit;
 * the film part of the hybrid monodromy (rotor frozen) against the film's own
-  one-period memory computed by texstab.film.periodic_film's tangent march.
+  one-period memory computed by texstab.film.periodic_film's tangent march;
+* the operating point with the films' cheaper starts against the same point with
+  every film marched from the previous one or a full film (the starts change the
+  work, never the orbit).
 """
 
 from __future__ import annotations
@@ -187,3 +190,36 @@ def test_jfo_orbit_is_stable_with_its_multipliers_and_differs_from_reynolds(cavi
     assert jfo.multipliers.size == rey.multipliers.size
     diff = abs(jfo.amplitudes.orbit_max / rey.amplitudes.orbit_max - 1)
     assert 0.005 < diff < 0.2
+
+
+def test_operating_point_is_independent_of_the_film_starts(cavitating, monkeypatch):
+    """The JFO point (harmonic balance + Floquet) with the starts of this code (the
+    journals at rest as one steady step, the first cavitating film from the whirling
+    frame with turned zones) against the same point with those starts switched off
+    (every film marched, the first cavitating one from a full film): the same orbit
+    and multipliers to 1e-10, and no more banded LUs."""
+    import texstab.film.jfo as jfo_module
+    import texstab.film.periodic as periodic
+
+    system, _ = cavitating
+    lus = [0]
+    inner = jfo_module.mixed_active_set
+
+    def counted(*a):
+        out = inner(*a)
+        lus[0] += out[2] - (1 if a[-1] else 0)
+        return out
+
+    monkeypatch.setattr(jfo_module, "mixed_active_set", counted)
+    new = solve_operating_point(system, SPEED, 1e-6)
+    n_new, lus[0] = lus[0], 0
+    monkeypatch.setattr(periodic, "_static_step", lambda *a: None)
+    monkeypatch.setattr(periodic, "whirl_start", lambda *a: None)
+    old = solve_operating_point(system, SPEED, 1e-6)
+    assert new.success and old.success and new.nit == old.nit
+    err_h = np.abs(new.harmonics - old.harmonics).max() / np.abs(old.harmonics).max()
+    mu_new, mu_old = np.sort_complex(new.multipliers), np.sort_complex(old.multipliers)
+    err_mu = np.abs(mu_new - mu_old).max() / np.abs(mu_old).max()
+    assert err_h < 1e-10 and err_mu < 1e-10
+    assert abs(new.spectral_radius - old.spectral_radius) < 1e-10 * old.spectral_radius
+    assert n_new < lus[0]
