@@ -19,10 +19,12 @@ steady film vanishes to round-off, whereas the Swift-Stieber condition creates m
 the film reforms).
 
 Solver (:func:`solve_mixed`): active-set iteration on the partition (pressurised nodes
-carry ``p``, ruptured nodes carry ``r``), each step one banded LU (LAPACK ``dgbtrf``; the
-mixed matrix is not symmetric, but with ``-r`` as unknown it is a column diagonally
-dominant M-matrix), started from a given partition (the Reynolds one for a steady film,
-the previous step's in time).
+carry ``p``, ruptured nodes carry ``r``), each step one LU (the mixed matrix is not
+symmetric, but with ``-r`` as unknown it is a column diagonally dominant M-matrix):
+banded, LAPACK ``dgbtrf``, on small meshes, from the crossover on the sparse LU without
+pivoting of :mod:`~texstab.film.sparse_lu` (nested dissection; the same solution to
+round-off), started from a given partition (the Reynolds one for a steady film, the
+previous step's in time).
 """
 
 from __future__ import annotations
@@ -42,6 +44,8 @@ from texstab.film.reynolds import (
     edge_outflow,
     face_flux,
 )
+from texstab.film.sparse_cholesky import NO_FACTOR
+from texstab.film.sparse_lu import mark, operator_factor, solve, stored_factor
 
 _GBTRS = get_lapack_funcs(("gbtrs",), dtype=np.float64)[0]
 
@@ -51,7 +55,11 @@ class MixedSolve(NamedTuple):
 
     ``p``, ``r`` (n,) pressure and void fraction (``p r = 0``, both >= 0 when
     converged); ``active`` (n,) pressurised nodes; ``lu``, ``piv`` the LU factors of the
-    final mixed matrix (for tangents and adjoints, :func:`mixed_solve_again`);
+    final mixed matrix (for tangents and adjoints, :func:`mixed_solve_again`): LAPACK's
+    band and pivots (0-based), or, where the mesh takes the sparse LU
+    (:func:`~texstab.film.sparse_lu.mixed_factor`), ``lu`` the same buffer holding the
+    sparse factors at the start of its C-order transpose and ``piv`` their mark
+    (:func:`~texstab.film.sparse_lu.mark`, less 1);
     ``iterations`` linear solves; ``converged``; ``message``.
     """
 
@@ -81,7 +89,9 @@ def solve_mixed(
     factors and LAPACK's (1-based) pivots (e.g. rows of a period's stacks, for
     :func:`~texstab.film.jfo_kernels.linear_period`); allocated when not given.
     ``factored``: they already hold the factors of this state's matrix with the
-    partition ``active`` (the first solve reuses them).
+    partition ``active`` (the first solve reuses them). The linear solver is the band
+    LU or the sparse one by the mesh rule (:func:`~texstab.film.sparse_lu.mixed_factor`),
+    recorded in the pivots (:func:`~texstab.film.sparse_lu.mark`).
 
     Never raises on non-convergence: check ``converged`` (a void fraction above 1, i.e. a
     negative liquid content, is reported as not converged).
@@ -95,12 +105,14 @@ def solve_mixed(
     if factors is None:
         factors = (np.empty((op.n, 3 * op.kd + 1)), np.empty(op.n, dtype=np.int32))
     ab, piv_1 = factors
+    sparse = operator_factor(op)
+    idx = (op.gb_diag, op.gb_ab, op.gb_ba) if sparse is None else sparse.indices
     x, act, it, status, info = mixed_active_set(
         op.kd,
-        op.gb_diag,
-        op.gb_ab,
-        op.gb_ba,
-        op.gb_ba[:nt] if sign > 0 else op.gb_ab[:nt],
+        idx[0],
+        idx[1],
+        idx[2],
+        idx[2][:nt] if sign > 0 else idx[1][:nt],
         op.upstream(sign),
         coef.diag[0],
         diag_r,
@@ -114,7 +126,10 @@ def solve_mixed(
         ab,
         piv_1,
         factored,
+        NO_FACTOR if sparse is None else sparse.chol.arrays,
     )
+    if sparse is not None:
+        mark(piv_1, sparse)
     lu = ab.T  # LAPACK's (3 kd + 1, n) Fortran layout
     piv = piv_1 - 1  # scipy's wrappers take 0-based pivots
     converged = status == CONVERGED
@@ -124,6 +139,8 @@ def solve_mixed(
     r = np.where(act, 0.0, x)
     if status == CONVERGED:
         message = f"converged in {it} solve(s)"
+    elif status == LU_FAILED and sparse is not None:
+        message = f"JFO sparse LU failed (a pivot below the tolerance, factor row {info - 1})"
     elif status == LU_FAILED:
         message = f"JFO banded LU failed (dgbtrf info={info})"
     elif status == SOLVE_FAILED:
@@ -142,6 +159,13 @@ def mixed_solve_again(
 ) -> NDArray[np.float64]:
     """Solve with the final mixed matrix of ``solved`` (or its transpose) for ``rhs``
     (n,) or (n, k): the unknowns are ``p`` on the pressurised nodes, ``r`` elsewhere."""
+    sparse = stored_factor(solved.piv[:3] + 1)
+    if sparse is not None:
+        b = np.asarray(rhs, dtype=float)
+        vec = b.ndim == 1
+        x = solve(solved.lu.T.reshape(-1), sparse.chol.arrays, sparse.chol.nnz,
+                  b[:, None] if vec else b, transpose)  # fmt: skip
+        return x[:, 0] if vec else x
     x, info = _GBTRS(solved.lu, op.kd, op.kd, rhs, solved.piv, trans=1 if transpose else 0)
     if info != 0:
         raise np.linalg.LinAlgError(f"banded solve failed (dgbtrs info={info})")

@@ -8,7 +8,10 @@ it with LAPACK ``dgbtrf``, solves with ``dgbtrs`` (scipy's own LAPACK, called th
 its Cython addresses) and applies the same complementarity test; the Python overhead
 of an iteration (assembly, the LAPACK wrappers, the tests: about a third of it at
 48 x 12) goes. Same operations in the same order as the numpy loop, so the same
-factors and iterates.
+factors and iterates. From the crossover mesh size on
+(:func:`~texstab.film.sparse_lu.mixed_factor`) the matrix is factorised instead by the
+sparse LU of :mod:`~texstab.film.sparse_lu` (nested dissection, no pivoting: the same
+solution to round-off), its factors held in the same buffers.
 
 numba is a runtime dependency (as for :mod:`texstab.film.kernels`).
 """
@@ -19,6 +22,8 @@ import numpy as np
 from numba import njit
 
 from .lapack import external
+from .sparse_cholesky import _DIAG, _SIZES, NO_FACTOR
+from .sparse_lu import PIVOT_TOL, factorise, solve1, stored_factor
 
 _DGBTRF = external("dgbtrf", 8)  # m, n, kl, ku, ab, ldab, ipiv, info
 _DGBTRS = external("dgbtrs", 11)  # trans, n, kl, ku, nrhs, ab, ldab, ipiv, b, ldb, info
@@ -44,7 +49,7 @@ CONVERGED, NOT_CONVERGED, LU_FAILED, SOLVE_FAILED = 0, 1, 2, 3
 @njit(cache=True)
 def mixed_active_set(
     kd, gb_diag, gb_ab, gb_ba, target, up, diag_p, diag_r, t_in, a_in, b_in, b_abs, rhs,
-    active, max_iter, ab, piv, factored=False,
+    active, max_iter, ab, piv, factored, sym,
 ):  # fmt: skip
     """Active-set iteration of ``H p - (D + diag(storage)) r = rhs`` (band order).
 
@@ -61,20 +66,31 @@ def mixed_active_set(
     matrix of ``active`` (the same state's, e.g. an earlier march of the same motion),
     and the first iteration only solves.
 
+    ``sym``: ``SparseCholesky.arrays`` of the sparse LU
+    (:func:`~texstab.film.sparse_lu.mixed_factor`; the index arguments are then those
+    of its storage, :class:`~texstab.film.sparse_lu.MixedLU`, whose ``2 nnz`` entries
+    fill the start of ``ab``; ``piv`` is not used), or ``NO_FACTOR`` (the band).
+
     Returns ``(x, act, iterations, status, info)``: the unknowns of the last solve
     (``p`` on ``act``, ``r`` elsewhere), the partition (that of the factors when
-    converged), the number of solves, a status code and LAPACK's ``info``.
+    converged), the number of solves, a status code and LAPACK's ``info`` (the sparse
+    LU's: 1 + the factor row of a pivot below ``PIVOT_TOL`` times the largest diagonal
+    entry).
     """
     n = rhs.size
     flat = ab.ravel()
     x = np.empty(n)
     act = active.copy()
     ints = _gb_ints(n, kd)
+    sparse = sym[_DIAG].size > 0
+    size = 2 * sym[_SIZES][0] if sparse else flat.size
+    stack = np.empty(sym[_SIZES][1] if sparse else 0)
+    work = np.empty(n if sparse else 0)
     status = NOT_CONVERGED
     it = 0
     for it in range(1, max_iter + 1):
         if it > 1 or not factored:
-            flat[:] = 0.0
+            flat[:size] = 0.0
             for i in range(n):
                 flat[gb_diag[i]] = diag_p[i] if act[i] else diag_r[i]
             for f in range(t_in.size):
@@ -83,15 +99,24 @@ def mixed_active_set(
             for f in range(up.size):
                 if not act[up[f]]:
                     flat[target[f]] = b_abs[f]
-            _DGBTRF(ints[0:].ctypes, ints[0:].ctypes, ints[1:].ctypes, ints[1:].ctypes,
-                    ab.ctypes, ints[2:].ctypes, piv.ctypes, ints[3:].ctypes)  # fmt: skip
+            if sparse:
+                dmax = 0.0
+                for i in range(n):
+                    dmax = max(dmax, abs(flat[gb_diag[i]]))
+                ints[3] = factorise(flat, sym, size // 2, stack, PIVOT_TOL * dmax)
+            else:
+                _DGBTRF(ints[0:].ctypes, ints[0:].ctypes, ints[1:].ctypes, ints[1:].ctypes,
+                        ab.ctypes, ints[2:].ctypes, piv.ctypes, ints[3:].ctypes)  # fmt: skip
             if ints[3] != 0:
                 status = LU_FAILED
                 break
         x[:] = rhs
-        _DGBTRS(ints[5:].ctypes, ints[0:].ctypes, ints[1:].ctypes, ints[1:].ctypes,
-                ints[4:].ctypes, ab.ctypes, ints[2:].ctypes, piv.ctypes, x.ctypes,
-                ints[0:].ctypes, ints[3:].ctypes)  # fmt: skip
+        if sparse:
+            solve1(flat, sym, size // 2, x, x, work)
+        else:
+            _DGBTRS(ints[5:].ctypes, ints[0:].ctypes, ints[1:].ctypes, ints[1:].ctypes,
+                    ints[4:].ctypes, ab.ctypes, ints[2:].ctypes, piv.ctypes, x.ctypes,
+                    ints[0:].ctypes, ints[3:].ctypes)  # fmt: skip
         if ints[3] != 0:
             status = SOLVE_FAILED
             break
@@ -128,7 +153,6 @@ def next_partition(x, act):
     return new, changed
 
 
-@njit(cache=True)
 def linear_period(kd, lu, piv, active, p0, r0, h, void0, vol, a1, a2, d1, d2, check=True):
     """A period of solved steps marched from another state with the same partitions
     (:func:`texstab.film.periodic._shifted_period`): step ``k``'s unknowns move by
@@ -145,7 +169,20 @@ def linear_period(kd, lu, piv, active, p0, r0, h, void0, vol, a1, a2, d1, d2, ch
     map of these partitions, applied where they no longer hold; the fourth output
     ``pred`` (Nt, n) is then the partition each step's test would move to (the
     active-set iteration's next partition), a start for marching that period again.
+    The factors are the band's or the sparse LU's, as their pivots record
+    (:func:`~texstab.film.sparse_lu.stored_factor`; every step's the same).
     """
+    mixed = stored_factor(piv[0])
+    if not (piv[:, 0] == piv[0, 0]).all():
+        raise ValueError("linear_period: the steps' factors are of different kinds")
+    sym = NO_FACTOR if mixed is None else mixed.chol.arrays
+    return _linear_period(kd, lu, piv, active, p0, r0, h, void0, vol, a1, a2, d1, d2, check,
+                          sym)  # fmt: skip
+
+
+@njit(cache=True)
+def _linear_period(kd, lu, piv, active, p0, r0, h, void0, vol, a1, a2, d1, d2, check, sym):
+    """:func:`linear_period` with ``sym`` the sparse LU's analysis arrays or ``NO_FACTOR``."""
     nt, n = active.shape
     p = np.zeros((nt, n))
     r = np.zeros((nt, n))
@@ -154,16 +191,22 @@ def linear_period(kd, lu, piv, active, p0, r0, h, void0, vol, a1, a2, d1, d2, ch
     d1 = d1.copy()
     d2 = d2.copy()
     ints = _gb_ints(n, kd)
+    sparse = sym[_DIAG].size > 0
+    nnz = sym[_SIZES][0] if sparse else 0
+    work = np.empty(n)
     for k in range(nt):
         for i in range(n):
             x[i] = vol * (a1 * d1[i] + a2 * d2[i])
         lu_k = lu[k]
         piv_k = piv[k]
-        _DGBTRS(ints[5:].ctypes, ints[0:].ctypes, ints[1:].ctypes, ints[1:].ctypes,
-                ints[4:].ctypes, lu_k.ctypes, ints[2:].ctypes, piv_k.ctypes, x.ctypes,
-                ints[0:].ctypes, ints[3:].ctypes)  # fmt: skip
-        if ints[3] != 0:
-            return k, p, r, pred
+        if sparse:
+            solve1(lu_k.ravel(), sym, nnz, x, x, work)
+        else:
+            _DGBTRS(ints[5:].ctypes, ints[0:].ctypes, ints[1:].ctypes, ints[1:].ctypes,
+                    ints[4:].ctypes, lu_k.ctypes, ints[2:].ctypes, piv_k.ctypes, x.ctypes,
+                    ints[0:].ctypes, ints[3:].ctypes)  # fmt: skip
+            if ints[3] != 0:
+                return k, p, r, pred
         pmax = 0.0
         for i in range(n):
             if active[k, i]:

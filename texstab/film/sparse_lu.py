@@ -99,7 +99,8 @@ PIVOT_TOL = 1e-13
 class MixedLU:
     """The sparse LU's analysis of the mixed matrices of one mesh.
 
-    ``chol``: the Cholesky analysis (:func:`~texstab.film.sparse_cholesky.mesh_analysis`);
+    ``chol``: the Cholesky analysis (:func:`~texstab.film.sparse_cholesky.mesh_analysis`)
+    of the ``n_theta x n_zeta`` mesh;
     ``diag`` (n,), ``ab``, ``ba`` (Fi,): the index in the ``2 nnz`` storage of the
     diagonal and of the entries (row ``inner_a``, column ``inner_b``) and (row
     ``inner_b``, column ``inner_a``) of the inner faces (band positions; the same roles
@@ -109,6 +110,13 @@ class MixedLU:
     diag: NDArray[np.intp]
     ab: NDArray[np.intp]
     ba: NDArray[np.intp]
+    n_theta: int
+    n_zeta: int
+
+    @property
+    def indices(self) -> tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.intp]]:
+        """``(diag, ab, ba)``."""
+        return self.diag, self.ab, self.ba
 
     @property
     def size(self) -> int:
@@ -116,10 +124,11 @@ class MixedLU:
         return 2 * self.chol.nnz
 
 
-def analyse(chol: SparseCholesky, inner_a: NDArray[np.intp], inner_b: NDArray[np.intp]
-            ) -> MixedLU:  # fmt: skip
+def analyse(chol: SparseCholesky, inner_a: NDArray[np.intp], inner_b: NDArray[np.intp],
+            n_theta: int, n_zeta: int) -> MixedLU:  # fmt: skip
     """The LU storage map of the mixed matrix on the Cholesky analysis ``chol`` of its
-    pattern, with the inner faces ``inner_a``, ``inner_b`` (band positions, (Fi,))."""
+    pattern (the ``n_theta x n_zeta`` mesh), with the inner faces ``inner_a``,
+    ``inner_b`` (band positions, (Fi,))."""
     k = entry_index(chol, inner_a, inner_b)
     a_below = chol.iperm[inner_a] > chol.iperm[inner_b]  # (a, b) in the lower triangle
     nnz = chol.nnz
@@ -128,7 +137,7 @@ def analyse(chol: SparseCholesky, inner_a: NDArray[np.intp], inner_b: NDArray[np
     diag = chol.arrays[_DIAG].copy()
     for v in (diag, ab, ba):
         v.setflags(write=False)
-    return MixedLU(chol, diag, ab, ba)
+    return MixedLU(chol, diag, ab, ba, n_theta, n_zeta)
 
 
 @functools.lru_cache(maxsize=8)
@@ -137,7 +146,7 @@ def mesh_lu(n_theta: int, n_zeta: int) -> MixedLU:
     (its inner faces as :class:`~texstab.film.reynolds.FaceOperator` numbers them).
     Cached per mesh."""
     op = FaceOperator.build(FilmMesh.build(n_theta, n_zeta), 1.0)
-    return analyse(mesh_analysis(n_theta, n_zeta), op.inner_a, op.inner_b)
+    return analyse(mesh_analysis(n_theta, n_zeta), op.inner_a, op.inner_b, n_theta, n_zeta)
 
 
 #: the mixed LU's rule: sparse from this half bandwidth on (and with at least this many
@@ -147,23 +156,46 @@ MIXED_FLOPS = 1.7
 
 
 @functools.lru_cache(maxsize=16)
-def mixed_factor(n: int, kd: int) -> MixedLU | None:
-    """The JFO kernels' linear solver for the film of ``n`` unknowns and half bandwidth
-    ``kd`` (``FaceOperator.n``, ``kd``: they identify the mesh, ``kd = 2 (n_zeta - 1)``
-    on every mesh of more than two theta nodes): None (the band LU, LAPACK
-    ``dgbtrf``) when ``kd < MIXED_KD`` or the band Cholesky's ``n kd^2`` flops are fewer
-    than ``MIXED_FLOPS`` times the sparse factor's, else :func:`mesh_lu`."""
-    if kd < MIXED_KD or kd % 2:
+def mixed_factor(n_theta: int, n_zeta: int) -> MixedLU | None:
+    """The JFO kernels' linear solver on the ``n_theta x n_zeta`` mesh: None (the band
+    LU, LAPACK ``dgbtrf``) when its half bandwidth ``kd < MIXED_KD`` or the band
+    Cholesky's ``n kd^2`` flops are fewer than ``MIXED_FLOPS`` times the sparse factor's,
+    else :func:`mesh_lu` (whose ``2 nnz`` doubles fit the band's ``n (3 kd + 1)``, the
+    buffers the factors are kept in)."""
+    mesh = FilmMesh.build(n_theta, n_zeta)
+    n, kd = mesh.n_unknowns, mesh.kd
+    if kd < MIXED_KD:
         return None
-    nz = kd // 2
-    n_theta = n // nz
-    mesh = FilmMesh.build(n_theta, nz + 1)
-    if (mesh.n_unknowns, mesh.kd) != (n, kd):
-        return None
-    lu = mesh_lu(n_theta, nz + 1)
-    if n * kd**2 < MIXED_FLOPS * lu.chol.flops:
+    lu = mesh_lu(n_theta, n_zeta)
+    if n * kd**2 < MIXED_FLOPS * lu.chol.flops or lu.size > n * (3 * kd + 1):
         return None
     return lu
+
+
+def operator_factor(op: FaceOperator) -> MixedLU | None:
+    """:func:`mixed_factor` of the mesh of ``op``."""
+    n_theta = op.edge_faces.shape[1]
+    return mixed_factor(n_theta, op.n // n_theta + 1)
+
+
+#: the first pivot of sparse factors (LAPACK's, 1-based, are >= 1)
+SPARSE_MARK = 0
+
+
+def mark(piv: NDArray[np.int32], lu: MixedLU) -> None:
+    """Record in the pivot buffer ``piv`` (n,) (1-based) that its factors are the sparse
+    LU ``lu``'s: ``[SPARSE_MARK, n_theta, n_zeta]`` (the buffers of a period's steps
+    carry no mesh otherwise; ``linear_period`` and the solves read it back,
+    :func:`stored_factor`)."""
+    piv[:3] = (SPARSE_MARK, lu.n_theta, lu.n_zeta)
+
+
+def stored_factor(piv: NDArray[np.int32]) -> MixedLU | None:
+    """The sparse LU whose factors the buffers with the pivots ``piv`` (n,) (1-based)
+    hold (:func:`mark`), or None: LAPACK's band factors."""
+    if piv[0] != SPARSE_MARK:
+        return None
+    return mesh_lu(int(piv[1]), int(piv[2]))
 
 
 @njit(cache=True)
