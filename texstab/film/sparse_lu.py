@@ -87,6 +87,8 @@ _DGEMM = external("dgemm", 13, "blas")  # ta, tb, m, n, k, alpha, a, lda, b, ldb
 
 #: fronts with at least this many entries in their L21 block go to BLAS
 BLAS_BLOCK = 256
+#: solves with at least this many right-hand sides use BLAS on the large supernodes
+BLAS_RHS = 8
 #: fronts with at least this many pivot columns are factorised blocked (:data:`PANEL`)
 BLOCKED = 32
 #: columns of a panel of the blocked LU of a large front
@@ -244,24 +246,24 @@ def factorise(val, sym, nnz, stack, tol):
             mc = rptr[c + 1] - rptr[c] - (sn[c + 1] - sn[c])
             uc = uoff[c]
             r0 = rptr[c] - sn[c]
+            npiv = 0  # the child's update rows in the parent's pivot columns (ascending)
+            while npiv < mc and rel[r0 + npiv] < cs:
+                npiv += 1
             for jj in range(mc):
                 pj = rel[r0 + jj]
                 src = uc + jj * mc
-                if pj < cs:  # a pivot column of the parent: L below, U^T above
-                    for ii in range(mc):
-                        pi = rel[r0 + ii]
-                        if ii >= jj:
-                            lo[blk + pj * m + pi] += stack[src + ii]
-                        else:
-                            up[blk + pi * m + pj] += stack[src + ii]
+                if jj < npiv:  # a pivot column of the parent: U^T above, L below
+                    for ii in range(jj):
+                        up[blk + rel[r0 + ii] * m + pj] += stack[src + ii]
+                    dst = blk + pj * m
+                    for ii in range(jj, mc):
+                        lo[dst + rel[r0 + ii]] += stack[src + ii]
                 else:
+                    for ii in range(npiv):
+                        up[blk + rel[r0 + ii] * m + pj] += stack[src + ii]
                     dst = ub + (pj - cs) * mu - cs
-                    for ii in range(mc):
-                        pi = rel[r0 + ii]
-                        if pi >= cs:
-                            stack[dst + pi] += stack[src + ii]
-                        else:
-                            up[blk + pi * m + pj] += stack[src + ii]
+                    for ii in range(npiv, mc):
+                        stack[dst + rel[r0 + ii]] += stack[src + ii]
         if cs >= BLOCKED:  # a large pivot block: blocked, by BLAS
             code = _blocked_front(lo, up, blk, m, cs, stack, ub, mu, front, ints, reals, tol)
             if code != 0:
@@ -406,16 +408,44 @@ def forward(low, unit, sym, x):
     lower triangle stored in ``low`` (``nnz``, the supernodal layout), with a unit
     diagonal if ``unit``, else its stored one; supernode by supernode, the dense
     triangle of its columns, then its update rows in one dense product scattered once.
-    A supernode whose right-hand side is exactly zero is skipped."""
+    A supernode whose right-hand side is exactly zero is skipped; with at least
+    :data:`BLAS_RHS` right-hand sides, a large supernode (:data:`BLAS_BLOCK`) is solved by
+    BLAS ``dtrsm`` and ``dgemm``."""
     sn, rptr, rows, vptr = sym[_SN], sym[_RPTR], sym[_ROWS], sym[_VPTR]
     n, k = x.shape
     tmp = np.empty((n, k))
+    ints = _scratch()
+    reals = np.array([1.0, 0.0])
+    flat = x.ravel()
     for s in range(sn.size - 1):
         c0 = sn[s]
         cs = sn[s + 1] - c0
         r0 = rptr[s]
         m = rptr[s + 1] - r0
         blk = vptr[s]
+        mu = m - cs
+        if k >= BLAS_RHS and cs * m >= BLAS_BLOCK:
+            xs = flat[c0 * k :]  # X_s^T: (k, cs), leading dimension k
+            ints[0] = k
+            ints[1] = cs
+            ints[2] = m
+            ints[3] = mu
+            # side R, uplo L, trans T: X_s^T := X_s^T L11^-T
+            _DTRSM(ints[11:].ctypes, ints[7:].ctypes, ints[9:].ctypes,
+                   (ints[12:] if unit else ints[8:]).ctypes, ints[0:].ctypes, ints[1:].ctypes,
+                   reals[0:].ctypes, low[blk:].ctypes, ints[2:].ctypes, xs.ctypes,
+                   ints[0:].ctypes)  # fmt: skip
+            t = tmp.ravel()
+            # T^T := X_s^T L21^T (k, mu)
+            _DGEMM(ints[8:].ctypes, ints[9:].ctypes, ints[0:].ctypes, ints[3:].ctypes,
+                   ints[1:].ctypes, reals[0:].ctypes, xs.ctypes, ints[0:].ctypes,
+                   low[blk + cs :].ctypes, ints[2:].ctypes, reals[1:].ctypes, t.ctypes,
+                   ints[0:].ctypes)  # fmt: skip
+            for i in range(mu):
+                r = rows[r0 + cs + i]
+                for q in range(k):
+                    x[r, q] -= tmp[i, q]
+            continue
         nz = False
         for j in range(cs):
             cj = blk + j * m
@@ -437,7 +467,6 @@ def forward(low, unit, sym, x):
                 if a != 0.0:
                     for q in range(k):
                         x[c0 + i, q] -= a * x[r, q]
-        mu = m - cs
         if not nz or mu == 0:
             continue
         for i in range(mu):
@@ -460,11 +489,15 @@ def forward(low, unit, sym, x):
 @njit(cache=True)
 def backward(low, unit, sym, x):
     """Solve ``X^T y = x`` in place for ``x`` (n, k) (factor order): ``X`` as in
-    :func:`forward`; supernode by supernode, its update rows gathered once."""
+    :func:`forward`; supernode by supernode, its update rows gathered once (BLAS as in
+    :func:`forward`)."""
     sn, rptr, rows, vptr = sym[_SN], sym[_RPTR], sym[_ROWS], sym[_VPTR]
     n, k = x.shape
     tmp = np.empty((n, k))
     acc = np.empty(k)
+    ints = _scratch()
+    reals = np.array([1.0, -1.0])
+    flat = x.ravel()
     for s in range(sn.size - 2, -1, -1):
         c0 = sn[s]
         cs = sn[s + 1] - c0
@@ -476,6 +509,23 @@ def backward(low, unit, sym, x):
             r = rows[r0 + cs + i]
             for q in range(k):
                 tmp[i, q] = x[r, q]
+        if k >= BLAS_RHS and cs * m >= BLAS_BLOCK:
+            xs = flat[c0 * k :]
+            ints[0] = k
+            ints[1] = cs
+            ints[2] = m
+            ints[3] = mu
+            # X_s^T := X_s^T - T^T L21 (k, cs)
+            _DGEMM(ints[8:].ctypes, ints[8:].ctypes, ints[0:].ctypes, ints[1:].ctypes,
+                   ints[3:].ctypes, reals[1:].ctypes, tmp.ctypes, ints[0:].ctypes,
+                   low[blk + cs :].ctypes, ints[2:].ctypes, reals[0:].ctypes, xs.ctypes,
+                   ints[0:].ctypes)  # fmt: skip
+            # side R, uplo L, trans N: X_s^T := X_s^T L11^-1
+            _DTRSM(ints[11:].ctypes, ints[7:].ctypes, ints[8:].ctypes,
+                   (ints[12:] if unit else ints[8:]).ctypes, ints[0:].ctypes, ints[1:].ctypes,
+                   reals[0:].ctypes, low[blk:].ctypes, ints[2:].ctypes, xs.ctypes,
+                   ints[0:].ctypes)  # fmt: skip
+            continue
         for j in range(cs - 1, -1, -1):
             cj = blk + j * m
             r = c0 + j
