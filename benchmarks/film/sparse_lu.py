@@ -14,8 +14,9 @@ ratios):
 * the whole periodic film with its dense Jacobian (``periodic_film``), sparse against
   band, and the largest difference of its forces and Jacobian.
 
-The band path is forced by replacing the mesh rule (``jfo.operator_factor``) with one
-that always answers "band", in this process only.
+Both solvers on every mesh, whatever the mesh rule (``jfo.operator_factor``, replaced
+in this process by one answering "sparse" or "band"; the solves after it follow the
+factors); the "rule" column says which one the rule takes.
 
     python benchmarks/film/sparse_lu.py [--meshes 48x12,48x24,96x24] [--repeats 7]
 """
@@ -46,14 +47,19 @@ _GBTRF, _GBTRS = get_lapack_funcs(("gbtrf", "gbtrs"), dtype=np.float64)
 
 
 @contextlib.contextmanager
-def band_solver() -> Iterator[None]:
-    """The JFO kernels on the band LU whatever the mesh (this process)."""
+def solver(sparse: bool) -> Iterator[None]:
+    """The JFO kernels on the sparse or the band LU whatever the mesh (this process)."""
     saved = jfo.operator_factor
-    jfo.operator_factor = lambda op: None
+    jfo.operator_factor = lambda op: mesh_lu(*_mesh(op)) if sparse else None
     try:
         yield
     finally:
         jfo.operator_factor = saved
+
+
+def _mesh(op) -> tuple[int, int]:
+    n_theta = op.edge_faces.shape[1]
+    return n_theta, op.n // n_theta + 1
 
 
 def sparse_values(lu, op, ab):
@@ -72,9 +78,10 @@ def mesh_rows(n_theta: int, n_zeta: int, repeats: int) -> list[tuple[str, ...]]:
     b = reference_bearing(n_theta, n_zeta)
     op = b.operator
     Q, Qd, T = orbit(b, 16)
-    with band_solver():
+    with solver(False):
         ref = periodic_film(b, OMEGA, T, Q, Qd, "jfo")
-    new = periodic_film(b, OMEGA, T, Q, Qd, "jfo")
+    with solver(True):
+        new = periodic_film(b, OMEGA, T, Q, Qd, "jfo")
     diff = max(
         np.abs(new.force - ref.force).max() / np.abs(ref.force).max(),
         np.abs(new.dF_dq - ref.dF_dq).max() / np.abs(ref.dF_dq).max(),
@@ -105,11 +112,12 @@ def mesh_rows(n_theta: int, n_zeta: int, repeats: int) -> list[tuple[str, ...]]:
             _GBTRS(lub, op.kd, op.kd, rhs1, piv)
 
         def iteration(st=st, act=act, storage=storage):
-            return solve_mixed(op, st.coef, rhs1, storage, act, 1)
+            with solver(True):
+                return solve_mixed(op, st.coef, rhs1, storage, act, 1)
 
-        def band_iteration():
-            with band_solver():
-                return iteration()
+        def band_iteration(st=st, act=act, storage=storage):
+            with solver(False):
+                return solve_mixed(op, st.coef, rhs1, storage, act, 1)
 
         s_sp, s_bd = iteration(), band_iteration()
 
@@ -117,8 +125,7 @@ def mesh_rows(n_theta: int, n_zeta: int, repeats: int) -> list[tuple[str, ...]]:
             return mixed_solve_again(op, s, rhs35, transpose=True)
 
         def band_transposed(s=s_bd):
-            with band_solver():
-                return mixed_solve_again(op, s, rhs35, transpose=True)
+            return mixed_solve_again(op, s, rhs35, transpose=True)
 
         err = np.abs(transposed() - band_transposed()).max() / np.abs(band_transposed()).max()
         diff = max(diff, err)
@@ -130,11 +137,12 @@ def mesh_rows(n_theta: int, n_zeta: int, repeats: int) -> list[tuple[str, ...]]:
         t_tr.append((np.median(t["s"]), np.median(t["b"]), ratio(t, "b", "s")))
 
     def film():
-        return periodic_film(b, OMEGA, T, Q, Qd, "jfo")
+        with solver(True):
+            return periodic_film(b, OMEGA, T, Q, Qd, "jfo")
 
     def band_film():
-        with band_solver():
-            return film()
+        with solver(False):
+            return periodic_film(b, OMEGA, T, Q, Qd, "jfo")
 
     t = interleaved({"s": film, "b": band_film}, 1, max(3, repeats // 2))
     mesh = f"{n_theta} x {n_zeta}"

@@ -86,13 +86,13 @@ _DTRSM = external("dtrsm", 11, "blas")  # side, uplo, transa, diag, m, n, alpha,
 _DGEMM = external("dgemm", 13, "blas")  # ta, tb, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc
 
 #: fronts with at least this many entries in their L21 block go to BLAS
-BLAS_BLOCK = 256
+BLAS_BLOCK = 128
 #: solves with at least this many right-hand sides use BLAS on the large supernodes
 BLAS_RHS = 8
 #: fronts with at least this many pivot columns are factorised blocked (:data:`PANEL`)
 BLOCKED = 32
 #: columns of a panel of the blocked LU of a large front
-PANEL = 32
+PANEL = 8
 #: a pivot of magnitude at most this multiple of the largest diagonal entry is an error
 PIVOT_TOL = 1e-13
 
