@@ -2,7 +2,8 @@
 
 Matrices: the final mixed matrices of the steps of real periodic JFO films (the
 elliptic orbit of tests/film/test_periodic.py: 15-45 % of the area ruptured, partitions
-changing from step to step) at 48 x 12 and 48 x 24, and on odd meshes. References
+changing from step to step) at 48 x 12 and 48 x 24, on odd meshes and on one long in
+zeta (the band ordered theta fastest). References
 independent of the code under test: the dense matrix assembled by the numpy
 ``mixed_band`` (LAPACK band layout), ``numpy.linalg.solve`` and SuperLU's ``splu``,
 LAPACK's ``dgbtrf`` (its pivots), the dense product ``L U``. Also the stability
@@ -93,7 +94,7 @@ def _factor(lu: slu.MixedLU, op, dense: np.ndarray) -> np.ndarray:
     return val
 
 
-MESHES = [(48, 12), (48, 24), (37, 9), (25, 14), (33, 19)]
+MESHES = [(48, 12), (48, 24), (37, 9), (25, 14), (33, 19), (12, 25)]  # the last long in zeta
 
 
 @pytest.mark.parametrize("mesh", MESHES)

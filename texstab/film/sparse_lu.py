@@ -47,9 +47,14 @@ same layout (its diagonal included), so entry ``(i, j)``, ``i > j`` in factor or
 
 Numeric factorisation (:func:`factorise`): multifrontal on the Cholesky's supernodes in
 postorder, fronts unsymmetric (the children's full update matrices extended-added with
-the Cholesky's relative indices, on its stack of ``mu^2`` blocks), a dense LU of the
-front's pivot block; large fronts (:data:`BLAS_BLOCK`) by BLAS ``dtrsm`` for ``L21``
-and ``U12`` and ``dgemm`` for the update, small ones in compiled loops.
+the Cholesky's relative indices, on its stack of ``mu^2`` blocks): a front with a large
+pivot block (:data:`BLOCKED` columns) gathered into a dense array and factorised by
+panels (:data:`PANEL` columns in a compiled loop, then BLAS ``dtrsm`` and ``dgemm``),
+another large front (:data:`BLAS_BLOCK`) by a compiled LU of its pivot block, then
+``dtrsm`` for ``L21`` and ``U12`` and ``dgemm`` for the update, small ones in compiled
+loops. A zero or tiny pivot (:data:`PIVOT_TOL`) stops it with its row (no pivoting
+to fall back on, and none is needed: above). Solves with many right-hand sides
+(:data:`BLAS_RHS`) use ``dtrsm``/``dgemm`` on the large supernodes.
 """
 
 from __future__ import annotations
