@@ -24,7 +24,7 @@ import scipy.sparse as sp
 from scipy.linalg import get_lapack_funcs
 from scipy.sparse.linalg import splu
 
-from texstab.film import FilmBearing, jfo, periodic_film
+from texstab.film import FilmBearing, jfo, jfo_kernels, periodic_film
 from texstab.film import sparse_lu as slu
 from texstab.film.jfo import mixed_solve_again, solve_mixed
 from texstab.film.reynolds import mixed_band
@@ -242,3 +242,17 @@ def test_periodic_film_on_the_sparse_lu_equals_the_band_one() -> None:
     for name in ("force", "dF_dq", "dF_dqdot", "dF_dperiod", "content"):
         a, r = getattr(new, name), getattr(ref, name)
         assert np.abs(a - r).max() <= 1e-10 * np.abs(r).max(), name
+
+
+def test_linear_period_refuses_factors_of_two_kinds() -> None:
+    """A period whose step factors mix the sparse LU's and the band's is refused (the
+    pivots record the kind), not solved with the wrong one."""
+    op = _bearing(48, 24).operator
+    nt, n = 2, op.n
+    lu = np.zeros((nt, n, 3 * op.kd + 1))
+    piv = np.ones((nt, n), dtype=np.int32)
+    slu.mark(piv[0], slu.mesh_lu(48, 24))
+    z = np.zeros((nt, n))
+    with pytest.raises(ValueError, match="different kinds"):
+        jfo_kernels.linear_period(op.kd, lu, piv, np.ones((nt, n), dtype=bool), z, z, z, z,
+                                  1.0, 1.0, 0.0, z[0], z[0])  # fmt: skip

@@ -23,7 +23,7 @@ from numba import njit
 
 from .lapack import external
 from .sparse_cholesky import _DIAG, _SIZES, NO_FACTOR
-from .sparse_lu import PIVOT_TOL, factorise, solve1, stored_factor
+from .sparse_lu import PIVOT_TOL, SPARSE_MARK, factorise, solve1, stored_factor
 
 _DGBTRF = external("dgbtrf", 8)  # m, n, kl, ku, ab, ldab, ipiv, info
 _DGBTRS = external("dgbtrs", 11)  # trans, n, kl, ku, nrhs, ab, ldab, ipiv, b, ldb, info
@@ -173,7 +173,8 @@ def linear_period(kd, lu, piv, active, p0, r0, h, void0, vol, a1, a2, d1, d2, ch
     (:func:`~texstab.film.sparse_lu.stored_factor`; every step's the same).
     """
     mixed = stored_factor(piv[0])
-    if not (piv[:, 0] == piv[0, 0]).all():
+    sparse = piv[:, 0] == SPARSE_MARK
+    if sparse.any() and not sparse.all():
         raise ValueError("linear_period: the steps' factors are of different kinds")
     sym = NO_FACTOR if mixed is None else mixed.chol.arrays
     return _linear_period(kd, lu, piv, active, p0, r0, h, void0, vol, a1, a2, d1, d2, check,
