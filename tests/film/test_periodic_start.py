@@ -14,6 +14,7 @@ import pytest
 import texstab.film.jfo as jfo_module
 import texstab.film.periodic as periodic
 from texstab.film import FilmBearing, jfo_step, periodic_film, solve_jfo
+from texstab.film.jfo_kernels import FACTORED_ARG
 from texstab.film.reynolds import node_film
 from texstab.film.whirl_start import whirl_rate, whirl_start
 
@@ -47,7 +48,7 @@ def count_lus(monkeypatch) -> list[int]:
 
     def counted(*a):
         out = inner(*a)
-        count[0] += out[2] - (1 if a[-1] else 0)
+        count[0] += out[2] - (1 if a[FACTORED_ARG] else 0)
         return out
 
     monkeypatch.setattr(jfo_module, "mixed_active_set", counted)

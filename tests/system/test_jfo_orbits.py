@@ -22,6 +22,7 @@ import numpy as np
 import pytest
 
 from texstab.config import load_config
+from texstab.film.jfo_kernels import FACTORED_ARG
 from texstab.hbm.fourier import nabla_matrix, sample_phases, synthesis_matrix
 from texstab.hbm.solver import build_problem, residual
 from texstab.system.jfo import MemoryBearingForces
@@ -207,7 +208,7 @@ def test_operating_point_is_independent_of_the_film_starts(cavitating, monkeypat
 
     def counted(*a):
         out = inner(*a)
-        lus[0] += out[2] - (1 if a[-1] else 0)
+        lus[0] += out[2] - (1 if a[FACTORED_ARG] else 0)
         return out
 
     monkeypatch.setattr(jfo_module, "mixed_active_set", counted)

@@ -42,6 +42,10 @@ def _gb_ints(n, kd):
     return ints
 
 
+#: position of ``factored`` in :func:`mixed_active_set`'s arguments (instrumentation
+#: that counts the LUs of a call: ``iterations - 1`` when the factors were given)
+FACTORED_ARG = 17
+
 #: :func:`mixed_active_set` status codes
 CONVERGED, NOT_CONVERGED, LU_FAILED, SOLVE_FAILED = 0, 1, 2, 3
 
