@@ -15,6 +15,11 @@ covering several meshes).
 Targets: <= 0.45 x today's time at 48 x 12, <= 0.2 x at 96 x 24; exponent <= 1.15 up to
 192 x 48; <= 0.5 s per point at the default mesh.
 
+Also timed, as a lower bound of the kernel with this factorisation: the same point with
+every LCP started from its exact final set (``exact_starts``: the sets recorded in a
+first run of the point, replayed; the rotated starts are not solved), i.e. one linear
+system and one factorisation per film state. A measurement hook of this benchmark only.
+
     python benchmarks/system/bench_operating_point.py [--meshes 24x6,48x12,96x24,192x48]
 """
 
@@ -29,6 +34,8 @@ import argparse
 import statistics
 import sys
 import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -41,6 +48,7 @@ from _bench import machine_note
 import texstab.film.bearing as film_bearing
 import texstab.film.reynolds_lcp as reynolds_lcp
 from texstab.config import load_config
+from texstab.film.bearing import FilmBearing
 from texstab.system.model import RotorBearingSystem
 from texstab.system.operating_point import solve_operating_point
 
@@ -70,6 +78,60 @@ def linear_solves(point) -> tuple[int, int]:
     return count[0], count[1]
 
 
+def final_sets(point: Callable[[], object]) -> dict[int, list[np.ndarray]]:
+    """The final active sets (grid layout) of every batch LCP solve of one call of
+    ``point()``, in order, per bearing (``id``); the solves that make rotated starts are
+    left out (:func:`exact_starts` does not make them)."""
+    finals: dict[int, list[np.ndarray]] = {}
+    states, rotated = FilmBearing._states, FilmBearing._rotated_starts
+    inside = [False]
+
+    def recording(self, e, qdot, omega, active, derivatives):
+        st = states(self, e, qdot, omega, active, derivatives)
+        if not inside[0]:
+            finals.setdefault(id(self), []).append(st.active[:, self.mesh.pos].copy())
+        return st
+
+    def marked(self, *args):
+        inside[0] = True
+        try:
+            return rotated(self, *args)
+        finally:
+            inside[0] = False
+
+    FilmBearing._states, FilmBearing._rotated_starts = recording, marked
+    try:
+        point()
+    finally:
+        FilmBearing._states, FilmBearing._rotated_starts = states, rotated
+    return finals
+
+
+@contextmanager
+def exact_starts(finals: dict[int, list[np.ndarray]]) -> Iterator[None]:
+    """Replay ``finals`` (:func:`final_sets`): every batch LCP of the block starts from its
+    recorded final set, and no rotated start is solved (the next recorded sets instead)."""
+    queue = {k: list(v) for k, v in finals.items()}
+    states, rotated = FilmBearing._states, FilmBearing._rotated_starts
+
+    def replayed(self, e, qdot, omega, active, derivatives):
+        start = queue[id(self)].pop(0)
+        if start.shape != active.shape:
+            raise RuntimeError(f"replay out of step: sets {start.shape}, call {active.shape}")
+        return states(self, e, qdot, omega, start, derivatives)
+
+    def recorded(self, Q, Qdot, omega, start):
+        return queue[id(self)][0], 0
+
+    FilmBearing._states, FilmBearing._rotated_starts = replayed, recorded
+    try:
+        yield
+    finally:
+        FilmBearing._states, FilmBearing._rotated_starts = states, rotated
+    if any(queue.values()):
+        raise RuntimeError("replay out of step: recorded sets left over")
+
+
 def measure(n_theta: int, n_zeta: int, repeats: int) -> dict:
     mesh = [f"bearings[{i}].mesh={{n_theta: {n_theta}, n_zeta: {n_zeta}}}" for i in (0, 1)]
     system = RotorBearingSystem.from_config(load_config(None, mesh))
@@ -85,12 +147,18 @@ def measure(n_theta: int, n_zeta: int, repeats: int) -> dict:
         with band_kernel():
             return solve_operating_point(system, SPEED, UNBALANCE)
 
+    finals = final_sets(new)
+
+    def exact():
+        with exact_starts(finals):
+            return solve_operating_point(system, SPEED, UNBALANCE)
+
     sparse = any(getattr(f, "factor", None) is not None for f in system.films)
-    runs = {"new": new, "today": today} | ({"band": band} if sparse else {})
+    runs = {"new": new, "today": today, "exact": exact} | ({"band": band} if sparse else {})
     a, b = new(), today()
     assert a.success and b.success and a.stable
     scale = np.abs(b.harmonics).max()
-    for other in [b] + ([band()] if sparse else []):
+    for other in [b, exact()] + ([band()] if sparse else []):
         assert np.abs(a.harmonics - other.harmonics).max() <= 1e-9 * scale
         assert abs(a.spectral_radius - other.spectral_radius) <= 1e-9
     cpu = {name: [] for name in runs}
@@ -111,11 +179,14 @@ def measure(n_theta: int, n_zeta: int, repeats: int) -> dict:
         wall_today=med(wall["today"]),
         ratio_cpu=med(x / y for x, y in zip(cpu["new"], cpu["today"], strict=True)),
         ratio_wall=med(x / y for x, y in zip(wall["new"], wall["today"], strict=True)),
+        cpu_exact=med(cpu["exact"]),
+        ratio_exact=med(x / y for x, y in zip(cpu["exact"], cpu["today"], strict=True)),
         cpu_band=med(cpu["band"]) if sparse else None,
         ratio_band=med(x / y for x, y in zip(cpu["new"], cpu["band"], strict=True))
         if sparse else None,
         film_solves=a.n_film_solves,
         solves=linear_solves(new),
+        solves_exact=linear_solves(exact),
         iterations=a.nit,
         spectral_radius=a.spectral_radius,
     )
@@ -144,8 +215,9 @@ def main() -> None:
         print(f"{nt} x {nz}: {r['cpu_new']:.3f} s vs {r['cpu_today']:.3f} s CPU", flush=True)
     print("| mesh | Newton its / film solves / LCP systems / factorisations | new CPU [s] "
           "| today CPU [s] | ratio CPU | new wall [s] | today wall [s] | ratio wall "
-          "| band kernel CPU [s] (new / band) | target |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+          "| band kernel CPU [s] (new / band) "
+          "| exact starts: LCP systems / factorisations, CPU [s] (/ today) | target |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         limit = TARGETS.get(r["mesh"])
         verdict = "" if limit is None else (
@@ -153,7 +225,9 @@ def main() -> None:
         print(f"| {r['mesh'][0]} x {r['mesh'][1]} | {r['iterations']} / {r['film_solves']} / "
               f"{r['solves'][0]} / {r['solves'][1]} | {r['cpu_new']:.3f} | {r['cpu_today']:.3f} | "
               f"{r['ratio_cpu']:.2f} | {r['wall_new']:.3f} | {r['wall_today']:.3f} | "
-              f"{r['ratio_wall']:.2f} | {band_cell(r)} | {verdict} |")
+              f"{r['ratio_wall']:.2f} | {band_cell(r)} | {r['solves_exact'][0]} / "
+              f"{r['solves_exact'][1]}, {r['cpu_exact']:.3f} "
+              f"({r['ratio_exact']:.2f}) | {verdict} |")
     if len(rows) > 2:
         cells = [r["cells"] for r in rows]
         for key in ("cpu_new", "cpu_today"):
