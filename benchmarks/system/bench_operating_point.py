@@ -17,8 +17,11 @@ Targets: <= 0.45 x today's time at 48 x 12, <= 0.2 x at 96 x 24; exponent <= 1.1
 
 Also timed, as a lower bound of the kernel with this factorisation: the same point with
 every LCP started from its exact final set (``exact_starts``: the sets recorded in a
-first run of the point, replayed; the rotated starts are not solved), i.e. one linear
-system and one factorisation per film state. A measurement hook of this benchmark only.
+first run of the point, replayed, no predicted starts), i.e. one linear system and one
+factorisation per film state. A measurement hook of this benchmark only. And the
+kernel with the starting sets of the code before the predicted starts
+(``_baseline.unpredicted_kernel``: each sample from its cached set, or from the first
+sample's set rotated with the journal), i.e. what the predicted starts gained.
 
     python benchmarks/system/bench_operating_point.py [--meshes 24x6,48x12,96x24,192x48]
 """
@@ -42,11 +45,9 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "film"))
 
-from _baseline import band_kernel, todays_kernel
+from _baseline import band_kernel, todays_kernel, unpredicted_kernel
 from _bench import machine_note
 
-import texstab.film.bearing as film_bearing
-import texstab.film.reynolds_lcp as reynolds_lcp
 from texstab.config import load_config
 from texstab.film.bearing import FilmBearing
 from texstab.system.model import RotorBearingSystem
@@ -62,72 +63,59 @@ def linear_solves(point) -> tuple[int, int]:
     """LCP linear systems solved and Cholesky factorisations of one call of
     ``point()``."""
     count = [0, 0]
-    solve = reynolds_lcp.solve_states
+    states = FilmBearing._states
 
     def counting(*args, **kwargs):
-        st = solve(*args, **kwargs)
+        st = states(*args, **kwargs)
         count[0] += int(st.iterations.sum())
         count[1] += int(st.factorisations.sum())
         return st
 
-    film_bearing.solve_states = counting
+    FilmBearing._states = counting
     try:
         point()
     finally:
-        film_bearing.solve_states = solve
+        FilmBearing._states = states
     return count[0], count[1]
 
 
 def final_sets(point: Callable[[], object]) -> dict[int, list[np.ndarray]]:
-    """The final active sets (grid layout) of every batch LCP solve of one call of
-    ``point()``, in order, per bearing (``id``); the solves that make rotated starts are
-    left out (:func:`exact_starts` does not make them)."""
+    """The final active sets (grid layout) of every LCP batch of one call of ``point()``,
+    in order, per bearing (``id``)."""
     finals: dict[int, list[np.ndarray]] = {}
-    states, rotated = FilmBearing._states, FilmBearing._rotated_starts
-    inside = [False]
+    states = FilmBearing._states
 
-    def recording(self, e, qdot, omega, active, derivatives):
-        st = states(self, e, qdot, omega, active, derivatives)
-        if not inside[0]:
-            finals.setdefault(id(self), []).append(st.active[:, self.mesh.pos].copy())
+    def recording(self, e, qdot, omega, active, derivatives, chain=None):
+        st = states(self, e, qdot, omega, active, derivatives, chain)
+        finals.setdefault(id(self), []).append(st.active[:, self.mesh.pos].copy())
         return st
 
-    def marked(self, *args):
-        inside[0] = True
-        try:
-            return rotated(self, *args)
-        finally:
-            inside[0] = False
-
-    FilmBearing._states, FilmBearing._rotated_starts = recording, marked
+    FilmBearing._states = recording
     try:
         point()
     finally:
-        FilmBearing._states, FilmBearing._rotated_starts = states, rotated
+        FilmBearing._states = states
     return finals
 
 
 @contextmanager
 def exact_starts(finals: dict[int, list[np.ndarray]]) -> Iterator[None]:
-    """Replay ``finals`` (:func:`final_sets`): every batch LCP of the block starts from its
-    recorded final set, and no rotated start is solved (the next recorded sets instead)."""
+    """Replay ``finals`` (:func:`final_sets`): every LCP batch of the block starts from its
+    recorded final sets (no predicted starts)."""
     queue = {k: list(v) for k, v in finals.items()}
-    states, rotated = FilmBearing._states, FilmBearing._rotated_starts
+    states = FilmBearing._states
 
-    def replayed(self, e, qdot, omega, active, derivatives):
+    def replayed(self, e, qdot, omega, active, derivatives, chain=None):
         start = queue[id(self)].pop(0)
         if start.shape != active.shape:
             raise RuntimeError(f"replay out of step: sets {start.shape}, call {active.shape}")
         return states(self, e, qdot, omega, start, derivatives)
 
-    def recorded(self, Q, Qdot, omega, start):
-        return queue[id(self)][0], 0
-
-    FilmBearing._states, FilmBearing._rotated_starts = replayed, recorded
+    FilmBearing._states = replayed
     try:
         yield
     finally:
-        FilmBearing._states, FilmBearing._rotated_starts = states, rotated
+        FilmBearing._states = states
     if any(queue.values()):
         raise RuntimeError("replay out of step: recorded sets left over")
 
@@ -147,6 +135,10 @@ def measure(n_theta: int, n_zeta: int, repeats: int) -> dict:
         with band_kernel():
             return solve_operating_point(system, SPEED, UNBALANCE)
 
+    def unpredicted():
+        with unpredicted_kernel():
+            return solve_operating_point(system, SPEED, UNBALANCE)
+
     finals = final_sets(new)
 
     def exact():
@@ -154,11 +146,12 @@ def measure(n_theta: int, n_zeta: int, repeats: int) -> dict:
             return solve_operating_point(system, SPEED, UNBALANCE)
 
     sparse = any(getattr(f, "factor", None) is not None for f in system.films)
-    runs = {"new": new, "today": today, "exact": exact} | ({"band": band} if sparse else {})
+    runs = {"new": new, "today": today, "exact": exact, "unpredicted": unpredicted}
+    runs |= {"band": band} if sparse else {}
     a, b = new(), today()
     assert a.success and b.success and a.stable
     scale = np.abs(b.harmonics).max()
-    for other in [b, exact()] + ([band()] if sparse else []):
+    for other in [b, exact(), unpredicted()] + ([band()] if sparse else []):
         assert np.abs(a.harmonics - other.harmonics).max() <= 1e-9 * scale
         assert abs(a.spectral_radius - other.spectral_radius) <= 1e-9
     cpu = {name: [] for name in runs}
@@ -180,6 +173,11 @@ def measure(n_theta: int, n_zeta: int, repeats: int) -> dict:
         ratio_cpu=med(x / y for x, y in zip(cpu["new"], cpu["today"], strict=True)),
         ratio_wall=med(x / y for x, y in zip(wall["new"], wall["today"], strict=True)),
         cpu_exact=med(cpu["exact"]),
+        cpu_unpredicted=med(cpu["unpredicted"]),
+        ratio_unpredicted=med(
+            x / y for x, y in zip(cpu["unpredicted"], cpu["today"], strict=True)),
+        ratio_predicted=med(
+            x / y for x, y in zip(cpu["new"], cpu["unpredicted"], strict=True)),
         ratio_exact=med(x / y for x, y in zip(cpu["exact"], cpu["today"], strict=True)),
         cpu_band=med(cpu["band"]) if sparse else None,
         ratio_band=med(x / y for x, y in zip(cpu["new"], cpu["band"], strict=True))
@@ -187,6 +185,7 @@ def measure(n_theta: int, n_zeta: int, repeats: int) -> dict:
         film_solves=a.n_film_solves,
         solves=linear_solves(new),
         solves_exact=linear_solves(exact),
+        solves_unpredicted=linear_solves(unpredicted),
         iterations=a.nit,
         spectral_radius=a.spectral_radius,
     )
@@ -216,8 +215,10 @@ def main() -> None:
     print("| mesh | Newton its / film solves / LCP systems / factorisations | new CPU [s] "
           "| today CPU [s] | ratio CPU | new wall [s] | today wall [s] | ratio wall "
           "| band kernel CPU [s] (new / band) "
+          "| unpredicted starts: LCP systems / factorisations, CPU [s] (/ today) "
+          "| new / unpredicted CPU "
           "| exact starts: LCP systems / factorisations, CPU [s] (/ today) | target |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         limit = TARGETS.get(r["mesh"])
         verdict = "" if limit is None else (
@@ -225,7 +226,10 @@ def main() -> None:
         print(f"| {r['mesh'][0]} x {r['mesh'][1]} | {r['iterations']} / {r['film_solves']} / "
               f"{r['solves'][0]} / {r['solves'][1]} | {r['cpu_new']:.3f} | {r['cpu_today']:.3f} | "
               f"{r['ratio_cpu']:.2f} | {r['wall_new']:.3f} | {r['wall_today']:.3f} | "
-              f"{r['ratio_wall']:.2f} | {band_cell(r)} | {r['solves_exact'][0]} / "
+              f"{r['ratio_wall']:.2f} | {band_cell(r)} | {r['solves_unpredicted'][0]} / "
+              f"{r['solves_unpredicted'][1]}, {r['cpu_unpredicted']:.3f} "
+              f"({r['ratio_unpredicted']:.2f}) | {r['ratio_predicted']:.2f} "
+              f"| {r['solves_exact'][0]} / "
               f"{r['solves_exact'][1]}, {r['cpu_exact']:.3f} "
               f"({r['ratio_exact']:.2f}) | {verdict} |")
     if len(rows) > 2:

@@ -24,7 +24,7 @@ from texstab.film.errors import FilmContactError, FilmConvergenceError
 from texstab.film.flow_factors import Texture
 from texstab.film.mesh import FilmMesh
 from texstab.film.reynolds import FaceCoefficients, FaceOperator, coefficients, min_plain_film
-from texstab.film.reynolds_lcp import FilmStates, forces, jacobians, solve_states
+from texstab.film.reynolds_lcp import ChainStarts, FilmStates, forces, jacobians, solve_states
 from texstab.film.sparse_cholesky import SparseCholesky, film_factor
 
 
@@ -68,7 +68,8 @@ class BatchResult(NamedTuple):
     """Forces and Jacobians at ``Nt`` time samples.
 
     ``force`` (Nt, 4), ``dF_dq`` (Nt, 4, 4), ``dF_dqdot`` (Nt, 4, 4) (``[t, i, j] =
-    dF_i/dq_j``), ``active`` (Nt, n_zeta-1, n_theta) final active sets (reusable as a warm
+    dF_i/dq_j``), ``active`` (Nt, n_zeta-1, n_theta) final active sets and ``pressure``
+    (Nt, n_zeta-1, n_theta) interior pressures (units of P; both reusable as the warm
     start of the next call), ``iterations`` (Nt,) linear solves per sample.
     """
 
@@ -77,6 +78,7 @@ class BatchResult(NamedTuple):
     dF_dqdot: NDArray[np.float64]
     active: NDArray[np.bool_]
     iterations: NDArray[np.intp]
+    pressure: NDArray[np.float64]
 
 
 class _Solved(NamedTuple):
@@ -238,13 +240,17 @@ class FilmBearing:
         omega: float,
         active: NDArray[np.bool_],
         derivatives: bool,
+        chain: ChainStarts | None = None,
     ) -> FilmStates:
         """LCPs at dimensionless states ``e`` (S, 4) with journal velocities ``qdot``
-        (S, 4) (m/s, rad/s) from the starting sets ``active`` (S, n_zeta-1, n_theta);
-        contact and argument checks are the caller's."""
+        (S, 4) (m/s, rad/s) from the starting sets ``active`` (S, n_zeta-1, n_theta), or
+        with ``chain`` from the sets predicted state by state (band order,
+        :class:`~texstab.film.reynolds_lcp.ChainStarts`); contact and argument checks are
+        the caller's."""
         coef = self.coefficients(e, qdot * (self._scale / abs(omega)), omega, derivatives)
         act = active.reshape(active.shape[0], -1)[:, self.mesh.perm]
-        return solve_states(self.operator, coef, act, self.tol, self.max_iter, factor=self.factor)
+        return solve_states(self.operator, coef, act, self.tol, self.max_iter,
+                            factor=self.factor, chain=chain)  # fmt: skip
 
     def check_contact(self, e: NDArray[np.float64]) -> NDArray[np.float64]:
         """Minimum plain film (S,) of states ``e`` (S, 4); raises
@@ -404,17 +410,22 @@ class FilmBearing:
         Qdot: ArrayLike,
         omega: float,
         active: NDArray[np.bool_] | None = None,
+        pressure: NDArray[np.float64] | None = None,
     ) -> BatchResult:
         """Forces and exact Jacobians at ``Nt`` samples ``Q``, ``Qdot`` (Nt, 4).
 
-        With ``active`` (Nt, n_zeta-1, n_theta), e.g. ``BatchResult.active`` of a previous
-        call at nearby states (the next Newton iterate), every sample starts from its
-        cached set and all samples are solved in lock step, the per-node work vectorised
-        across samples (:mod:`texstab.film.reynolds_lcp`). Without it (a first call), or when
-        it holds one state's sets for samples that differ (the call after a harmonic
-        balance's start from rest), the first sample is solved and its final set,
-        rotated with the journal, starts every other sample; samples that are all one
-        state are solved once.
+        The samples are solved one after the other, each from the set predicted from the
+        solved sample before it, rotated with the journal (the film is axisymmetric: a
+        rotated journal state has the rotated solution), by one step on that sample's
+        factor (:class:`~texstab.film.reynolds_lcp.ChainStarts`). With ``active``
+        (Nt, n_zeta-1, n_theta), e.g. ``BatchResult.active`` of a previous call at
+        nearby states (the next Newton iterate), and its ``pressure`` (same shape), every
+        sample starts from its cached set instead where that pressure has the smaller
+        residual (without ``pressure``: from its cached set). Without ``active`` (a first
+        call), or when it holds one state's sets for samples that differ (the call after a
+        harmonic balance's start from rest), the first sample starts from a full film (or
+        that state's set); samples that are all one state are solved once. Only the
+        starting sets depend on this: the solutions do not.
         Raises :class:`FilmConvergenceError` / :class:`FilmContactError` on failure.
         """
         Qa = np.asarray(Q, dtype=float)
@@ -439,15 +450,25 @@ class FilmBearing:
             )
             out.iterations[1:] = 0  # the copies took no solve
             return out
-        extra = 0
+        warm = np.ones(nt, dtype=bool)
+        prev = None
         if active is not None:
             cache = np.asarray(active, dtype=bool)
             if cache.shape != (nt, *shape):
                 raise ValueError(f"active must have shape {(nt, *shape)}, got {cache.shape}")
+            if pressure is not None:
+                prev = np.asarray(pressure, dtype=float)
+                if prev.shape != cache.shape:
+                    raise ValueError(f"pressure must have shape {cache.shape}, got {prev.shape}")
+                prev = prev.reshape(nt, -1)[:, self.mesh.perm]
         if active is None or (not one_state and not (cache != cache[:1]).any()):
-            # no cache, or one state's sets for samples that now differ: rotated starts
-            cache, extra = self._rotated_starts(Qa, Qd, om, None if active is None else cache[0])
-        st = self._states(e, Qd, om, cache, derivatives=True)
+            # no cache, or one state's sets for samples that now differ: chained starts
+            # from the first sample, started from a full film or that state's set
+            cache = np.ones((nt, *shape), dtype=bool) if active is None else cache.copy()
+            warm[1:] = False
+            prev = None
+        chain = ChainStarts(self._chain_rotation(Qa), warm, prev)
+        st = self._states(e, Qd, om, cache, True, chain)
         if not st.converged.all():
             bad_t = np.flatnonzero(~st.converged)
             raise FilmConvergenceError(
@@ -461,30 +482,20 @@ class FilmBearing:
                 f"{np.flatnonzero(~np.isfinite(F).all(axis=1)).tolist()[:10]}"
             )
         Jq, Jd = self._jacobians(st, om)
-        acts = st.active[:, self.mesh.pos]
-        st.iterations[0] += extra  # the solve that made the rotated starts
-        return BatchResult(F, Jq, Jd, acts, st.iterations)
+        pos = self.mesh.pos
+        return BatchResult(F, Jq, Jd, st.active[:, pos], st.iterations, st.p[:, pos])
 
-    def _rotated_starts(
-        self,
-        Q: NDArray[np.float64],
-        Qdot: NDArray[np.float64],
-        omega: float,
-        start: NDArray[np.bool_] | None,
-    ) -> tuple[NDArray[np.bool_], int]:
-        """Starting sets (Nt, n_zeta-1, n_theta) for samples without a usable cache, and
-        the linear solves they took: the first sample solved from ``start`` (default: a
-        full film), its set rotated to every other sample by the change of the journal's
-        angular position (the film is axisymmetric: a rotated journal state has the
-        rotated solution; the LCP corrects the rest)."""
-        sol = self._solve(Q[0], Qdot[0], omega, start).solution
-        if not sol.converged:
-            raise FilmConvergenceError(f"sample 0: {sol.message}")
+    def _chain_rotation(self, Q: NDArray[np.float64]) -> NDArray[np.intp]:
+        """``rot`` (Nt, n) of :class:`~texstab.film.reynolds_lcp.ChainStarts`: the change
+        of the journal's angular position from each sample to the next, in whole grid
+        columns (the shifts from sample 0 rounded, then differenced), as the band
+        position in each sample of every node of the sample before it."""
+        mesh = self.mesh
         phi = np.arctan2(Q[:, 1], Q[:, 0])
-        shift = np.rint((phi - phi[0]) / self.mesh.d_theta).astype(np.intp)
-        n_th = self.mesh.n_theta
-        cols = (np.arange(n_th)[None, :] - shift[:, None]) % n_th  # (Nt, N)
-        return sol.active[:, cols].transpose(1, 0, 2), sol.iterations
+        shift = np.rint((phi - phi[0]) / mesh.d_theta).astype(np.intp)
+        step = np.diff(shift, prepend=shift[:1])
+        rows, cols = np.divmod(mesh.perm, mesh.n_theta)
+        return mesh.pos[rows[None, :], (cols[None, :] + step[:, None]) % mesh.n_theta]
 
     def batch(
         self,

@@ -470,10 +470,86 @@ def _sparse_columns(val, sym, ws, nz_rows, nz_count, gram, wf, wg, f0, x0, deriv
 
 
 @njit(cache=True)
+def _balance(t, s, diag, rhs, node_faces, node_nbrs, x, i):
+    """``(H x - f)_i`` of state ``s`` (the edges at p = 0: their pressure is in ``f``)."""
+    v = diag[s, i] * x[i] - rhs[s, i]
+    for c in range(4):
+        nb = node_nbrs[c, i]
+        if nb < x.size:
+            v -= t[s, node_faces[c, i]] * x[nb]
+    return v
+
+
+@njit(cache=True)
+def _start_residual(t, s, diag, rhs, node_faces, node_nbrs, x, a, res):
+    """The residual ``res_i = f_i - (H x)_i`` of state ``s`` at the pressure ``x`` on the
+    set ``a`` (0 elsewhere), and its size ``n max |res_i| / H_ii`` relative to ``max x``
+    (``n`` nodes: the residual of a smooth pressure error shrinks like the square of the
+    grid spacing)."""
+    rmax = 0.0
+    xmax = _TINY
+    for i in range(x.size):
+        if a[i]:
+            v = -_balance(t, s, diag, rhs, node_faces, node_nbrs, x, i)
+            res[i] = v
+            rmax = max(rmax, abs(v) / diag[s, i])
+            xmax = max(xmax, x[i])
+        else:
+            res[i] = 0.0
+    return rmax / xmax * x.size
+
+
+@njit(cache=True)
+def _chain_start(ab, val, sym, work, g1, t, s, diag, rhs, node_faces, node_nbrs, active, p,
+                 base, rot, p_prev, warm, keep, tol, pc, ac, res, z, x):  # fmt: skip
+    """The starting set of state ``s`` (written into ``active[s]``) predicted from the
+    solved state ``s - 1`` rotated with the journal (``rot[s]``: the position in state
+    ``s`` of each node of state ``s - 1``), by one stale-factor step: the rotated pressure
+    ``pc`` of ``s - 1`` on its rotated set ``ac``, corrected by the factor of ``s - 1``
+    (``ab`` or ``val``: ``M(base)``, still in place) applied to the residual of state
+    ``s`` (rotated back; Jacobi on the nodes outside ``base``, whose rows are 1), and the
+    active-set test of the LCP on the corrected pressure. With a warm start of its own
+    (``warm[s]``: ``active[s]`` with its pressure ``p_prev[s]``, e.g. the previous Newton
+    iterate's), that start is kept where its residual (:func:`_start_residual`) is at
+    most ``keep`` (``p_prev`` empty: always). Only the start changes:
+    the LCP from it gives the same solution."""
+    n = x.size
+    r_s = rot[s]
+    for j in range(n):
+        i = r_s[j]
+        ac[i] = active[s - 1, j]
+        pc[i] = p[s - 1, j]
+    if warm[s]:
+        if p_prev.shape[0] == 0:
+            return
+        if _start_residual(t, s, diag, rhs, node_faces, node_nbrs, p_prev[s], active[s],
+                           z) <= keep:  # fmt: skip
+            return
+    _start_residual(t, s, diag, rhs, node_faces, node_nbrs, pc, ac, res)
+    for j in range(n):
+        i = r_s[j]
+        z[j] = res[i] if base[j] else res[i] / diag[s, i]
+    _solve1(ab, val, sym, z, work, g1, True)
+    _solve1(ab, val, sym, z, work, g1, False)
+    pmax = _TINY
+    for j in range(n):
+        i = r_s[j]
+        x[i] = pc[i] + z[j] if ac[i] else 0.0
+        pmax = max(pmax, x[i])
+    thr = -tol * pmax
+    act = active[s]
+    for i in range(n):
+        if ac[i]:
+            act[i] = not (x[i] < thr)
+        else:
+            act[i] = _balance(t, s, diag, rhs, node_faces, node_nbrs, x, i) / diag[s, i] < thr
+
+
+@njit(cache=True)
 def solve_lcp(
     t, diag, rhs, active, tol, max_iter, kd, kmax, forces, derivatives,
     dt, db, p_a, face_a, face_b, n_tf, dh_face, rate,
-    inner, inner_a, inner_b, band_idx, node_faces, node_nbrs, sym,
+    inner, inner_a, inner_b, band_idx, node_faces, node_nbrs, sym, rot, p_prev, warm, keep,
 ):  # fmt: skip
     """Primal-dual active-set LCP of every state (the iteration of
     :func:`texstab.film.lcp.active_set_lcp` on the restricted matrix ``M(A)`` of
@@ -506,9 +582,14 @@ def solve_lcp(
     :attr:`texstab.film.sparse_cholesky.SparseCholesky.arrays`).
 
     ``active`` (S, n) holds the starting sets and is overwritten with the final ones.
+    With ``rot`` (S, n) (not empty) every state after the first starts from the
+    prediction of :func:`_chain_start` (from the solved state before it, rotated with the
+    journal by ``rot``), or from its own start ``active[s]`` where ``warm[s]`` and the
+    residual of its pressure ``p_prev[s]`` is at most ``keep`` (``p_prev`` empty: its own
+    start wherever ``warm[s]``); the solutions do not depend on the starts.
     Returns ``p (S, n), iterations (S,) (linear systems solved), factorisations (S,),
-    converged (S,), violation (S,), ds (S, 4, 4), dr (S, 4, 4), info (S,)`` (``ds``, ``dr``
-    the derivatives of the pressure integrals w.r.t. ``e`` and ``edot``, zero for
+    converged (S,), violation (S,), ds (S, 4, 4), dr (S, 4, 4), info (S,)`` (``ds``,
+    ``dr`` the derivatives of the pressure integrals w.r.t. ``e`` and ``edot``, zero for
     unconverged states and without ``derivatives``; ``info`` nonzero where a Cholesky
     factorisation failed (LAPACK's info) or, -1, a capacitance matrix was singular: that
     state stops there).
@@ -552,7 +633,16 @@ def solve_lcp(
     lam = np.zeros((n + 1, 4))  # row n: the edge (lam = 0)
     base = np.empty(n, dtype=np.bool_)
     work = _scratch()
+    chain = rot.shape[0] > 0
+    pc = np.empty(n if chain else 0)
+    ac = np.empty(n if chain else 0, dtype=np.bool_)
+    res = np.empty(n if chain else 0)
+    z = np.empty(n if chain else 0)
     for s in range(s_n):
+        if chain and s > 0 and converged[s - 1] and info[s - 1] == 0:
+            _chain_start(ab, val, sym, work, g1, t, s, diag, rhs, node_faces, node_nbrs,
+                         active, p, base, rot, p_prev, warm, keep, tol, pc, ac, res, z,
+                         x)  # fmt: skip
         act = active[s]
         ncol = 0
         k = 0

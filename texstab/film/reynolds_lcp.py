@@ -55,6 +55,38 @@ class FilmStates(NamedTuple):
     d_dedot: NDArray[np.float64] | None = None  # (S, 4, 4) d int / dedot
 
 
+#: Default :attr:`ChainStarts.keep`: on the Newton residuals of the reference rotor's
+#: operating point (48 x 12 and 96 x 24 alike) a cached start of residual up to 0.017 was
+#: the closer one (1.0-1.25 LCP systems per state against 1.1-1.4 predicted), one of 0.29
+#: or more the farther (2.1-3.7 against 1.1-1.4).
+KEEP_WARM = 0.07
+
+
+class ChainStarts(NamedTuple):
+    """Starting sets of :func:`solve_states` predicted state by state (S states, n nodes).
+
+    Every state after the first starts from the solved state before it, rotated with the
+    journal (``rot[s, j]``: position in state ``s`` of node ``j`` of state ``s - 1``, band
+    order), by one stale-factor step (:func:`texstab.film.kernels._chain_start`): the
+    rotated pressure corrected by the factor of the state before applied to the new
+    state's residual, then the active-set test. Where ``warm[s]`` the state's own start
+    (``active[s]`` with its ``pressure[s]``, e.g. the previous Newton iterate's) is kept
+    if the residual of that pressure, ``n max |f - H p| / H_ii`` on its set, is at most
+    ``keep`` times ``max p`` (``pressure`` None: kept wherever ``warm[s]``; the factor
+    ``n`` makes it about mesh-independent: the residual of a smooth pressure error
+    shrinks like the square of the grid spacing).
+
+    ``keep`` (default :data:`KEEP_WARM`): above it the predicted start is the closer one
+    in the Newton iterations of an operating point (docs/performance.md).
+    """
+
+    rot: NDArray[np.intp]  # (S, n)
+    warm: NDArray[np.bool_]  # (S,)
+    pressure: NDArray[np.float64] | None = None  # (S, n) pressures of the own starts
+    keep: float = KEEP_WARM
+
+
+
 def capacitance_columns(kd: int, factor: SparseCholesky | None = None) -> int:
     """Most nodes by which the active set may differ from the factorised one before
     :func:`solve_states` factorises afresh, for half bandwidth ``kd`` (band Cholesky) or
@@ -82,9 +114,12 @@ def solve_states(
     max_iter: int,
     columns: int | None = None,
     factor: SparseCholesky | None = None,
+    chain: ChainStarts | None = None,
 ) -> FilmStates:
     """Reynolds LCP of every state from the starting sets ``active`` (S, n), and with
     ``derivatives=True`` coefficients the exact Jacobians of its forces (:func:`jacobians`).
+    With ``chain`` the states after the first start from the prediction of the state
+    before them (:class:`ChainStarts`); the solutions are the same.
 
     Each state runs the primal-dual active-set iteration of
     :func:`~texstab.film.lcp.active_set_lcp` on its restricted band matrix, factorised
@@ -105,6 +140,14 @@ def solve_states(
     act = np.array(active, dtype=np.bool_, order="C", copy=True)
     deriv = coef.dt is not None and coef.db is not None
     empty = np.empty((0, 0))
+    n_s, n = act.shape
+    if chain is None:
+        chain = ChainStarts(np.empty((0, n), dtype=np.intp), np.ones(n_s, dtype=np.bool_))
+    elif chain.rot.shape != (n_s, n) or chain.warm.shape != (n_s,) or (
+        chain.pressure is not None and chain.pressure.shape != (n_s, n)
+    ):
+        raise ValueError(f"chain starts do not match {n_s} states of {n} nodes")
+    p_prev = np.empty((0, n)) if chain.pressure is None else chain.pressure
     p, its, nfac, conv, viol, ds, dr, info = kernels.solve_lcp(
         coef.t, coef.diag, coef.rhs, act, float(tol), int(max_iter), op.kd,
         int(columns), op.forces, deriv,
@@ -112,6 +155,7 @@ def solve_states(
         op.face_a, op.face_b, op.n_tf, op.dh_face, op.rate,
         op.inner, op.inner_a, op.inner_b, op.band_idx, op.node_faces, op.node_nbrs,
         NO_FACTOR if factor is None else factor.arrays,
+        chain.rot, p_prev, chain.warm, float(chain.keep),
     )  # fmt: skip
     if info.any():
         code = int(info[info != 0][0])

@@ -9,12 +9,13 @@ them, so no projection beyond the selection of DOFs is needed.
 
 Film contact and LCP non-convergence become
 :class:`~texstab.hbm.nonlinear.ForceEvaluationError` with the reason, which the
-solvers turn into a failed point.  The active sets of the last call are kept
-and warm-start the next call with the same number of samples (Newton
-iterations move the orbit little, so most LCPs then converge in one or two
-iterations; a cache of one state's sets, from the first residual of a harmonic
-balance started from rest, is replaced there by rotated starts, see
-``FilmBearing.batch_full``).
+solvers turn into a failed point.  The active sets and pressures of the last
+call are kept and warm-start the next call with the same number of samples
+(Newton iterations move the orbit little, so most LCPs then converge in one or
+two iterations; each sample's start is its cached set or the set predicted from
+the sample before it, whichever is closer, and a cache of one state's sets, from
+the first residual of a harmonic balance started from rest, is replaced by the
+predicted starts, see ``FilmBearing.batch_full``).
 """
 
 from __future__ import annotations
@@ -60,6 +61,7 @@ class BearingForces:
         )
         self.n_dofs = 4 * len(self.bearings)
         self._active: list[np.ndarray | None] = [None] * len(self.bearings)
+        self._pressure: list[np.ndarray | None] = [None] * len(self.bearings)
         self._last: tuple[np.ndarray, np.ndarray, tuple[np.ndarray, ...], float] | None = None
         self.n_film_solves = 0
 
@@ -82,11 +84,13 @@ class BearingForces:
         for i, bearing in enumerate(self.bearings):
             sl = slice(4 * i, 4 * i + 4)
             cache = self._active[i]
-            warm = cache if cache is not None and cache.shape[0] == nt else None
+            usable = cache is not None and cache.shape[0] == nt
+            warm, p_warm = (cache, self._pressure[i]) if usable else (None, None)
             with film_errors(self.names[i], "film LCP"):
-                r = bearing.batch_full(x[:, sl], v[:, sl], self.speed, warm)
+                r = bearing.batch_full(x[:, sl], v[:, sl], self.speed, warm, p_warm)
             self.n_film_solves += int(np.count_nonzero(r.iterations))
             self._active[i] = r.active
+            self._pressure[i] = r.pressure
             f[:, sl] = r.force
             jx[:, sl, sl] = r.dF_dq
             jv[:, sl, sl] = r.dF_dqdot

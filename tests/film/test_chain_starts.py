@@ -1,0 +1,157 @@
+"""Predicted starting sets of the film LCP (``ChainStarts``, ``kernels._chain_start``).
+
+A start is only a start: the LCP from it must give the solution of a cold start (a full
+film, no prediction) and of the reference lock-step LCP (``reference_solve_states``,
+numpy, a factorisation per iteration) to 1e-12 of the largest entry, pressures, sets and
+Jacobians, on both linear solvers, with predictions that are not exact (the LCP then
+changes the set), from cached sets of a nearby orbit kept or replaced, and on a texture
+resolved on the grid (not axisymmetric: the rotated prediction is only approximate).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from texstab.film.bearing import FilmBearing
+from texstab.film.deterministic import DeterministicTexture
+from texstab.film.flow_factors import Texture
+from texstab.film.reynolds import coefficients, reference_coefficients
+from texstab.film.reynolds_lcp import (
+    ChainStarts,
+    reference_solve_states,
+    solve_states,
+)
+from texstab.film.sparse_cholesky import mesh_analysis, with_faces
+
+R, L, C, MU, OM = 2.5e-3, 5e-3, 10e-6, 0.002, 2500.0
+NT = 16
+TEXTURES = {
+    "smooth": Texture(),
+    "transverse": Texture("transverse", 0.3),
+    "resolved": Texture.deterministic(DeterministicTexture("sinusoid_transverse", 0.2, (4, 1))),
+}
+
+
+def close(a, b, rtol=1e-12) -> None:
+    scale = max(float(np.max(np.abs(b))), 1e-300)
+    np.testing.assert_allclose(a, b, rtol=0, atol=rtol * scale)
+
+
+def bearing(kind: str) -> FilmBearing:
+    return FilmBearing(R, L, C, MU, 1e5, 0.0, texture=TEXTURES[kind], n_theta=24, n_zeta=8)
+
+
+def orbit(scale: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+    """An elliptic whirl about an offset centre with a conical part (Q, Qdot (NT, 4)):
+    the film is not a rotated copy from sample to sample."""
+    t = 2 * np.pi * np.arange(NT) / NT
+    a, b = 4e-6 * scale, 2.5e-6 * scale
+    Q = np.stack([1.5e-6 + a * np.cos(t), -1e-6 + b * np.sin(t), 1e-4 * np.cos(t),
+                  5e-5 * np.sin(t)], 1)  # fmt: skip
+    Qd = OM * np.stack([-a * np.sin(t), b * np.cos(t), -1e-4 * np.sin(t), 5e-5 * np.cos(t)], 1)
+    return Q, Qd
+
+
+def states(b: FilmBearing, Q, Qd, sign: float = 1.0):
+    """Dimensionless states, kernel and reference coefficients of the samples."""
+    e = Q * b.state_scale
+    edot = Qd * (b.state_scale / OM)
+    p_a = b.edge_pressure(OM)
+    coef = coefficients(b.operator, b.texture, e, edot, sign, p_a, True)
+    ref = reference_coefficients(b.operator, b.texture, e, edot, sign, p_a, True)
+    return coef, ref
+
+
+@pytest.fixture(params=["band", "sparse"])
+def factor_of(request):
+    """The kernel's linear solver for a bearing: band Cholesky (None) or the sparse
+    nested-dissection Cholesky."""
+    if request.param == "band":
+        return lambda b: None
+    return lambda b: with_faces(mesh_analysis(24, 8), b.operator.inner_a, b.operator.inner_b)
+
+
+def cold(b: FilmBearing, coef, factor):
+    full = np.ones((coef.diag.shape[0], b.operator.n), dtype=bool)
+    return solve_states(b.operator, coef, full, b.tol, b.max_iter, factor=factor)
+
+
+def same(got, want) -> None:
+    assert got.converged.all()
+    np.testing.assert_array_equal(got.active, want.active)
+    close(got.p, want.p)
+    close(got.d_de, want.d_de)
+    close(got.d_dedot, want.d_dedot)
+
+
+@pytest.mark.parametrize("kind", list(TEXTURES))
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_chained_starts_give_the_cold_solution(factor_of, kind, sign):
+    b = bearing(kind)
+    factor = factor_of(b)
+    Q, Qd = orbit()
+    coef, ref_coef = states(b, Q, Qd, sign)
+    want = cold(b, coef, factor)
+    ref = reference_solve_states(b.operator, ref_coef, np.ones_like(want.active), b.tol, 50)
+    close(want.p, ref.p)
+    np.testing.assert_array_equal(want.active, ref.active)
+    warm = np.zeros(NT, dtype=bool)
+    start = np.ones_like(want.active)
+    chain = ChainStarts(b._chain_rotation(Q), warm)
+    got = solve_states(b.operator, coef, start, b.tol, b.max_iter, factor=factor, chain=chain)
+    same(got, want)
+    # the predictions are close, not exact: some samples still change their sets
+    assert got.iterations[1:].max() > 1
+    assert got.iterations[1:].mean() < want.iterations[1:].mean()
+
+
+@pytest.mark.parametrize("keep", [0.0, 0.07, np.inf])
+def test_cached_starts_kept_or_replaced_give_the_cold_solution(factor_of, keep):
+    b = bearing("transverse")
+    factor = factor_of(b)
+    Q0, Qd0 = orbit()
+    Q, Qd = orbit(1.08)  # the next Newton iterate, say
+    c0, _ = states(b, Q0, Qd0)
+    prev = cold(b, c0, factor)
+    coef, _ = states(b, Q, Qd)
+    want = cold(b, coef, factor)
+    chain = ChainStarts(b._chain_rotation(Q), np.ones(NT, dtype=bool), prev.p, keep)
+    got = solve_states(b.operator, coef, prev.active, b.tol, b.max_iter, factor=factor,
+                       chain=chain)  # fmt: skip
+    same(got, want)
+    own = solve_states(b.operator, coef, prev.active, b.tol, b.max_iter, factor=factor)
+    same(own, want)
+    if keep == np.inf:  # every sample from its own cached set
+        np.testing.assert_array_equal(got.iterations, own.iterations)
+    else:
+        assert not np.array_equal(got.iterations, own.iterations)
+    assert (own.iterations > 1).any()  # the cached sets are not the final ones
+
+
+def test_batch_with_cached_sets_and_pressures_equals_cold_solves():
+    b = FilmBearing(R, L, C, MU, 1e5, 0.0, texture=TEXTURES["transverse"])
+    Q0, Qd0 = orbit()
+    Q, Qd = orbit(1.08)
+    first = b.batch_full(Q0, Qd0, OM)
+    second = b.batch_full(Q, Qd, OM, active=first.active, pressure=first.pressure)
+    assert (second.iterations > 1).any()
+    for i in range(NT):
+        sol, Jq, Jd = b.linearised(Q[i], Qd[i], OM)
+        np.testing.assert_array_equal(second.active[i], sol.active)
+        close(second.pressure[i], sol.pressure[1:-1])
+        close(second.force[i], sol.force)
+        close(second.dF_dq[i], Jq)
+        close(second.dF_dqdot[i], Jd)
+    with pytest.raises(ValueError, match="pressure must have shape"):
+        b.batch_full(Q, Qd, OM, active=first.active, pressure=first.pressure[:, :-1])
+
+
+def test_chain_starts_must_match_the_states():
+    b = bearing("smooth")
+    Q, Qd = orbit()
+    coef, _ = states(b, Q, Qd)
+    act = np.ones((NT, b.operator.n), dtype=bool)
+    bad = ChainStarts(b._chain_rotation(Q)[:-1], np.zeros(NT - 1, dtype=bool))
+    with pytest.raises(ValueError, match="chain starts do not match"):
+        solve_states(b.operator, coef, act, b.tol, b.max_iter, chain=bad)
