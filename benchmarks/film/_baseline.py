@@ -40,7 +40,7 @@ def rotated_starts(solve):
         starts = np.array(active, dtype=bool)
         pos = np.arange(starts.shape[1])  # position in state s of each node of state 0
         for s in range(starts.shape[0]):
-            pos = chain.rot[s][pos]
+            pos = chain.rotation(s)[pos]
             if s == 0 or not chain.warm[s]:
                 starts[s, pos] = first.active[0]
         res = solve(op, coef, starts, tol, max_iter)

@@ -17,11 +17,7 @@ from texstab.film.bearing import FilmBearing
 from texstab.film.deterministic import DeterministicTexture
 from texstab.film.flow_factors import Texture
 from texstab.film.reynolds import coefficients, reference_coefficients
-from texstab.film.reynolds_lcp import (
-    ChainStarts,
-    reference_solve_states,
-    solve_states,
-)
+from texstab.film.reynolds_lcp import reference_solve_states, solve_states
 from texstab.film.sparse_cholesky import mesh_analysis, with_faces
 
 R, L, C, MU, OM = 2.5e-3, 5e-3, 10e-6, 0.002, 2500.0
@@ -98,7 +94,7 @@ def test_chained_starts_give_the_cold_solution(factor_of, kind, sign):
     np.testing.assert_array_equal(want.active, ref.active)
     warm = np.zeros(NT, dtype=bool)
     start = np.ones_like(want.active)
-    chain = ChainStarts(b._chain_rotation(Q), warm)
+    chain = b._chain_starts(Q, warm, None)
     got = solve_states(b.operator, coef, start, b.tol, b.max_iter, factor=factor, chain=chain)
     same(got, want)
     # the predictions are close, not exact: some samples still change their sets
@@ -116,7 +112,7 @@ def test_cached_starts_kept_or_replaced_give_the_cold_solution(factor_of, keep):
     prev = cold(b, c0, factor)
     coef, _ = states(b, Q, Qd)
     want = cold(b, coef, factor)
-    chain = ChainStarts(b._chain_rotation(Q), np.ones(NT, dtype=bool), prev.p, keep)
+    chain = b._chain_starts(Q, np.ones(NT, dtype=bool), prev.p)._replace(keep=keep)
     got = solve_states(b.operator, coef, prev.active, b.tol, b.max_iter, factor=factor,
                        chain=chain)  # fmt: skip
     same(got, want)
@@ -152,6 +148,24 @@ def test_chain_starts_must_match_the_states():
     Q, Qd = orbit()
     coef, _ = states(b, Q, Qd)
     act = np.ones((NT, b.operator.n), dtype=bool)
-    bad = ChainStarts(b._chain_rotation(Q)[:-1], np.zeros(NT - 1, dtype=bool))
+    chain = b._chain_starts(Q, np.zeros(NT, dtype=bool), None)
+    bad = chain._replace(step=chain.step[:-1], warm=chain.warm[:-1])
     with pytest.raises(ValueError, match="chain starts do not match"):
         solve_states(b.operator, coef, act, b.tol, b.max_iter, chain=bad)
+
+
+def test_chain_rotation_moves_each_node_by_the_journal_angle_step():
+    """``rotation(s)`` moves every grid node by the change of the journal angle from sample
+    s - 1 to s in whole columns (the shifts from sample 0 rounded, then differenced)."""
+    b = bearing("smooth")
+    mesh = b.mesh
+    Q, _ = orbit()
+    chain = b._chain_starts(Q, np.zeros(NT, dtype=bool), None)
+    phi = np.arctan2(Q[:, 1], Q[:, 0])
+    shift = np.rint((phi - phi[0]) / mesh.d_theta).astype(int)
+    rows, cols = np.divmod(mesh.perm, mesh.n_theta)
+    for s in range(NT):
+        step = shift[s] - shift[s - 1] if s else 0
+        want = mesh.pos[rows, (cols + step) % mesh.n_theta]
+        np.testing.assert_array_equal(chain.rotation(s), want)
+    assert len(set(np.diff(shift) % mesh.n_theta)) > 1  # the orbit is not a uniform whirl

@@ -135,6 +135,10 @@ class FilmBearing:
     operator: FaceOperator = field(init=False, repr=False)
     factor: SparseCholesky | None = field(init=False, repr=False)  # None: band Cholesky
     _scale: NDArray[np.float64] = field(init=False, repr=False)
+    # the band positions of the grid twice around in theta (flat), and the offset into it
+    # of every band position: node j rotated by k columns is at _rot_pos[_rot_base[j] + k]
+    _rot_pos: NDArray[np.intp] = field(init=False, repr=False)
+    _rot_base: NDArray[np.intp] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         for name in ("radius", "length", "clearance", "viscosity"):
@@ -168,6 +172,10 @@ class FilmBearing:
         op = self.operator  # the linear solver by mesh size (band below the crossover)
         object.__setattr__(self, "factor", film_factor(self.mesh, op.inner_a, op.inner_b))
         object.__setattr__(self, "_scale", self._state_scale())
+        mesh = self.mesh
+        rows, cols = np.divmod(mesh.perm, mesh.n_theta)
+        object.__setattr__(self, "_rot_pos", np.concatenate([mesh.pos, mesh.pos], 1).ravel())
+        object.__setattr__(self, "_rot_base", rows * 2 * mesh.n_theta + cols)
 
     # ------------------------------------------------------------------ scales
     @property
@@ -467,8 +475,7 @@ class FilmBearing:
             cache = np.ones((nt, *shape), dtype=bool) if active is None else cache.copy()
             warm[1:] = False
             prev = None
-        chain = ChainStarts(self._chain_rotation(Qa), warm, prev)
-        st = self._states(e, Qd, om, cache, True, chain)
+        st = self._states(e, Qd, om, cache, True, self._chain_starts(Qa, warm, prev))
         if not st.converged.all():
             bad_t = np.flatnonzero(~st.converged)
             raise FilmConvergenceError(
@@ -485,17 +492,17 @@ class FilmBearing:
         pos = self.mesh.pos
         return BatchResult(F, Jq, Jd, st.active[:, pos], st.iterations, st.p[:, pos])
 
-    def _chain_rotation(self, Q: NDArray[np.float64]) -> NDArray[np.intp]:
-        """``rot`` (Nt, n) of :class:`~texstab.film.reynolds_lcp.ChainStarts`: the change
-        of the journal's angular position from each sample to the next, in whole grid
-        columns (the shifts from sample 0 rounded, then differenced), as the band
-        position in each sample of every node of the sample before it."""
+    def _chain_starts(
+        self, Q: NDArray[np.float64], warm: NDArray[np.bool_], pressure: NDArray | None
+    ) -> ChainStarts:
+        """:class:`~texstab.film.reynolds_lcp.ChainStarts` of samples ``Q`` (Nt, 4): the
+        change of the journal's angular position from each sample to the next in whole
+        grid columns (the shifts from sample 0 rounded, then differenced)."""
         mesh = self.mesh
         phi = np.arctan2(Q[:, 1], Q[:, 0])
         shift = np.rint((phi - phi[0]) / mesh.d_theta).astype(np.intp)
-        step = np.diff(shift, prepend=shift[:1])
-        rows, cols = np.divmod(mesh.perm, mesh.n_theta)
-        return mesh.pos[rows[None, :], (cols[None, :] + step[:, None]) % mesh.n_theta]
+        step = np.diff(shift, prepend=shift[:1]) % mesh.n_theta
+        return ChainStarts(step, self._rot_pos, self._rot_base, warm, pressure)
 
     def batch(
         self,

@@ -501,22 +501,23 @@ def _start_residual(t, s, diag, rhs, node_faces, node_nbrs, x, a, res):
 
 @njit(cache=True)
 def _chain_start(ab, val, sym, work, g1, t, s, diag, rhs, node_faces, node_nbrs, active, p,
-                 base, rot, p_prev, warm, keep, tol, pc, ac, res, z, x):  # fmt: skip
+                 base, step, rot_pos, rot_base, p_prev, warm, keep, tol, r_s, pc, ac, res, z,
+                 x):  # fmt: skip
     """The starting set of state ``s`` (written into ``active[s]``) predicted from the
-    solved state ``s - 1`` rotated with the journal (``rot[s]``: the position in state
-    ``s`` of each node of state ``s - 1``), by one stale-factor step: the rotated pressure
-    ``pc`` of ``s - 1`` on its rotated set ``ac``, corrected by the factor of ``s - 1``
-    (``ab`` or ``val``: ``M(base)``, still in place) applied to the residual of state
-    ``s`` (rotated back; Jacobi on the nodes outside ``base``, whose rows are 1), and the
-    active-set test of the LCP on the corrected pressure. With a warm start of its own
-    (``warm[s]``: ``active[s]`` with its pressure ``p_prev[s]``, e.g. the previous Newton
-    iterate's), that start is kept where its residual (:func:`_start_residual`) is at
-    most ``keep`` (``p_prev`` empty: always). Only the start changes:
-    the LCP from it gives the same solution."""
+    solved state ``s - 1`` rotated with the journal (node ``j`` of state ``s - 1`` is at
+    position ``rot_pos[rot_base[j] + step[s]]`` of state ``s``, listed in ``r_s``), by
+    one stale-factor step: the rotated pressure ``pc`` of ``s - 1`` on its rotated set
+    ``ac``, corrected by the factor of ``s - 1`` (``ab`` or ``val``: ``M(base)``, still
+    in place) applied to the residual of state ``s`` (rotated back; Jacobi on the nodes
+    outside ``base``, whose rows are 1), and the active-set test of the LCP on the
+    corrected pressure. With a warm start of its own (``warm[s]``: ``active[s]`` with its
+    pressure ``p_prev[s]``, e.g. the previous Newton iterate's), that start is kept where
+    its residual (:func:`_start_residual`) is at most ``keep`` (``p_prev`` empty:
+    always). Only the start changes: the LCP from it gives the same solution."""
     n = x.size
-    r_s = rot[s]
     for j in range(n):
-        i = r_s[j]
+        i = rot_pos[rot_base[j] + step[s]]
+        r_s[j] = i
         ac[i] = active[s - 1, j]
         pc[i] = p[s - 1, j]
     if warm[s]:
@@ -549,7 +550,8 @@ def _chain_start(ab, val, sym, work, g1, t, s, diag, rhs, node_faces, node_nbrs,
 def solve_lcp(
     t, diag, rhs, active, tol, max_iter, kd, kmax, forces, derivatives,
     dt, db, p_a, face_a, face_b, n_tf, dh_face, rate,
-    inner, inner_a, inner_b, band_idx, node_faces, node_nbrs, sym, rot, p_prev, warm, keep,
+    inner, inner_a, inner_b, band_idx, node_faces, node_nbrs, sym,
+    step, rot_pos, rot_base, p_prev, warm, keep,
 ):  # fmt: skip
     """Primal-dual active-set LCP of every state (the iteration of
     :func:`texstab.film.lcp.active_set_lcp` on the restricted matrix ``M(A)`` of
@@ -582,11 +584,12 @@ def solve_lcp(
     :attr:`texstab.film.sparse_cholesky.SparseCholesky.arrays`).
 
     ``active`` (S, n) holds the starting sets and is overwritten with the final ones.
-    With ``rot`` (S, n) (not empty) every state after the first starts from the
+    With ``step`` (S,) (not empty) every state after the first starts from the
     prediction of :func:`_chain_start` (from the solved state before it, rotated with the
-    journal by ``rot``), or from its own start ``active[s]`` where ``warm[s]`` and the
-    residual of its pressure ``p_prev[s]`` is at most ``keep`` (``p_prev`` empty: its own
-    start wherever ``warm[s]``); the solutions do not depend on the starts.
+    journal by ``step``, ``rot_pos``, ``rot_base``), or from its own start ``active[s]``
+    where ``warm[s]`` and the residual of its pressure ``p_prev[s]`` is at most ``keep``
+    (``p_prev`` empty: its own start wherever ``warm[s]``); the solutions do not depend
+    on the starts.
     Returns ``p (S, n), iterations (S,) (linear systems solved), factorisations (S,),
     converged (S,), violation (S,), ds (S, 4, 4), dr (S, 4, 4), info (S,)`` (``ds``,
     ``dr`` the derivatives of the pressure integrals w.r.t. ``e`` and ``edot``, zero for
@@ -633,7 +636,8 @@ def solve_lcp(
     lam = np.zeros((n + 1, 4))  # row n: the edge (lam = 0)
     base = np.empty(n, dtype=np.bool_)
     work = _scratch()
-    chain = rot.shape[0] > 0
+    chain = step.size > 0
+    r_s = np.empty(n if chain else 0, dtype=np.intp)
     pc = np.empty(n if chain else 0)
     ac = np.empty(n if chain else 0, dtype=np.bool_)
     res = np.empty(n if chain else 0)
@@ -641,8 +645,8 @@ def solve_lcp(
     for s in range(s_n):
         if chain and s > 0 and converged[s - 1] and info[s - 1] == 0:
             _chain_start(ab, val, sym, work, g1, t, s, diag, rhs, node_faces, node_nbrs,
-                         active, p, base, rot, p_prev, warm, keep, tol, pc, ac, res, z,
-                         x)  # fmt: skip
+                         active, p, base, step, rot_pos, rot_base, p_prev, warm, keep, tol,
+                         r_s, pc, ac, res, z, x)  # fmt: skip
         act = active[s]
         ncol = 0
         k = 0

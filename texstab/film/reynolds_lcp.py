@@ -66,10 +66,13 @@ class ChainStarts(NamedTuple):
     """Starting sets of :func:`solve_states` predicted state by state (S states, n nodes).
 
     Every state after the first starts from the solved state before it, rotated with the
-    journal (``rot[s, j]``: position in state ``s`` of node ``j`` of state ``s - 1``, band
-    order), by one stale-factor step (:func:`texstab.film.kernels._chain_start`): the
-    rotated pressure corrected by the factor of the state before applied to the new
-    state's residual, then the active-set test. Where ``warm[s]`` the state's own start
+    journal (node ``j`` of state ``s - 1`` is at band position
+    ``positions[offsets[j] + step[s]]`` of state ``s``: ``step`` (S,) the change of the
+    journal's angle in grid columns, ``positions`` the band positions of the grid twice
+    around in theta, flat, ``offsets`` (n,) the place of every band position in it), by
+    one stale-factor step (:func:`texstab.film.kernels._chain_start`): the rotated
+    pressure corrected by the factor of the state before applied to the new state's
+    residual, then the active-set test. Where ``warm[s]`` the state's own start
     (``active[s]`` with its ``pressure[s]``, e.g. the previous Newton iterate's) is kept
     if the residual of that pressure, ``n max |f - H p| / H_ii`` on its set, is at most
     ``keep`` times ``max p`` (``pressure`` None: kept wherever ``warm[s]``; the factor
@@ -80,11 +83,16 @@ class ChainStarts(NamedTuple):
     in the Newton iterations of an operating point (docs/performance.md).
     """
 
-    rot: NDArray[np.intp]  # (S, n)
+    step: NDArray[np.intp]  # (S,) in [0, n_theta)
+    positions: NDArray[np.intp]  # (2 n,)
+    offsets: NDArray[np.intp]  # (n,)
     warm: NDArray[np.bool_]  # (S,)
     pressure: NDArray[np.float64] | None = None  # (S, n) pressures of the own starts
     keep: float = KEEP_WARM
 
+    def rotation(self, s: int) -> NDArray[np.intp]:
+        """Band position (n,) in state ``s`` of every node of state ``s - 1``."""
+        return self.positions[self.offsets + self.step[s]]
 
 
 def capacitance_columns(kd: int, factor: SparseCholesky | None = None) -> int:
@@ -142,10 +150,13 @@ def solve_states(
     empty = np.empty((0, 0))
     n_s, n = act.shape
     if chain is None:
-        chain = ChainStarts(np.empty((0, n), dtype=np.intp), np.ones(n_s, dtype=np.bool_))
-    elif chain.rot.shape != (n_s, n) or chain.warm.shape != (n_s,) or (
-        chain.pressure is not None and chain.pressure.shape != (n_s, n)
-    ):
+        none = np.empty(0, dtype=np.intp)
+        chain = ChainStarts(none, none, none, np.ones(n_s, dtype=np.bool_))
+    elif (
+        chain.step.shape != (n_s,) or chain.warm.shape != (n_s,)
+        or chain.offsets.shape != (n,) or chain.positions.shape != (2 * n,)
+        or (chain.pressure is not None and chain.pressure.shape != (n_s, n))
+    ):  # fmt: skip
         raise ValueError(f"chain starts do not match {n_s} states of {n} nodes")
     p_prev = np.empty((0, n)) if chain.pressure is None else chain.pressure
     p, its, nfac, conv, viol, ds, dr, info = kernels.solve_lcp(
@@ -155,7 +166,7 @@ def solve_states(
         op.face_a, op.face_b, op.n_tf, op.dh_face, op.rate,
         op.inner, op.inner_a, op.inner_b, op.band_idx, op.node_faces, op.node_nbrs,
         NO_FACTOR if factor is None else factor.arrays,
-        chain.rot, p_prev, chain.warm, float(chain.keep),
+        chain.step, chain.positions, chain.offsets, p_prev, chain.warm, float(chain.keep),
     )  # fmt: skip
     if info.any():
         code = int(info[info != 0][0])
