@@ -169,3 +169,60 @@ def test_chain_rotation_moves_each_node_by_the_journal_angle_step():
         want = mesh.pos[rows, (cols + step) % mesh.n_theta]
         np.testing.assert_array_equal(chain.rotation(s), want)
     assert len(set(np.diff(shift) % mesh.n_theta)) > 1  # the orbit is not a uniform whirl
+
+
+def numpy_prediction(b: FilmBearing, coef, s, active, p, tol) -> np.ndarray:
+    """The start of state ``s`` predicted from the solved state ``s - 1`` (step 0), in
+    numpy: ``p + M(A)^-1 (f - H p)`` on its final set ``A`` (``M(A)`` of state ``s - 1``,
+    a dense solve), then the active-set test on state ``s``."""
+    import scipy.sparse as sp
+
+    op = b.operator
+    n = op.n
+
+    def full(k):
+        t = coef.t[k, op.inner]
+        rows = np.r_[np.arange(n), op.inner_a, op.inner_b]
+        cols = np.r_[np.arange(n), op.inner_b, op.inner_a]
+        return sp.coo_matrix((np.r_[coef.diag[k], -t, -t], (rows, cols)), (n, n)).toarray()
+
+    a = active[s - 1]
+    h_old, h_new = full(s - 1), full(s)
+    m = np.where(np.outer(a, a), h_old, 0.0) + np.diag(~a * 1.0)
+    x0 = np.where(a, p[s - 1], 0.0)
+    res = np.where(a, coef.rhs[s] - h_new @ x0, 0.0)
+    x = np.where(a, x0 + np.linalg.solve(m, res), 0.0)
+    thr = -tol * max(x.max(), np.finfo(float).tiny)
+    slack = (h_new @ x - coef.rhs[s]) / coef.diag[s]
+    return np.where(a, ~(x < thr), slack < thr)
+
+
+@pytest.mark.parametrize("columns", [0, 1000])
+def test_prediction_uses_the_final_set_of_the_state_before(factor_of, columns):
+    """The stale step is ``M(A)^-1`` of the final set ``A`` of the state before, also when
+    that state ended on a capacitance correction of its factor (``columns`` 1000; 0:
+    refactorised): the kernel's chained start of state 1 needs as many LCP systems as a
+    solve of state 1 alone from the set predicted in numpy (here that set is exact)."""
+    b = bearing("transverse")
+    factor = factor_of(b)
+    Q, Qd = orbit()
+    Q = np.stack([Q[3], 1.01 * Q[3]])  # same angle: step 0
+    Qd = np.stack([Qd[3], 0.97 * Qd[3]])
+    coef, _ = states(b, Q, Qd)
+    want = cold(b, coef, factor)
+    start = want.active.copy()
+    flip = np.flatnonzero(want.active[0])[::40]  # state 0 from a set a few nodes off
+    start[0, flip] = False
+    chain = b._chain_starts(Q, np.array([True, False]), None)
+    got = solve_states(b.operator, coef, start, b.tol, b.max_iter, columns, factor, chain)
+    same(got, want)
+    assert got.iterations[0] > 1
+    assert got.factorisations[0] == (1 if columns else got.iterations[0])
+    guess = numpy_prediction(b, coef, 1, want.active, want.p, b.tol)
+    alone = solve_states(b.operator, coef, np.stack([want.active[0], guess]), b.tol,
+                         b.max_iter, columns, factor)  # fmt: skip
+    assert got.iterations[1] == alone.iterations[1]
+    # here the prediction is exact though the set moves by a few nodes
+    assert (want.active[0] != want.active[1]).sum() >= 3
+    np.testing.assert_array_equal(guess, want.active[1])
+    assert got.iterations[1] == 1

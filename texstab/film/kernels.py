@@ -500,20 +500,69 @@ def _start_residual(t, s, diag, rhs, node_faces, node_nbrs, x, a, res):
 
 
 @njit(cache=True)
+def _stale_solve(ab, val, sym, work, g1, z, base, k, kset, kcol, w, ws, nz_rows, nz_count,
+                 cmat, piv, r):  # fmt: skip
+    """``z <- M(A)^-1 z`` on the final set ``A`` of the state just solved by
+    :func:`solve_lcp`: its factor of ``M(base)`` with the capacitance correction of its
+    last iteration (``kset[:k]`` the nodes of ``A xor base``, ``kcol`` their columns of
+    ``W`` (``w``, or ``ws`` on the sparse factor), ``cmat``/``piv`` the LU of its
+    capacitance matrix); ``z`` is zero outside ``A`` on return only where the caller
+    zeroes it. One forward and one backward solve."""
+    n = z.size
+    sparse = val.size > 0
+    perm = sym[spc._PERM]
+    for a in range(k):
+        i = kset[a]
+        r[a, 0] = 0.0 if base[i] else z[i]
+    for j in range(n):
+        if not base[j]:
+            z[j] = 0.0
+    _solve1(ab, val, sym, z, work, g1, True)
+    if k > 0:
+        for a in range(k):
+            c = kcol[a]
+            acc = 0.0
+            if sparse:
+                for q in range(nz_count[c]):
+                    j = nz_rows[c, q]
+                    acc += ws[c, j] * z[perm[j]]
+            else:
+                for i in range(n):
+                    acc += w[i, c] * z[i]
+            r[a, 0] -= acc
+        _lu_solve(cmat, k, piv, r, 1)
+        for b in range(k):
+            c = kcol[b]
+            u = r[b, 0]
+            if sparse:
+                for q in range(nz_count[c]):
+                    j = nz_rows[c, q]
+                    z[perm[j]] -= ws[c, j] * u
+            else:
+                for i in range(n):
+                    z[i] -= w[i, c] * u
+    _solve1(ab, val, sym, z, work, g1, False)
+    for b in range(k):
+        j = kset[b]
+        if not base[j]:
+            z[j] = r[b, 0]
+
+
+@njit(cache=True)
 def _chain_start(ab, val, sym, work, g1, t, s, diag, rhs, node_faces, node_nbrs, active, p,
                  base, step, rot_pos, rot_base, p_prev, warm, keep, tol, r_s, pc, ac, res, z,
-                 x):  # fmt: skip
+                 x, k, kset, kcol, w, ws, nz_rows, nz_count, cmat, piv, r):  # fmt: skip
     """The starting set of state ``s`` (written into ``active[s]``) predicted from the
     solved state ``s - 1`` rotated with the journal (node ``j`` of state ``s - 1`` is at
     position ``rot_pos[rot_base[j] + step[s]]`` of state ``s``, listed in ``r_s``), by
     one stale-factor step: the rotated pressure ``pc`` of ``s - 1`` on its rotated set
-    ``ac``, corrected by the factor of ``s - 1`` (``ab`` or ``val``: ``M(base)``, still
-    in place) applied to the residual of state ``s`` (rotated back; Jacobi on the nodes
-    outside ``base``, whose rows are 1), and the active-set test of the LCP on the
-    corrected pressure. With a warm start of its own (``warm[s]``: ``active[s]`` with its
-    pressure ``p_prev[s]``, e.g. the previous Newton iterate's), that start is kept where
-    its residual (:func:`_start_residual`) is at most ``keep`` (``p_prev`` empty:
-    always). Only the start changes: the LCP from it gives the same solution."""
+    ``ac``, corrected by ``M(A)^-1`` of ``s - 1`` (:func:`_stale_solve`: its factor and
+    capacitance correction, still in place) applied to the residual of state ``s``
+    (rotated back), and the active-set test of the LCP on the corrected pressure. With a
+    warm start of its own (``warm[s]``: ``active[s]`` with its pressure ``p_prev[s]``,
+    e.g. the previous Newton iterate's), that start is kept where its residual
+    (:func:`_start_residual`) is at most ``keep`` (``p_prev`` empty: always). Only the
+    start changes: the LCP from it gives the same solution."""
     n = x.size
     for j in range(n):
         i = rot_pos[rot_base[j] + step[s]]
@@ -528,10 +577,9 @@ def _chain_start(ab, val, sym, work, g1, t, s, diag, rhs, node_faces, node_nbrs,
             return
     _start_residual(t, s, diag, rhs, node_faces, node_nbrs, pc, ac, res)
     for j in range(n):
-        i = r_s[j]
-        z[j] = res[i] if base[j] else res[i] / diag[s, i]
-    _solve1(ab, val, sym, z, work, g1, True)
-    _solve1(ab, val, sym, z, work, g1, False)
+        z[j] = res[r_s[j]]
+    _stale_solve(ab, val, sym, work, g1, z, base, k, kset, kcol, w, ws, nz_rows, nz_count,
+                 cmat, piv, r)  # fmt: skip
     pmax = _TINY
     for j in range(n):
         i = r_s[j]
@@ -642,11 +690,14 @@ def solve_lcp(
     ac = np.empty(n if chain else 0, dtype=np.bool_)
     res = np.empty(n if chain else 0)
     z = np.empty(n if chain else 0)
+    kcol = np.empty(m, dtype=np.intp)  # the columns of kset[:k_last] of the last state
+    k_last = 0
     for s in range(s_n):
         if chain and s > 0 and converged[s - 1] and info[s - 1] == 0:
             _chain_start(ab, val, sym, work, g1, t, s, diag, rhs, node_faces, node_nbrs,
                          active, p, base, step, rot_pos, rot_base, p_prev, warm, keep, tol,
-                         r_s, pc, ac, res, z, x)  # fmt: skip
+                         r_s, pc, ac, res, z, x, k_last, kset, kcol, w, ws, nz_rows, nz_count,
+                         cmat, piv, r)  # fmt: skip
         act = active[s]
         ncol = 0
         k = 0
@@ -832,6 +883,9 @@ def solve_lcp(
                         lam[i, q] = 0.0
             _contract(lam, p[s], p_a, dt, db, s, face_a, face_b, n_tf, dh_face, rate, ds[s],
                       dr[s])  # fmt: skip
+        k_last = k if code == 0 else 0
+        for a in range(k_last):
+            kcol[a] = col_of[kset[a]]
         for c in range(ncol):
             col_of[col_node[c]] = -1
     return p, iterations, factorisations, converged, violation, ds, dr, info
