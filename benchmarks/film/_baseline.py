@@ -79,6 +79,7 @@ def todays_kernel() -> Iterator[None]:
     """Run the film solves of the block on today's numpy kernel, condensing afresh."""
     saved = {name: getattr(film_bearing, name) for name in _SWITCH}
     kept = condensation._OPERATORS_KEPT
+    operators = condensation._OPERATORS.copy()  # restored after: the next block keeps them
     try:
         for name, func in _SWITCH.items():
             setattr(film_bearing, name, func)
@@ -89,6 +90,8 @@ def todays_kernel() -> Iterator[None]:
         for name, func in saved.items():
             setattr(film_bearing, name, func)
         condensation._OPERATORS_KEPT = kept
+        condensation._OPERATORS.clear()
+        condensation._OPERATORS.update(operators)
 
 
 def _band_solve_states(op, coef, active, tol, max_iter, factor=None, chain=None):

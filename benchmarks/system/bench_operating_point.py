@@ -56,7 +56,7 @@ from texstab.system.operating_point import solve_operating_point
 SPEED = 2500.0
 UNBALANCE = 1.0e-6  # 1 g mm, a stable point
 TARGETS = {(48, 12): 0.45, (96, 24): 0.2}
-REPEATS = {24: 7, 48: 7, 96: 3, 192: 1}
+REPEATS = {24: 7, 48: 7, 96: 5, 192: 1}
 
 
 def linear_solves(point) -> tuple[int, int]:
@@ -156,8 +156,10 @@ def measure(n_theta: int, n_zeta: int, repeats: int) -> dict:
         assert abs(a.spectral_radius - other.spectral_radius) <= 1e-9
     cpu = {name: [] for name in runs}
     wall = {name: [] for name in runs}
-    for _ in range(repeats):
-        for name, f in runs.items():
+    names = list(runs)
+    for k in range(repeats):  # each round in a rotated order: no path always after another
+        for name in names[k % len(names):] + names[: k % len(names)]:
+            f = runs[name]
             c0, w0 = time.process_time(), time.perf_counter()
             f()
             cpu[name].append(time.process_time() - c0)
