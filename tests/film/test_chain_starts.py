@@ -226,3 +226,28 @@ def test_prediction_uses_the_final_set_of_the_state_before(factor_of, columns):
     assert (want.active[0] != want.active[1]).sum() >= 3
     np.testing.assert_array_equal(guess, want.active[1])
     assert got.iterations[1] == 1
+
+
+def test_batches_call_the_kernel_with_one_signature(monkeypatch):
+    """A first batch (no cache: what the warm-up compiles) and a batch from cached sets
+    and pressures call the compiled LCP with the same argument types: one compiled
+    signature (a gather such as ``p[:, perm]`` is F-ordered; an F-ordered pressure cache
+    made every study worker compile the kernel again)."""
+    import numba
+
+    from texstab.film import kernels
+
+    seen = set()
+    kernel = kernels.solve_lcp
+
+    def spy(*args):
+        seen.add(tuple(numba.typeof(a) for a in args))
+        return kernel(*args)
+
+    monkeypatch.setattr(kernels, "solve_lcp", spy)
+    b = FilmBearing(R, L, C, MU, 1e5, 0.0, texture=TEXTURES["transverse"])
+    Q0, Qd0 = orbit()
+    first = b.batch_full(Q0, Qd0, OM)
+    b.batch_full(1.05 * Q0, Qd0, OM, active=first.active, pressure=first.pressure)
+    b.batch_full(np.zeros((NT, 4)), np.zeros((NT, 4)), OM)  # one state, solved once
+    assert len(seen) == 1

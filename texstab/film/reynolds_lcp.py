@@ -158,7 +158,8 @@ def solve_states(
         or (chain.pressure is not None and chain.pressure.shape != (n_s, n))
     ):  # fmt: skip
         raise ValueError(f"chain starts do not match {n_s} states of {n} nodes")
-    p_prev = np.empty((0, n)) if chain.pressure is None else chain.pressure
+    # C order always: one compiled signature (a gather such as p[:, perm] is F order)
+    p_prev = np.empty((0, n)) if chain.pressure is None else np.ascontiguousarray(chain.pressure)
     p, its, nfac, conv, viol, ds, dr, info = kernels.solve_lcp(
         coef.t, coef.diag, coef.rhs, act, float(tol), int(max_iter), op.kd,
         int(columns), op.forces, deriv,
