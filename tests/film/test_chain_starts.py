@@ -141,6 +141,8 @@ def test_batch_with_cached_sets_and_pressures_equals_cold_solves():
         close(second.dF_dqdot[i], Jd)
     with pytest.raises(ValueError, match="pressure must have shape"):
         b.batch_full(Q, Qd, OM, active=first.active, pressure=first.pressure[:, :-1])
+    with pytest.raises(ValueError, match="pass both or neither"):
+        b.batch_full(Q, Qd, OM, pressure=first.pressure)
 
 
 def test_chain_starts_must_match_the_states():

@@ -427,9 +427,10 @@ class FilmBearing:
         rotated journal state has the rotated solution), by one step on that sample's
         factor (:class:`~texstab.film.reynolds_lcp.ChainStarts`). With ``active``
         (Nt, n_zeta-1, n_theta), e.g. ``BatchResult.active`` of a previous call at
-        nearby states (the next Newton iterate), and its ``pressure`` (same shape), every
-        sample starts from its cached set instead where that pressure has the smaller
-        residual (without ``pressure``: from its cached set). Without ``active`` (a first
+        nearby states (the next Newton iterate), and its ``pressure`` (same shape), a
+        sample starts from its cached set instead where the residual of that pressure is
+        small (``ChainStarts.keep``; without ``pressure``: every sample from its cached
+        set; ``pressure`` without ``active`` is an error). Without ``active`` (a first
         call), or when it holds one state's sets for samples that differ (the call after a
         harmonic balance's start from rest), the first sample starts from a full film (or
         that state's set); samples that are all one state are solved once. Only the
@@ -460,6 +461,8 @@ class FilmBearing:
             return out
         warm = np.ones(nt, dtype=bool)
         prev = None
+        if active is None and pressure is not None:
+            raise ValueError("pressure is the cache of active: pass both or neither")
         if active is not None:
             cache = np.asarray(active, dtype=bool)
             if cache.shape != (nt, *shape):

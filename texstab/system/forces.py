@@ -12,10 +12,11 @@ Film contact and LCP non-convergence become
 solvers turn into a failed point.  The active sets and pressures of the last
 call are kept and warm-start the next call with the same number of samples
 (Newton iterations move the orbit little, so most LCPs then converge in one or
-two iterations; each sample's start is its cached set or the set predicted from
-the sample before it, whichever is closer, and a cache of one state's sets, from
-the first residual of a harmonic balance started from rest, is replaced by the
-predicted starts, see ``FilmBearing.batch_full``).
+two iterations; each sample starts from its cached set where the cached
+pressure is still close, else from the set predicted from the sample before
+it, and a cache of one state's sets, from the first residual of a harmonic
+balance started from rest, is replaced by the predicted starts, see
+``FilmBearing.batch_full``).
 """
 
 from __future__ import annotations
