@@ -470,10 +470,136 @@ def _sparse_columns(val, sym, ws, nz_rows, nz_count, gram, wf, wg, f0, x0, deriv
 
 
 @njit(cache=True)
+def _balance(t, s, diag, rhs, node_faces, node_nbrs, x, i):
+    """``(H x - f)_i`` of state ``s`` (the edges at p = 0: their pressure is in ``f``)."""
+    v = diag[s, i] * x[i] - rhs[s, i]
+    for c in range(4):
+        nb = node_nbrs[c, i]
+        if nb < x.size:
+            v -= t[s, node_faces[c, i]] * x[nb]
+    return v
+
+
+@njit(cache=True)
+def _start_residual(t, s, diag, rhs, node_faces, node_nbrs, x, a, res):
+    """The residual ``res_i = f_i - (H x)_i`` of state ``s`` at the pressure ``x`` on the
+    set ``a`` (0 elsewhere), and its size ``n max |res_i| / H_ii`` relative to ``max x``
+    (``n`` nodes: the residual of a smooth pressure error shrinks like the square of the
+    grid spacing)."""
+    rmax = 0.0
+    xmax = _TINY
+    for i in range(x.size):
+        if a[i]:
+            v = -_balance(t, s, diag, rhs, node_faces, node_nbrs, x, i)
+            res[i] = v
+            rmax = max(rmax, abs(v) / diag[s, i])
+            xmax = max(xmax, x[i])
+        else:
+            res[i] = 0.0
+    return rmax / xmax * x.size
+
+
+@njit(cache=True)
+def _stale_solve(ab, val, sym, work, g1, z, base, k, kset, kcol, w, ws, nz_rows, nz_count,
+                 cmat, piv, r):  # fmt: skip
+    """``z <- M(A)^-1 z`` on the final set ``A`` of the state just solved by
+    :func:`solve_lcp`: its factor of ``M(base)`` with the capacitance correction of its
+    last iteration (``kset[:k]`` the nodes of ``A xor base``, ``kcol`` their columns of
+    ``W`` (``w``, or ``ws`` on the sparse factor), ``cmat``/``piv`` the LU of its
+    capacitance matrix); ``z`` is zero outside ``A`` on return only where the caller
+    zeroes it. One forward and one backward solve."""
+    n = z.size
+    sparse = val.size > 0
+    perm = sym[spc._PERM]
+    for a in range(k):
+        i = kset[a]
+        r[a, 0] = 0.0 if base[i] else z[i]
+    for j in range(n):
+        if not base[j]:
+            z[j] = 0.0
+    _solve1(ab, val, sym, z, work, g1, True)
+    if k > 0:
+        for a in range(k):
+            c = kcol[a]
+            acc = 0.0
+            if sparse:
+                for q in range(nz_count[c]):
+                    j = nz_rows[c, q]
+                    acc += ws[c, j] * z[perm[j]]
+            else:
+                for i in range(n):
+                    acc += w[i, c] * z[i]
+            r[a, 0] -= acc
+        _lu_solve(cmat, k, piv, r, 1)
+        for b in range(k):
+            c = kcol[b]
+            u = r[b, 0]
+            if sparse:
+                for q in range(nz_count[c]):
+                    j = nz_rows[c, q]
+                    z[perm[j]] -= ws[c, j] * u
+            else:
+                for i in range(n):
+                    z[i] -= w[i, c] * u
+    _solve1(ab, val, sym, z, work, g1, False)
+    for b in range(k):
+        j = kset[b]
+        if not base[j]:
+            z[j] = r[b, 0]
+
+
+@njit(cache=True)
+def _chain_start(ab, val, sym, work, g1, t, s, diag, rhs, node_faces, node_nbrs, active, p,
+                 base, step, rot_pos, rot_base, p_prev, warm, keep, tol, r_s, pc, ac, res, z,
+                 x, k, kset, kcol, w, ws, nz_rows, nz_count, cmat, piv, r):  # fmt: skip
+    """The starting set of state ``s`` (written into ``active[s]``) predicted from the
+    solved state ``s - 1`` rotated with the journal (node ``j`` of state ``s - 1`` is at
+    position ``rot_pos[rot_base[j] + step[s]]`` of state ``s``, listed in ``r_s``), by
+    one stale-factor step: the rotated pressure ``pc`` of ``s - 1`` on its rotated set
+    ``ac``, corrected by ``M(A)^-1`` of ``s - 1`` (:func:`_stale_solve`: its factor and
+    capacitance correction, still in place) applied to the residual of state ``s``
+    (rotated back), and the active-set test of the LCP on the corrected pressure. With a
+    warm start of its own (``warm[s]``: ``active[s]`` with its pressure ``p_prev[s]``,
+    e.g. the previous Newton iterate's), that start is kept where its residual
+    (:func:`_start_residual`) is at most ``keep`` (``p_prev`` empty: always). Only the
+    start changes: the LCP from it gives the same solution."""
+    n = x.size
+    for j in range(n):
+        i = rot_pos[rot_base[j] + step[s]]
+        r_s[j] = i
+        ac[i] = active[s - 1, j]
+        pc[i] = p[s - 1, j]
+    if warm[s]:
+        if p_prev.shape[0] == 0:
+            return
+        if _start_residual(t, s, diag, rhs, node_faces, node_nbrs, p_prev[s], active[s],
+                           z) <= keep:  # fmt: skip
+            return
+    _start_residual(t, s, diag, rhs, node_faces, node_nbrs, pc, ac, res)
+    for j in range(n):
+        z[j] = res[r_s[j]]
+    _stale_solve(ab, val, sym, work, g1, z, base, k, kset, kcol, w, ws, nz_rows, nz_count,
+                 cmat, piv, r)  # fmt: skip
+    pmax = _TINY
+    for j in range(n):
+        i = r_s[j]
+        x[i] = pc[i] + z[j] if ac[i] else 0.0
+        pmax = max(pmax, x[i])
+    thr = -tol * pmax
+    act = active[s]
+    for i in range(n):
+        if ac[i]:
+            act[i] = not (x[i] < thr)
+        else:
+            act[i] = _balance(t, s, diag, rhs, node_faces, node_nbrs, x, i) / diag[s, i] < thr
+
+
+@njit(cache=True)
 def solve_lcp(
     t, diag, rhs, active, tol, max_iter, kd, kmax, forces, derivatives,
     dt, db, p_a, face_a, face_b, n_tf, dh_face, rate,
     inner, inner_a, inner_b, band_idx, node_faces, node_nbrs, sym,
+    step, rot_pos, rot_base, p_prev, warm, keep,
 ):  # fmt: skip
     """Primal-dual active-set LCP of every state (the iteration of
     :func:`texstab.film.lcp.active_set_lcp` on the restricted matrix ``M(A)`` of
@@ -506,9 +632,15 @@ def solve_lcp(
     :attr:`texstab.film.sparse_cholesky.SparseCholesky.arrays`).
 
     ``active`` (S, n) holds the starting sets and is overwritten with the final ones.
+    With ``step`` (S,) (not empty) every state after the first starts from the
+    prediction of :func:`_chain_start` (from the solved state before it, rotated with the
+    journal by ``step``, ``rot_pos``, ``rot_base``), or from its own start ``active[s]``
+    where ``warm[s]`` and the residual of its pressure ``p_prev[s]`` is at most ``keep``
+    (``p_prev`` empty: its own start wherever ``warm[s]``); the solutions do not depend
+    on the starts.
     Returns ``p (S, n), iterations (S,) (linear systems solved), factorisations (S,),
-    converged (S,), violation (S,), ds (S, 4, 4), dr (S, 4, 4), info (S,)`` (``ds``, ``dr``
-    the derivatives of the pressure integrals w.r.t. ``e`` and ``edot``, zero for
+    converged (S,), violation (S,), ds (S, 4, 4), dr (S, 4, 4), info (S,)`` (``ds``,
+    ``dr`` the derivatives of the pressure integrals w.r.t. ``e`` and ``edot``, zero for
     unconverged states and without ``derivatives``; ``info`` nonzero where a Cholesky
     factorisation failed (LAPACK's info) or, -1, a capacitance matrix was singular: that
     state stops there).
@@ -552,7 +684,20 @@ def solve_lcp(
     lam = np.zeros((n + 1, 4))  # row n: the edge (lam = 0)
     base = np.empty(n, dtype=np.bool_)
     work = _scratch()
+    chain = step.size > 0
+    r_s = np.empty(n if chain else 0, dtype=np.intp)
+    pc = np.empty(n if chain else 0)
+    ac = np.empty(n if chain else 0, dtype=np.bool_)
+    res = np.empty(n if chain else 0)
+    z = np.empty(n if chain else 0)
+    kcol = np.empty(m, dtype=np.intp)  # the columns of kset[:k_last] of the last state
+    k_last = 0
     for s in range(s_n):
+        if chain and s > 0 and converged[s - 1] and info[s - 1] == 0:
+            _chain_start(ab, val, sym, work, g1, t, s, diag, rhs, node_faces, node_nbrs,
+                         active, p, base, step, rot_pos, rot_base, p_prev, warm, keep, tol,
+                         r_s, pc, ac, res, z, x, k_last, kset, kcol, w, ws, nz_rows, nz_count,
+                         cmat, piv, r)  # fmt: skip
         act = active[s]
         ncol = 0
         k = 0
@@ -738,6 +883,9 @@ def solve_lcp(
                         lam[i, q] = 0.0
             _contract(lam, p[s], p_a, dt, db, s, face_a, face_b, n_tf, dh_face, rate, ds[s],
                       dr[s])  # fmt: skip
+        k_last = k if code == 0 else 0
+        for a in range(k_last):
+            kcol[a] = col_of[kset[a]]
         for c in range(ncol):
             col_of[col_node[c]] = -1
     return p, iterations, factorisations, converged, violation, ds, dr, info
