@@ -3,7 +3,9 @@
 Reference: the rows of the inverse of the step's mixed matrix by direct transposed
 solves with its LU factors (one right-hand side per ruptured node: the previous
 formulation), on the steps of a periodic film for both rotation senses, and on a
-partition with a closed ring of ruptured nodes (a whole circumference).
+partition with a closed ring of ruptured nodes (a whole circumference); the motion
+response against ``-out C`` with those rows (the previous formulation's product on
+every node: the map now marches the ruptured rows on the neighbours' ``y_B C``).
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ import numpy as np
 from texstab.film import FilmBearing, periodic_film
 from texstab.film.jfo import mixed_solve_again, solve_mixed
 from texstab.film.step_map import step_map
+from texstab.film.transient import balance_sensitivity
 
 from .test_periodic import ELLIPSE, OM, orbit
 
@@ -31,11 +34,27 @@ def _reference(b: FilmBearing, st) -> np.ndarray:
     return mixed_solve_again(op, st.solved, rhs, transpose=True).T
 
 
+def _motion_reference(b: FilmBearing, st, out: np.ndarray) -> np.ndarray:
+    """The motion response as the previous formulation formed it: ``-out C`` on every
+    node (``C = [dres/de | dres/dedot | dres/ddtau]``) plus the ``r dh0/de`` term."""
+    op = b.operator
+    c = np.hstack([balance_sensitivity(b, st), op.rate.T, st.dres_ddtau[:, None]])
+    rows = np.flatnonzero(~st.solved.active)
+    motion = -(out @ c)
+    motion[: rows.size, :4] += st.solved.r[rows, None] * op.dh_node.T[rows]
+    return motion
+
+
 def _error(b: FilmBearing, st) -> float:
     ref = _reference(b, st)
-    out = step_map(b, st).out
+    mp = step_map(b, st)
+    out = mp.out
     assert out.shape == ref.shape
-    return float(np.abs(out - ref).max() / np.abs(ref).max())
+    m_ref = _motion_reference(b, st, ref)
+    return max(
+        float(np.abs(out - ref).max() / np.abs(ref).max()),
+        float(np.abs(mp.motion - m_ref).max() / np.abs(m_ref).max()),
+    )
 
 
 def test_step_map_rows_equal_direct_solves_both_senses() -> None:
@@ -69,3 +88,22 @@ def test_step_map_rows_with_a_closed_ruptured_ring() -> None:
         ring = st._replace(solved=one._replace(active=act))  # the factors of ``act``
         worst = max(worst, _error(b, ring))
     assert worst < 1e-12
+
+
+def test_step_map_columns_equal_direct_solves() -> None:
+    """The columns of the previous steps' ruptured nodes
+    (:meth:`StepMap.columns`, what the tangents use) against the same columns of the
+    direct ``out``; every step of a periodic film, both senses."""
+    b = _bearing()
+    Q, Qd, T = orbit(16, **ELLIPSE)
+    worst_cols = 0.0
+    for om in (OM, -OM):
+        steps = periodic_film(b, om, T, Q, Qd, "jfo", derivatives=False).steps
+        for k, st in enumerate(steps):
+            ref = _reference(b, st)
+            mp = step_map(b, st)
+            cols = np.flatnonzero(~steps[k - 1].solved.active)
+            worst_cols = max(
+                worst_cols, np.abs(mp.columns(cols) - ref[:, cols]).max() / np.abs(ref).max()
+            )
+    assert worst_cols < 1e-12

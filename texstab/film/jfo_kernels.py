@@ -243,26 +243,108 @@ def _linear_period(kd, lu, piv, active, p0, r0, h, void0, vol, a1, a2, d1, d2, c
 
 
 @njit(cache=True)
-def ruptured_rows(rows, up, c, d, nbr, nbr_val, y_b, h, z):
-    """Rows of ``A^-1`` on the ruptured nodes from those on their pressurised
-    neighbours (:func:`texstab.film.step_map.step_map`), times the plain film.
+def map_structure(act, node_nbrs, node_faces, t, b_abs, out_face, in_face, upstream, storage, h):
+    """The ruptured block of a step's mixed matrix and its coupling to the pressurised
+    neighbours (:func:`texstab.film.step_map.step_map`), in one pass.
 
-    The ruptured rows of ``A A^-1 = I`` read ``M_RB Y_B + M_RR Y_R = E_R^T``: ``M_RB``
-    couples a ruptured node to its pressurised neighbours (``-T_f``), ``M_RR`` is
-    the diagonal ``d`` and the upwind transport from the upstream ruptured node, so
-    ``Y_R = M_RR^-1 (E_R^T - M_RB Y_B)`` is a march down each chain of ruptured
-    nodes (a closed ring of them: the march with its last value left as unknown,
-    then closed; ``|c| < |d|`` with the implicit storage).
+    ``act`` (n,) the partition; ``node_nbrs``, ``node_faces`` (4, n) the operator's
+    neighbours (``n`` = edge) and faces; ``t`` (F,) the face transmissibilities;
+    ``b_abs`` (n_tf,) ``|B_f|``; ``out_face``, ``in_face`` (n,) the downstream and
+    upstream theta face of every node and ``upstream`` (n_tf,) the upstream node of
+    every theta face (for the rotation sense); ``storage`` the implicit storage per
+    unit of film (``vol a0 / dtau``); ``h`` (n,) the plain film.
 
-    ``rows`` (m,): the ruptured nodes; ``up`` (m,): the local index of each one's
-    upstream node if it is ruptured, else -1; ``c``, ``d`` (m,): ``M_RR``'s transport
-    and diagonal entries; ``nbr``, ``nbr_val`` (m, 4): the pressurised neighbours'
-    rows in ``y_b`` (-1 none) and ``M_RB``'s entries; ``y_b`` (nb, n): the rows of
-    ``A^-1`` of those neighbours; ``h`` (m,): the plain film at ``rows``. Fills ``z``
-    (m, n) with ``diag(h) Y_R``.
+    Returns ``(rows, nbr, nbr_val, b_nodes, up, c, d)``: the ruptured nodes ``rows``
+    (m,); ``nbr`` (m, 4) the index in ``b_nodes`` of each one's pressurised neighbours
+    (-1: an edge or a ruptured neighbour) and ``nbr_val`` (m, 4) their matrix entries
+    ``-T_f`` (0 where ``nbr`` is -1); ``b_nodes`` (b,) those neighbours, sorted; ``up``
+    (m,) the local index of each ruptured node's upstream node if it is ruptured, else
+    -1; ``c``, ``d`` (m,) the ruptured block's transport entry ``|B_f|`` from it (0
+    without) and its diagonal ``-(|B_f| + storage h)`` (``B_f`` of the outflow face).
     """
-    m = rows.size
-    n = y_b.shape[1]
+    n = act.size
+    m = 0
+    for i in range(n):
+        if not act[i]:
+            m += 1
+    rows = np.empty(m, dtype=np.intp)
+    local = np.full(n, -1, dtype=np.intp)
+    m = 0
+    for i in range(n):
+        if not act[i]:
+            rows[m] = i
+            local[i] = m
+            m += 1
+    mark = np.zeros(n, dtype=np.bool_)
+    for a in range(m):
+        for q in range(4):
+            j = node_nbrs[q, rows[a]]
+            if j < n and act[j]:
+                mark[j] = True
+    nb = 0
+    for i in range(n):
+        if mark[i]:
+            nb += 1
+    b_nodes = np.empty(nb, dtype=np.intp)
+    bidx = np.full(n, -1, dtype=np.intp)
+    nb = 0
+    for i in range(n):
+        if mark[i]:
+            b_nodes[nb] = i
+            bidx[i] = nb
+            nb += 1
+    nbr = np.full((m, 4), -1, dtype=np.intp)
+    nbr_val = np.zeros((m, 4))
+    up = np.empty(m, dtype=np.intp)
+    c = np.empty(m)
+    d = np.empty(m)
+    for a in range(m):
+        i = rows[a]
+        for q in range(4):
+            j = node_nbrs[q, i]
+            if j < n and act[j]:
+                nbr[a, q] = bidx[j]
+                nbr_val[a, q] = -t[node_faces[q, i]]
+        d[a] = -(b_abs[out_face[i]] + storage * h[i])
+        f_in = in_face[i]
+        u = upstream[f_in]
+        up[a] = local[u] if u < n else -1
+        c[a] = b_abs[f_in] if up[a] >= 0 else 0.0
+    return rows, nbr, nbr_val, b_nodes, up, c, d
+
+
+@njit(cache=True)
+def unit_block(rows, cols, n):
+    """``E_R^T E_C`` (m, k): 1 where the ruptured node ``rows[a]`` is ``cols[q]``
+    (``rows`` (m,), ``cols`` (k,) distinct node indices below ``n``)."""
+    pos = np.full(n, -1, dtype=np.intp)
+    for q in range(cols.size):
+        pos[cols[q]] = q
+    g = np.zeros((rows.size, cols.size))
+    for a in range(rows.size):
+        if pos[rows[a]] >= 0:
+            g[a, pos[rows[a]]] = 1.0
+    return g
+
+
+@njit(cache=True)
+def chain_solve(up, c, d, nbr, nbr_val, w, h, z):
+    """``z <- diag(h) M_RR^-1 (z - M_RB w)`` in place: the ruptured rows of a step's
+    mixed system from its pressurised neighbours' (:func:`map_structure`'s arrays).
+
+    The ruptured rows of ``A Y = G`` read ``M_RB Y_B + M_RR Y_R = G_R``: ``M_RB``
+    couples a ruptured node to its pressurised neighbours (``nbr``, ``nbr_val``),
+    ``M_RR`` is the diagonal ``d`` and the upwind transport ``c`` from the upstream
+    ruptured node (``up``), so ``Y_R = M_RR^-1 (G_R - M_RB Y_B)`` is a march down
+    each chain of ruptured nodes (a closed ring of them: the march with its last
+    value left as unknown, then closed; ``|c| < |d|`` with the implicit storage).
+    With ``G = I`` and ``Y = A^-1``: the ruptured rows of the inverse from its rows on
+    the neighbours (:func:`texstab.film.step_map.step_map`).
+
+    ``w`` (nb, k): ``Y_B``, the rows of the neighbours; ``h`` (m,): the plain film at
+    the ruptured nodes; ``z`` (m, k): ``G_R`` on entry, ``diag(h) Y_R`` on return.
+    """
+    m, k = z.shape
     down = np.full(m, -1)
     for a in range(m):
         if up[a] >= 0:
@@ -277,21 +359,20 @@ def ruptured_rows(rows, up, c, d, nbr, nbr_val, y_b, h, z):
         a = start
         while a >= 0 and not done[a]:
             inv = 1.0 / d[a]
-            for col in range(n):
-                z[a, col] = 0.0
-            z[a, rows[a]] = inv
+            for col in range(k):
+                z[a, col] *= inv
             for q in range(4):
                 j = nbr[a, q]
                 if j >= 0:
                     v = nbr_val[a, q] * inv
-                    for col in range(n):
-                        z[a, col] -= v * y_b[j, col]
+                    for col in range(k):
+                        z[a, col] -= v * w[j, col]
             u = up[a]
             if a == start:
                 q_coef[a] = -c[a] * inv if ring else 0.0
             else:
                 v = c[a] * inv
-                for col in range(n):
+                for col in range(k):
                     z[a, col] -= v * z[u, col]
                 q_coef[a] = -v * q_coef[u]
             done[a] = True
@@ -303,11 +384,11 @@ def ruptured_rows(rows, up, c, d, nbr, nbr_val, y_b, h, z):
             a = start
             while True:
                 v = q_coef[a] * scale
-                for col in range(n):
+                for col in range(k):
                     z[a, col] += v * x[col]
                 if a == last:
                     break
                 a = down[a]
     for a in range(m):
-        for col in range(n):
+        for col in range(k):
             z[a, col] *= h[a]

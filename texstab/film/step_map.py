@@ -19,7 +19,11 @@ independently of how many directions are later carried: a period of tangents wit
 columns is then small dense products on the ruptured nodes (``(m_k + 4) x m_{k-1}``
 times ``m_{k-1} x K``) instead of ``K`` banded back-substitutions per step, and the same
 maps serve the harmonic balance's tangent period, the periodic closure and the Floquet
-analysis (:mod:`texstab.system.jfo`).
+analysis (:mod:`texstab.system.jfo`).  ``L`` itself is never formed on all ``n``
+columns: a map keeps the solve's ``y`` (the ``b_k + 4`` columns of ``A^-T``) and the
+ruptured block, and the tangents ask only for the columns of the previous steps'
+ruptured nodes (:meth:`StepMap.columns`: the chain march on those columns, the same
+operations as on all of them) and for ``L C`` (the march on ``y^T C``, 9 columns).
 Exact: the same linear algebra re-associated (round-off only).
 """
 
@@ -32,113 +36,129 @@ from numpy.typing import NDArray
 
 from texstab.film.bearing import FilmBearing
 from texstab.film.jfo import mixed_solve_again
-from texstab.film.jfo_kernels import ruptured_rows
-from texstab.film.reynolds import FaceOperator
+from texstab.film.jfo_kernels import chain_solve, map_structure, unit_block
 from texstab.film.transient import StepData, balance_sensitivity
+
+
+class RupturedBlock(NamedTuple):
+    """The ruptured rows of a step's mixed matrix (:func:`~texstab.film.jfo_kernels.map_structure`):
+    ``up`` (m,) each ruptured node's upstream ruptured node (local index, -1 none),
+    ``c``, ``d`` (m,) the transport and diagonal entries, ``nbr``, ``nbr_val`` (m, 4)
+    the couplings to the pressurised neighbours (rows of ``StepMap.y``, -1 none) and
+    their entries, ``h`` (m,) the plain film at the ruptured nodes."""
+
+    up: NDArray[np.intp]
+    c: NDArray[np.float64]
+    d: NDArray[np.float64]
+    nbr: NDArray[np.intp]
+    nbr_val: NDArray[np.float64]
+    h: NDArray[np.float64]
+
+    def rows_of(self, y_b: NDArray[np.float64], g: NDArray[np.float64]) -> NDArray[np.float64]:
+        """``diag(h) M_RR^-1 (g - M_RB y_b)`` (m, k) for the neighbours' rows ``y_b``
+        (nb, k) and the ruptured rows ``g`` (m, k) of a right-hand side
+        (:func:`~texstab.film.jfo_kernels.chain_solve`)."""
+        z = np.array(g, dtype=float, order="C")
+        chain_solve(self.up, self.c, self.d, self.nbr, self.nbr_val,
+                    np.ascontiguousarray(y_b), self.h, z)  # fmt: skip
+        return z
 
 
 class StepMap(NamedTuple):
     """The outputs of one solved step as linear functionals (band order, dimensionless).
 
     ``rows`` (m_k,): the ruptured nodes of the step (where its new void content can be
-    nonzero); ``out`` ((m_k + 4), n): ``[diag(h0) E_R ; F_act] A^-1``, the new void on
-    ``rows`` and the pressure integrals per unit of the right-hand side of the step;
-    ``motion`` ((m_k + 4), 9): their response to ``[de; dedot; ddtau]`` (the ``r
-    dh0/de`` term of the void included); ``scale`` ``(vol a1, vol a2)``: the right-hand
-    side per unit of ``dv^n`` and of ``dv^{n-1}``.
+    nonzero); ``y`` (n, b_k + 4): the columns ``A^-T`` of the step's ``b_k``
+    pressurised neighbours of ``rows`` and of the 4 pressure integrals (``F_act``):
+    with ``block`` (the ruptured rows of ``A``) they give :attr:`out`, ``[diag(h0) E_R
+    ; F_act] A^-1``, the new void on ``rows`` and the pressure integrals per unit of
+    the right-hand side of the step, on any columns (:meth:`columns`); ``motion``
+    ((m_k + 4), 9): their response to ``[de; dedot; ddtau]`` (the ``r dh0/de`` term
+    of the void included); ``scale`` ``(vol a1, vol a2)``: the right-hand side per
+    unit of ``dv^n`` and of ``dv^{n-1}``.
     """
 
     rows: NDArray[np.intp]
-    out: NDArray[np.float64]
+    y: NDArray[np.float64]
+    block: RupturedBlock
     motion: NDArray[np.float64]
     scale: tuple[float, float]
+
+    def columns(self, cols: NDArray[np.intp]) -> NDArray[np.float64]:
+        """The columns ``cols`` (k,) (distinct nodes) of :attr:`out`: ((m_k + 4), k)."""
+        nb = self.y.shape[1] - 4
+        yc = self.y[cols]  # (k, b_k + 4)
+        mk = self.rows.size
+        out = np.empty((mk + 4, cols.size))
+        out[mk:] = yc[:, nb:].T
+        if mk:
+            g = unit_block(self.rows, cols, self.y.shape[0])
+            out[:mk] = self.block.rows_of(yc[:, :nb].T, g)
+        return out
+
+    @property
+    def out(self) -> NDArray[np.float64]:
+        """``[diag(h0) E_R ; F_act] A^-1`` ((m_k + 4), n), every column (for tests and
+        inspection: the tangents need only :meth:`columns` of the previous steps')."""
+        return self.columns(np.arange(self.y.shape[0]))
 
     def previous(
         self, prev1: NDArray[np.intp], prev2: NDArray[np.intp]
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Response ((m_k + 4), |prev|) to ``dv^n`` on ``prev1`` and ``dv^{n-1}`` on
         ``prev2`` (the ruptured nodes of the two previous steps)."""
-        return self.out[:, prev1] * self.scale[0], self.out[:, prev2] * self.scale[1]
+        return self.columns(prev1) * self.scale[0], self.columns(prev2) * self.scale[1]
 
 
 def step_map(bearing: FilmBearing, st: StepData) -> StepMap:
     """The compressed map of the solved step ``st``: one transposed solve with the
     rows of ``A^-1`` of the ``b_k`` pressurised neighbours of the ruptured nodes and
     the 4 pressure integrals as right-hand sides; the ruptured rows follow from the
-    neighbours' by the ruptured rows of ``A A^-1 = I`` (:func:`_ruptured_rows`;
-    ``b_k`` ~ 31 against ``m_k`` ~ 67 at 48 x 24: half the right-hand sides)."""
+    neighbours' by the ruptured rows of ``A A^-1 = I`` (:class:`RupturedBlock`, on the
+    columns asked for: :meth:`StepMap.columns`; ``b_k`` ~ 31 against ``m_k`` ~ 67 at
+    48 x 24: half the right-hand sides)."""
     op = bearing.operator
     act = st.solved.active
-    rows = np.flatnonzero(~act)
-    mk = rows.size
-    nbr, nbr_val, b_nodes = _neighbours(op, st.coef.t[0], act, rows)
+    coef = st.coef
+    b_abs = np.abs(coef.b[0])
+    out_face, in_face = (op.east, op.west) if coef.sign > 0 else (op.west, op.east)
+    storage = op.volume / st.dtau * st.alpha[0]
+    rows, nbr, nbr_val, b_nodes, up, c, d = map_structure(
+        act, op.node_nbrs, op.node_faces, coef.t[0], b_abs, out_face, in_face,
+        op.upstream(coef.sign), storage, st.h,
+    )  # fmt: skip
     nb = b_nodes.size
     rhs = np.zeros((op.n, nb + 4))
     rhs[b_nodes, np.arange(nb)] = 1.0
     rhs[:, nb:] = (op.forces * act).T
-    y = mixed_solve_again(op, st.solved, rhs, transpose=True).T
-    out = np.empty((mk + 4, op.n))
-    out[mk:] = y[nb:]
-    if mk:
-        _ruptured_rows(op, st, rows, nbr, nbr_val, y[:nb], out[:mk])
+    y = mixed_solve_again(op, st.solved, rhs, transpose=True)
+    block = RupturedBlock(up, c, d, nbr, nbr_val, st.h[rows])
     _, a1, a2 = st.alpha
     vol = op.volume / st.dtau
-    return StepMap(rows, out, _motion(bearing, st, rows, out), (vol * a1, vol * a2))
-
-
-def _neighbours(
-    op: FaceOperator, t: NDArray[np.float64], act: NDArray[np.bool_], rows: NDArray[np.intp]
-) -> tuple[NDArray[np.intp], NDArray[np.float64], NDArray[np.intp]]:
-    """The pressurised neighbours of the ruptured ``rows``: ``nbr`` (m, 4) their index
-    in ``b_nodes`` (-1: an edge, or a ruptured neighbour), ``nbr_val`` (m, 4) the
-    matrix entries ``-T_f`` of those couplings (face transmissibilities ``t`` (F,)),
-    and ``b_nodes`` (b,) the neighbours (sorted)."""
-    nodes = op.node_nbrs[:, rows].T  # (m, 4), n = edge
-    inside = nodes < op.n
-    coupled = inside & act[np.minimum(nodes, op.n - 1)]
-    b_nodes, idx = np.unique(nodes[coupled], return_inverse=True)
-    nbr = np.full(nodes.shape, -1, dtype=np.intp)
-    nbr[coupled] = idx
-    nbr_val = np.where(coupled, -t[op.node_faces[:, rows].T], 0.0)
-    return nbr, nbr_val, b_nodes
-
-
-def _ruptured_rows(
-    op: FaceOperator,
-    st: StepData,
-    rows: NDArray[np.intp],
-    nbr: NDArray[np.intp],
-    nbr_val: NDArray[np.float64],
-    y_b: NDArray[np.float64],
-    out: NDArray[np.float64],
-) -> None:
-    """Fill ``out`` (m, n) with ``diag(h0)`` times the rows ``rows`` (the ruptured
-    nodes) of the inverse of the step's mixed matrix
-    from the rows ``y_b`` of their pressurised neighbours
-    (:func:`~texstab.film.jfo_kernels.ruptured_rows`): the ruptured block of the
-    matrix (:func:`~texstab.film.reynolds.mixed_band`) is its diagonal ``-(|B| +
-    storage)`` and the upwind transport ``|B_f|`` from the upstream node."""
-    coef = st.coef
-    b_abs = np.abs(coef.b[0])
-    sign = coef.sign
-    out_face, in_face = (op.east, op.west) if sign > 0 else (op.west, op.east)
-    storage = (op.volume / st.dtau * st.alpha[0]) * st.h[rows]
-    d = -(b_abs[out_face[rows]] + storage)
-    f_in = in_face[rows]
-    local = np.full(op.n, -1, dtype=np.intp)
-    local[rows] = np.arange(rows.size)
-    up = local[op.upstream(sign)[f_in]]
-    c = np.where(up >= 0, b_abs[f_in], 0.0)
-    ruptured_rows(rows, up, c, d, nbr, nbr_val, np.ascontiguousarray(y_b), st.h[rows], out)
+    return StepMap(rows, y, block, _motion(bearing, st, rows, y, block), (vol * a1, vol * a2))
 
 
 def _motion(
-    bearing: FilmBearing, st: StepData, rows: NDArray[np.intp], out: NDArray[np.float64]
+    bearing: FilmBearing,
+    st: StepData,
+    rows: NDArray[np.intp],
+    y: NDArray[np.float64],
+    block: RupturedBlock,
 ) -> NDArray[np.float64]:
+    """``-out C`` ((m_k + 4), 9) with ``C = [dres/de | dres/dedot | dres/ddtau]`` (n, 9),
+    the ruptured rows by the chain march on the neighbours' ``y_B C`` (b_k, 9) (the
+    products on ``b_k + 4`` rows instead of ``m_k + 4``), plus the ``r dh0/de`` term."""
     op = bearing.operator
     c = np.hstack([balance_sensitivity(bearing, st), op.rate.T, st.dres_ddtau[:, None]])
-    motion = -(out @ c)
-    motion[: rows.size, :4] += st.solved.r[rows, None] * op.dh_node.T[rows]
+    yc = y.T @ c  # (b_k + 4, 9)
+    mk = rows.size
+    nb = yc.shape[0] - 4
+    motion = np.empty((mk + 4, 9))
+    motion[mk:] = -yc[nb:]
+    if mk:
+        motion[:mk] = block.rows_of(yc[:nb], c[rows])
+        np.negative(motion[:mk], out=motion[:mk])
+        motion[:mk, :4] += st.solved.r[rows, None] * op.dh_node.T[rows]
     return motion
 
 
@@ -146,7 +166,7 @@ def with_state(bearing: FilmBearing, mp: StepMap, st: StepData) -> StepMap:
     """The map of ``st``, a step with the same matrix (partition, journal state and time
     step) as ``mp``'s but another solution (the same period marched from another state
     by linearity): only the motion response changes, no solve."""
-    return mp._replace(motion=_motion(bearing, st, mp.rows, mp.out))
+    return mp._replace(motion=_motion(bearing, st, mp.rows, mp.y, mp.block))
 
 
 def step_maps(bearing: FilmBearing, steps: list[StepData] | tuple[StepData, ...]) -> list[StepMap]:
