@@ -558,26 +558,62 @@ def _affine_fixed_point(
     return new1, new2
 
 
+class _Stacked(NamedTuple):
+    """A marched period's steps stacked as :func:`~texstab.film.jfo_kernels.linear_period`
+    reads them (each (Nt, n)): partitions, pressures, void fractions, plain films and
+    void contents; formed once per period, whatever the number of linear periods."""
+
+    active: NDArray[np.bool_]
+    p: NDArray[np.float64]
+    r: NDArray[np.float64]
+    h: NDArray[np.float64]
+    void: NDArray[np.float64]
+
+
+def _stacked(steps: list[StepData]) -> _Stacked:
+    return _Stacked(
+        np.array([st.solved.active for st in steps]),
+        np.array([st.solved.p for st in steps]),
+        np.array([st.solved.r for st in steps]),
+        np.array([st.h for st in steps]),
+        np.array([st.void for st in steps]),
+    )
+
+
 def _shifted_period(
     bearing: FilmBearing,
     steps: list[StepData],
     factors: _Factors,
     state: tuple[NDArray, NDArray],
     new_state: tuple[NDArray, NDArray],
+    stacked: _Stacked | None = None,
 ) -> list[StepData] | None:
     """The period of ``steps`` (from ``state``) marched instead from ``new_state`` with
     the same partitions: exact by linearity (same step matrices, one back-substitution
     per step on their LU ``factors``, compiled:
     :func:`~texstab.film.jfo_kernels.linear_period`), or ``None`` where the
     complementarity conditions of :func:`~texstab.film.jfo.solve_mixed` fail (the
-    partitions would change)."""
+    partitions would change). ``stacked``: :func:`_stacked` of ``steps`` if formed."""
+    stacked = _stacked(steps) if stacked is None else stacked
+    k, p_all, r_all, _ = _linear(bearing, steps, factors, stacked, state, new_state, True)
+    if k < len(steps):
+        return None
+    return _shifted_steps(bearing, steps, p_all, r_all, new_state)
+
+
+def _shifted_steps(
+    bearing: FilmBearing,
+    steps: list[StepData],
+    p_all: NDArray[np.float64],
+    r_all: NDArray[np.float64],
+    new_state: tuple[NDArray, NDArray],
+) -> list[StepData]:
+    """The step records of the period of ``steps`` marched from ``new_state`` by
+    linearity, with its unknowns ``p_all``, ``r_all`` (Nt, n) (:func:`_linear`)."""
     op = bearing.operator
     a0, a1, a2 = steps[0].alpha
     dtau = steps[0].dtau
     vol = op.volume / dtau
-    k, p_all, r_all, _ = _linear(bearing, steps, factors, state, new_state, True)
-    if k < len(steps):
-        return None
     v1, v2 = new_state
     out = []
     for st, p, r in zip(steps, p_all, r_all, strict=True):
@@ -599,21 +635,23 @@ def _linear(
     bearing: FilmBearing,
     steps: list[StepData],
     factors: _Factors,
+    stacked: _Stacked,
     state: tuple[NDArray, NDArray],
     new_state: tuple[NDArray, NDArray],
     check: bool,
 ) -> tuple[int, NDArray, NDArray, NDArray[np.bool_]]:
-    """:func:`~texstab.film.jfo_kernels.linear_period` of ``steps`` from ``new_state``."""
+    """:func:`~texstab.film.jfo_kernels.linear_period` of ``steps`` (stacked:
+    ``stacked``) from ``new_state``."""
     _, a1, a2 = steps[0].alpha
     return linear_period(
         bearing.operator.kd,
         factors.lu,
         factors.piv,
-        np.array([st.solved.active for st in steps]),
-        np.array([st.solved.p for st in steps]),
-        np.array([st.solved.r for st in steps]),
-        np.array([st.h for st in steps]),
-        np.array([st.void for st in steps]),
+        stacked.active,
+        stacked.p,
+        stacked.r,
+        stacked.h,
+        stacked.void,
         bearing.operator.volume / steps[0].dtau,
         a1,
         a2,
@@ -654,22 +692,25 @@ def _settle(
     the reference point then needs two marched periods instead of three, and the
     second one a third fewer active-set solves)."""
     current, last = end, periodicity
+    stacked = _stacked(steps)
+    nt = len(steps)
     for _ in range(50):
-        shifted = _shifted_period(bearing, steps, factors, state, current)
-        if shifted is None:
-            _, _, r_all, pred = _linear(bearing, steps, factors, state, current, False)
+        k, p_all, r_all, _ = _linear(bearing, steps, factors, stacked, state, current, True)
+        if k < nt:
+            _, _, r_all, pred = _linear(bearing, steps, factors, stacked, state, current, False)
             return None, (np.minimum(r_all[-1], 1.0) * steps[-1].h,
                           np.minimum(r_all[-2], 1.0) * steps[-2].h), None, pred  # fmt: skip
-        new_end = (shifted[-1].void, shifted[-2].void)
+        # (the step records only for the accepted period: the next state is the voids)
+        new_end = (r_all[-1] * steps[-1].h, r_all[-2] * steps[-2].h)
         per = _periodicity(current, new_end)
         if per <= tol:
-            return (shifted, per), current, None, None
+            return (_shifted_steps(bearing, steps, p_all, r_all, current), per), current, None, None
         if per > 0.3 * last:
             break
         current, last = new_end, per
-    closure = _closure(bearing, steps, np.array([st.solved.active for st in steps]))
+    closure = _closure(bearing, steps, stacked.active)
     fixed = _affine_fixed_point(closure, state, end)
-    shifted = _shifted_period(bearing, steps, factors, state, fixed)
+    shifted = _shifted_period(bearing, steps, factors, state, fixed, stacked)
     if shifted is not None:
         per = _periodicity(fixed, (shifted[-1].void, shifted[-2].void))
         if per <= tol:
