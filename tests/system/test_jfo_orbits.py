@@ -179,6 +179,55 @@ def test_film_steps_equal_the_step_tangents(cavitating):
     assert worst < 1e-10
 
 
+def _contract_state(steps, films, j: int, k: int, rng) -> np.ndarray:
+    """A random state (n_states, k) entering step ``j``: its ``v^{j-1}`` part on the
+    nodes ruptured at step ``j - 1``, its ``v^{j-2}`` part on those of step ``j - 2``."""
+    nt = len(films[0].steps)
+    dy = np.zeros((steps.n_states, k))
+    offset = 0
+    for film, nodes in zip(films, steps.nodes, strict=True):
+        m = nodes.size
+        r1 = np.flatnonzero(~film.steps[j - 1].solved.active)
+        r2 = np.flatnonzero(~film.steps[(j - 2) % nt].solved.active)
+        dy[offset + np.searchsorted(nodes, r1)] = rng.standard_normal((r1.size, k))
+        dy[offset + m + np.searchsorted(nodes, r2)] = rng.standard_normal((r2.size, k))
+        offset += 2 * m
+    return dy
+
+
+def test_film_steps_memory_force_equals_the_two_maps_products(cavitating):
+    """Regression against the previous formulation (2026-12-18): the memory force of
+    every step, now one product of the step map's columns on the union of the two
+    previous ruptured zones with the combined right-hand side ``vol (a1 dv^{j-1} + a2
+    dv^{j-2})``, against the two products of the map's responses to ``dv^{j-1}`` and
+    ``dv^{j-2}`` (``StepMap.previous``) that it replaced; and the new state of
+    ``advance`` zero off the step's ruptured nodes."""
+    system, op = cavitating
+    nt = system.config.solver.samples
+    forces, out = _periodic_films(system, op)
+    steps, films = out.steps, forces.last
+    rng = np.random.default_rng(7)
+    worst = 0.0
+    for j in range(nt):
+        dy = _contract_state(steps, films, j, 4, rng)
+        f = steps.memory_force(j, dy)
+        new = steps.advance(j, np.zeros((steps.n_dofs, 4)), np.zeros((steps.n_dofs, 4)), dy)
+        offset = 0
+        for i, (bearing, film) in enumerate(zip(forces.bearings, films, strict=True)):
+            maps, nodes = film.step_maps, steps.nodes[i]
+            m = nodes.size
+            r1, r2 = maps[j - 1].rows, maps[(j - 2) % nt].rows
+            g1, g2 = maps[j].previous(r1, r2)
+            y = g1 @ dy[offset + np.searchsorted(nodes, r1)]
+            y += g2 @ dy[offset + m + np.searchsorted(nodes, r2)]
+            ref = bearing.force_unit(SPEED)[:, None] * y[maps[j].rows.size :]
+            worst = max(worst, np.abs(f[4 * i : 4 * i + 4] - ref).max() / np.abs(ref).max())
+            off = np.setdiff1d(np.arange(m), np.searchsorted(nodes, maps[j].rows))
+            assert np.all(new[offset + off] == 0.0)
+            offset += 2 * m
+    assert worst < 1e-12
+
+
 def test_jfo_orbit_is_stable_with_its_multipliers_and_differs_from_reynolds(cavitating):
     """Regression (values of this run's first implementation, 2026-12-18, Nh 3, Nt 16):
     the JFO orbit at 1 g mm is stable and its orbit differs from Reynolds' by a few %."""

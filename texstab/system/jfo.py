@@ -85,6 +85,9 @@ class FilmSteps:
         self._fx = np.zeros((nt, nd, nd))
         self._fv = np.zeros((nt, nd, nd))
         self._dv_motion: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}
+        # per JFO bearing and step: the step map's columns on the nodes ruptured at the
+        # two previous steps and their rows in the state (:meth:`_memory_block`)
+        self._memory: dict[tuple[int, int], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         # the new contents' response to the previous ones, from the last memory_force
         # call (advance at the same step and block reuses it: the step is linear)
         self._dv_memory: tuple[int, np.ndarray, dict[int, np.ndarray]] | None = None
@@ -118,6 +121,21 @@ class FilmSteps:
             self._dv_motion[(i, j)] = (dv[:, :4] * sq[None, :], dv[:, 4:] * rate[None, :])
         self._done[j] = True
 
+    def _memory_block(self, i: int, j: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(G, rows1, rows2)`` of bearing ``i`` at step ``j``: the columns ``G`` ((m_j +
+        4), u) of its step map on the ``u`` nodes ruptured at step ``j - 1`` or ``j - 2``
+        (the zones overlap: ~86 nodes against 2 x 74 at 48 x 24) and those nodes' rows
+        in the state's ``v^{j-1}`` and ``v^{j-2}`` parts."""
+        key = (i, j)
+        if key not in self._memory:
+            maps, nodes, offset = self._maps[i], self.nodes[i], self._offsets[i]
+            assert maps is not None and nodes is not None and offset is not None
+            nt = self.n_samples
+            union = np.union1d(maps[j - 1].rows, maps[(j - 2) % nt].rows)
+            pos = offset + np.searchsorted(nodes, union)
+            self._memory[key] = (maps[j].columns(union), pos, pos + nodes.size)
+        return self._memory[key]
+
     def support(self) -> np.ndarray:
         """State entries that can be nonzero entering the period: the void contents
         ``v^{-1}``, ``v^{-2}`` live on the nodes ruptured at the last two steps."""
@@ -140,20 +158,25 @@ class FilmSteps:
     def memory_force(self, j: int, dy: np.ndarray) -> np.ndarray:
         """Force (4 nb, k) of the previous-content perturbations ``dy`` (m, k) at step ``j``.
 
-        ``dy`` must vanish off the nodes ruptured at the steps ``j - 1`` and ``j - 2``
+        ``dy`` must vanish off the nodes ruptured at step ``j - 1`` in its ``v^{j-1}``
+        part and off those ruptured at step ``j - 2`` in its ``v^{j-2}`` part
         (cyclically), as every state of the hybrid monodromy does (:meth:`support`,
-        :meth:`advance`): the step maps read it there only."""
+        :meth:`advance`): the step maps read both parts on the union of those nodes,
+        as one product with the combined right-hand side ``vol (a1 dv^{j-1} + a2
+        dv^{j-2})``."""
         out = np.zeros((self.n_dofs, dy.shape[1]))
         responses: dict[int, np.ndarray] = {}
-        nt = self.n_samples
         for i, (bearing, maps, offset) in enumerate(
             zip(self.bearings, self._maps, self._offsets, strict=True)
         ):
             if offset is None:
                 continue
-            mp, m, local = maps[j], self.nodes[i].size, self._local[i]
-            g1, g2 = mp.previous(maps[j - 1].rows, maps[(j - 2) % nt].rows)
-            y = g1 @ dy[offset + local[j - 1]] + g2 @ dy[offset + m + local[(j - 2) % nt]]
+            mp = maps[j]
+            g, rows1, rows2 = self._memory_block(i, j)
+            rhs = dy[rows1] * mp.scale[0]
+            if mp.scale[1] != 0.0:
+                rhs += dy[rows2] * mp.scale[1]
+            y = g @ rhs
             mk = mp.rows.size
             out[4 * i : 4 * i + 4] = bearing.force_unit(self.speed)[:, None] * y[mk:]
             responses[i] = y[:mk]
@@ -162,7 +185,7 @@ class FilmSteps:
 
     def advance(self, j: int, dx: np.ndarray, dv: np.ndarray, dy: np.ndarray) -> np.ndarray:
         """New state (m, k) after step ``j`` from ``dq_j, dqdot_j`` (4 nb, k) and ``dy``."""
-        out = np.zeros_like(dy)
+        out = np.empty_like(dy)  # every row is set below (the state is the JFO films')
         cached = self._dv_memory
         if cached is None or cached[0] != j or cached[1] is not dy:
             self.memory_force(j, dy)
@@ -175,6 +198,7 @@ class FilmSteps:
             sl = slice(4 * i, 4 * i + 4)
             dv_q, dv_qdot = self._dv_motion[(i, j)]
             m = self.nodes[i].size
+            out[offset : offset + m] = 0.0
             out[offset + self._local[i][j]] = cached[2][i] + dv_q @ dx[sl] + dv_qdot @ dv[sl]
             out[offset + m : offset + 2 * m] = dy[offset : offset + m]
         return out
