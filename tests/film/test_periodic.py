@@ -334,6 +334,31 @@ def test_step_maps_march_the_period_map() -> None:
     assert np.abs(np.array(f_maps) - f_ref).max() <= 1e-11 * np.abs(f_ref).max()
 
 
+def test_march_maps_equals_the_two_products_per_step() -> None:
+    """Regression against the previous formulation (2026-12-18): ``march_maps`` (one
+    product per step with the map's columns on the union of the two previous ruptured
+    zones and the combined right-hand side) against the two products of
+    ``StepMap.previous`` per step, random state and motion columns."""
+    _, pf = _film()
+    maps = list(pf.step_maps)
+    nt, k = len(maps), 7
+    rng = np.random.default_rng(11)
+    w1 = rng.standard_normal((maps[-1].rows.size, k))
+    w2 = rng.standard_normal((maps[-2].rows.size, k))
+    motion = rng.standard_normal((nt, 9, k))
+    e1, e2, forces = march_maps(maps, w1, w2, motion)
+    r1, r2, ref = w1, w2, []
+    for j, mp in enumerate(maps):
+        g1, g2 = mp.previous(maps[j - 1].rows, maps[(j - 2) % nt].rows)
+        y = g1 @ r1 + g2 @ r2 + mp.motion @ motion[j]
+        ref.append(y[mp.rows.size :])
+        r2, r1 = r1, y[: mp.rows.size]
+    f_ref = np.array(ref)
+    assert np.abs(np.array(forces) - f_ref).max() <= 1e-12 * np.abs(f_ref).max()
+    assert np.abs(e1 - r1).max() <= 1e-12 * np.abs(r1).max()
+    assert np.abs(e2 - r2).max() <= 1e-12 * np.abs(r2).max()
+
+
 def test_linear_period_equals_marching_the_same_partitions() -> None:
     """The compiled linear period (a period marched from a perturbed state by
     back-substitutions on the steps' factors) against marching the steps again with

@@ -109,6 +109,17 @@ class StepMap(NamedTuple):
         ``prev2`` (the ruptured nodes of the two previous steps)."""
         return self.columns(prev1) * self.scale[0], self.columns(prev2) * self.scale[1]
 
+    def on_previous(
+        self, prev1: NDArray[np.intp], prev2: NDArray[np.intp]
+    ) -> tuple[NDArray[np.intp], NDArray[np.float64]]:
+        """``(union, G)``: the nodes ruptured at either previous step (``prev1`` or
+        ``prev2``; the zones overlap, ~86 nodes against 2 x 74 at 48 x 24) and the
+        columns ``G`` ((m_k + 4), |union|) of :attr:`out` there: the response to the
+        step's right-hand side ``vol (a1 dv^n + a2 dv^{n-1})`` on them, one product for
+        both previous contents (what :meth:`previous` gives as two)."""
+        union = np.union1d(prev1, prev2)
+        return union, self.columns(union)
+
 
 def step_map(bearing: FilmBearing, st: StepData) -> StepMap:
     """The compressed map of the solved step ``st``: one transposed solve with the
@@ -191,10 +202,13 @@ def march_maps(
     nt = len(maps)
     forces = []
     for k, mp in enumerate(maps):
-        g1, g2 = mp.previous(maps[k - 1].rows, maps[(k - 2) % nt].rows)
-        y = g1 @ w1
+        prev1, prev2 = maps[k - 1].rows, maps[(k - 2) % nt].rows
+        union, g = mp.on_previous(prev1, prev2)
+        rhs = np.zeros((union.size, w1.shape[1]))
+        rhs[np.searchsorted(union, prev1)] = w1 * mp.scale[0]
         if mp.scale[1] != 0.0:
-            y += g2 @ w2
+            rhs[np.searchsorted(union, prev2)] += w2 * mp.scale[1]
+        y = g @ rhs
         if motion is not None:
             y += mp.motion @ motion[k]
         mk = mp.rows.size

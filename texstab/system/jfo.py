@@ -124,16 +124,15 @@ class FilmSteps:
     def _memory_block(self, i: int, j: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(G, rows1, rows2)`` of bearing ``i`` at step ``j``: the columns ``G`` ((m_j +
         4), u) of its step map on the ``u`` nodes ruptured at step ``j - 1`` or ``j - 2``
-        (the zones overlap: ~86 nodes against 2 x 74 at 48 x 24) and those nodes' rows
-        in the state's ``v^{j-1}`` and ``v^{j-2}`` parts."""
+        (:meth:`~texstab.film.step_map.StepMap.on_previous`) and those nodes' rows in
+        the state's ``v^{j-1}`` and ``v^{j-2}`` parts."""
         key = (i, j)
         if key not in self._memory:
             maps, nodes, offset = self._maps[i], self.nodes[i], self._offsets[i]
             assert maps is not None and nodes is not None and offset is not None
-            nt = self.n_samples
-            union = np.union1d(maps[j - 1].rows, maps[(j - 2) % nt].rows)
+            union, g = maps[j].on_previous(maps[j - 1].rows, maps[(j - 2) % self.n_samples].rows)
             pos = offset + np.searchsorted(nodes, union)
-            self._memory[key] = (maps[j].columns(union), pos, pos + nodes.size)
+            self._memory[key] = (g, pos, pos + nodes.size)
         return self._memory[key]
 
     def support(self) -> np.ndarray:
