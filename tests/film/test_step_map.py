@@ -107,3 +107,24 @@ def test_step_map_columns_equal_direct_solves() -> None:
                 worst_cols, np.abs(mp.columns(cols) - ref[:, cols]).max() / np.abs(ref).max()
             )
     assert worst_cols < 1e-12
+
+
+def test_motion_columns_equal_balance_sensitivity() -> None:
+    """The compiled ``C = [dres/de | dres/dedot | dres/ddtau]`` of the maps against its
+    numpy definition (``transient.balance_sensitivity``, the rates, ``dres_ddtau``):
+    the same operations in the same order, bit-equal; both senses."""
+    from texstab.film.jfo_kernels import motion_columns
+
+    b = _bearing()
+    op = b.operator
+    Q, Qd, T = orbit(16, **ELLIPSE)
+    for om in (OM, -OM):
+        for st in periodic_film(b, om, T, Q, Qd, "jfo", derivatives=False).steps[::5]:
+            ref = np.hstack([balance_sensitivity(b, st), op.rate.T, st.dres_ddtau[:, None]])
+            coef = st.coef
+            c = motion_columns(
+                st.solved.p, st.solved.r, coef.p_a, coef.dt[0], coef.db[0], op.face_a,
+                op.face_b, op.upstream(coef.sign), op.node_faces, op.dh_face,
+                op.volume / st.dtau * st.alpha[0], op.dh_node, op.rate, st.dres_ddtau,
+            )  # fmt: skip
+            assert np.array_equal(c, ref)

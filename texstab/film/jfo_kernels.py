@@ -392,3 +392,50 @@ def chain_solve(up, c, d, nbr, nbr_val, w, h, z):
     for a in range(m):
         for col in range(k):
             z[a, col] *= h[a]
+
+
+@njit(cache=True)
+def motion_columns(p, r, p_a, dt, db, face_a, face_b, upstream, node_faces, dh_face,
+                   storage, dh_node, rate, dres_ddtau):  # fmt: skip
+    """``C = [dres/de | dres/dedot | dres/ddtau]`` (n, 9) of a solved step at fixed
+    unknowns (:func:`texstab.film.step_map.step_map`'s motion response): the first 4
+    columns are :func:`texstab.film.transient.balance_sensitivity` (the face fluxes
+    through ``h0_f(e)``, :func:`~texstab.film.reynolds.flux_sensitivity` gathered by
+    :func:`~texstab.film.reynolds.node_balance`, and the implicit void storage through
+    ``h0_i(e)``), the same operations in the same order, then ``rate^T`` and
+    ``dres/ddtau``.
+
+    ``p``, ``r`` (n,) the step's unknowns (the edges hold ``p_a``); ``dt`` (F,),
+    ``db`` (n_tf,) ``dT/dh0`` and ``dB/dh0``; ``face_a``, ``face_b`` (F,) the faces'
+    nodes (``n`` = edge); ``upstream`` (n_tf,) the theta faces' upstream nodes;
+    ``node_faces`` (4, n); ``dh_face`` (4, F), ``dh_node`` (4, n) ``dh0/de``;
+    ``storage`` ``vol a0 / dtau``; ``rate`` (4, n); ``dres_ddtau`` (n,).
+    """
+    n = p.size
+    nf = face_a.size
+    n_tf = db.size
+    w = np.empty(nf)
+    for f in range(nf):
+        a = face_a[f]
+        b = face_b[f]
+        pa = p[a] if a < n else p_a
+        pb = p[b] if b < n else p_a
+        w[f] = (pa - pb) * dt[f]
+        if f < n_tf:
+            w[f] += db[f] * (1.0 - r[upstream[f]])
+    c = np.empty((n, 9))
+    for i in range(n):
+        f0 = node_faces[0, i]
+        f1 = node_faces[1, i]
+        f2 = node_faces[2, i]
+        f3 = node_faces[3, i]
+        sr = storage * r[i]
+        for s in range(4):
+            v = dh_face[s, f0] * w[f0]
+            v -= dh_face[s, f1] * w[f1]
+            v -= dh_face[s, f2] * w[f2]
+            v += dh_face[s, f3] * w[f3]
+            c[i, s] = v - sr * dh_node[s, i]
+            c[i, 4 + s] = rate[s, i]
+        c[i, 8] = dres_ddtau[i]
+    return c

@@ -36,8 +36,8 @@ from numpy.typing import NDArray
 
 from texstab.film.bearing import FilmBearing
 from texstab.film.jfo import mixed_solve_again
-from texstab.film.jfo_kernels import chain_solve, map_structure, unit_block
-from texstab.film.transient import StepData, balance_sensitivity
+from texstab.film.jfo_kernels import chain_solve, map_structure, motion_columns, unit_block
+from texstab.film.transient import StepData
 
 
 class RupturedBlock(NamedTuple):
@@ -156,11 +156,17 @@ def _motion(
     y: NDArray[np.float64],
     block: RupturedBlock,
 ) -> NDArray[np.float64]:
-    """``-out C`` ((m_k + 4), 9) with ``C = [dres/de | dres/dedot | dres/ddtau]`` (n, 9),
+    """``-out C`` ((m_k + 4), 9) with ``C = [dres/de | dres/dedot | dres/ddtau]`` (n, 9)
+    (:func:`~texstab.film.jfo_kernels.motion_columns`),
     the ruptured rows by the chain march on the neighbours' ``y_B C`` (b_k, 9) (the
     products on ``b_k + 4`` rows instead of ``m_k + 4``), plus the ``r dh0/de`` term."""
     op = bearing.operator
-    c = np.hstack([balance_sensitivity(bearing, st), op.rate.T, st.dres_ddtau[:, None]])
+    coef, solved = st.coef, st.solved
+    c = motion_columns(
+        solved.p, solved.r, coef.p_a, coef.dt[0], coef.db[0], op.face_a, op.face_b,
+        op.upstream(coef.sign), op.node_faces, op.dh_face, op.volume / st.dtau * st.alpha[0],
+        op.dh_node, op.rate, st.dres_ddtau,
+    )  # fmt: skip
     yc = y.T @ c  # (b_k + 4, 9)
     mk = rows.size
     nb = yc.shape[0] - 4
