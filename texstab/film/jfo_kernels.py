@@ -439,3 +439,20 @@ def motion_columns(p, r, p_a, dt, db, face_a, face_b, upstream, node_faces, dh_f
             c[i, 4 + s] = rate[s, i]
         c[i, 8] = dres_ddtau[i]
     return c
+
+
+@njit(cache=True)
+def neighbour_rhs(b_nodes, forces, act):
+    """Right-hand sides (n, b + 4) of a step map's transposed solve: the unit vectors
+    of the pressurised neighbours ``b_nodes`` (b,), then the pressure-integral weights
+    ``forces`` (4, n) of the pressurised nodes ``act`` (n,) (``(forces * act)^T``)."""
+    n = act.size
+    nb = b_nodes.size
+    rhs = np.zeros((n, nb + 4))
+    for q in range(nb):
+        rhs[b_nodes[q], q] = 1.0
+    for i in range(n):
+        if act[i]:
+            for s in range(4):
+                rhs[i, nb + s] = forces[s, i]
+    return rhs

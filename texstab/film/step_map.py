@@ -36,7 +36,13 @@ from numpy.typing import NDArray
 
 from texstab.film.bearing import FilmBearing
 from texstab.film.jfo import mixed_solve_again
-from texstab.film.jfo_kernels import chain_solve, map_structure, motion_columns, unit_block
+from texstab.film.jfo_kernels import (
+    chain_solve,
+    map_structure,
+    motion_columns,
+    neighbour_rhs,
+    unit_block,
+)
 from texstab.film.transient import StepData
 
 
@@ -138,11 +144,7 @@ def step_map(bearing: FilmBearing, st: StepData) -> StepMap:
         act, op.node_nbrs, op.node_faces, coef.t[0], b_abs, out_face, in_face,
         op.upstream(coef.sign), storage, st.h,
     )  # fmt: skip
-    nb = b_nodes.size
-    rhs = np.zeros((op.n, nb + 4))
-    rhs[b_nodes, np.arange(nb)] = 1.0
-    rhs[:, nb:] = (op.forces * act).T
-    y = mixed_solve_again(op, st.solved, rhs, transpose=True)
+    y = mixed_solve_again(op, st.solved, neighbour_rhs(b_nodes, op.forces, act), transpose=True)
     block = RupturedBlock(up, c, d, nbr, nbr_val, st.h[rows])
     _, a1, a2 = st.alpha
     vol = op.volume / st.dtau
