@@ -58,7 +58,7 @@ from texstab.film.errors import FilmConvergenceError
 from texstab.film.jfo import solve_mixed
 from texstab.film.jfo_kernels import linear_period
 from texstab.film.reynolds import edge_outflow, face_flux, node_film
-from texstab.film.step_map import StepMap, march_maps, step_map, step_maps, with_state
+from texstab.film.step_map import StepMap, march_maps, step_maps, with_state
 from texstab.film.step_start import (
     carried_start,
     journal_advance,
@@ -457,13 +457,9 @@ def _static_step(
 
 
 def _step_maps(bearing: FilmBearing, steps: list[StepData]) -> list[StepMap]:
-    """:func:`~texstab.film.step_map.step_maps`, one map per distinct step object (the
-    period of a static journal repeats one step)."""
-    done: dict[int, StepMap] = {}
-    for st in steps:
-        if id(st) not in done:
-            done[id(st)] = step_map(bearing, st)
-    return [done[id(st)] for st in steps]
+    """:func:`~texstab.film.step_map.step_maps` (the benchmarks time the maps of the
+    final period under this name)."""
+    return step_maps(bearing, steps)
 
 
 class _Factors(NamedTuple):

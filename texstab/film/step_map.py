@@ -45,6 +45,9 @@ from texstab.film.jfo_kernels import (
 )
 from texstab.film.transient import StepData
 
+#: :attr:`StepMap.prior`: the previous steps' ruptured nodes, their union, the columns
+Prior = tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.intp], NDArray[np.float64]]
+
 
 class RupturedBlock(NamedTuple):
     """The ruptured rows of a step's mixed matrix (:func:`~texstab.film.jfo_kernels.map_structure`):
@@ -81,7 +84,10 @@ class StepMap(NamedTuple):
     the right-hand side of the step, on any columns (:meth:`columns`); ``motion``
     ((m_k + 4), 9): their response to ``[de; dedot; ddtau]`` (the ``r dh0/de`` term
     of the void included); ``scale`` ``(vol a1, vol a2)``: the right-hand side per
-    unit of ``dv^n`` and of ``dv^{n-1}``.
+    unit of ``dv^n`` and of ``dv^{n-1}``; ``prior``: :meth:`on_previous` of the
+    ruptured nodes of the two previous steps of its period, ``(prev1, prev2, union,
+    G)``, when the map was formed with them (:func:`step_maps`; the tangents of the
+    period read them at every march), else ``None``.
     """
 
     rows: NDArray[np.intp]
@@ -89,6 +95,7 @@ class StepMap(NamedTuple):
     block: RupturedBlock
     motion: NDArray[np.float64]
     scale: tuple[float, float]
+    prior: Prior | None = None
 
     def columns(self, cols: NDArray[np.intp]) -> NDArray[np.float64]:
         """The columns ``cols`` (k,) (distinct nodes) of :attr:`out`: ((m_k + 4), k)."""
@@ -123,17 +130,27 @@ class StepMap(NamedTuple):
         columns ``G`` ((m_k + 4), |union|) of :attr:`out` there: the response to the
         step's right-hand side ``vol (a1 dv^n + a2 dv^{n-1})`` on them, one product for
         both previous contents (what :meth:`previous` gives as two)."""
+        prior = self.prior
+        if prior is not None and np.array_equal(prior[0], prev1):
+            if np.array_equal(prior[1], prev2):
+                return prior[2], prior[3]
         union = np.union1d(prev1, prev2)
         return union, self.columns(union)
 
 
-def step_map(bearing: FilmBearing, st: StepData) -> StepMap:
+def step_map(
+    bearing: FilmBearing,
+    st: StepData,
+    previous: tuple[NDArray[np.intp], NDArray[np.intp]] | None = None,
+) -> StepMap:
     """The compressed map of the solved step ``st``: one transposed solve with the
     rows of ``A^-1`` of the ``b_k`` pressurised neighbours of the ruptured nodes and
     the 4 pressure integrals as right-hand sides; the ruptured rows follow from the
     neighbours' by the ruptured rows of ``A A^-1 = I`` (:class:`RupturedBlock`, on the
     columns asked for: :meth:`StepMap.columns`; ``b_k`` ~ 31 against ``m_k`` ~ 67 at
-    48 x 24: half the right-hand sides)."""
+    48 x 24: half the right-hand sides).  ``previous``: the ruptured nodes of the two
+    previous steps of the period, whose columns are then formed once
+    (:attr:`StepMap.prior`)."""
     op = bearing.operator
     act = st.solved.active
     coef = st.coef
@@ -148,7 +165,10 @@ def step_map(bearing: FilmBearing, st: StepData) -> StepMap:
     block = RupturedBlock(up, c, d, nbr, nbr_val, st.h[rows])
     _, a1, a2 = st.alpha
     vol = op.volume / st.dtau
-    return StepMap(rows, y, block, _motion(bearing, st, rows, y, block), (vol * a1, vol * a2))
+    mp = StepMap(rows, y, block, _motion(bearing, st, rows, y, block), (vol * a1, vol * a2))
+    if previous is None:
+        return mp
+    return mp._replace(prior=(*previous, *mp.on_previous(*previous)))
 
 
 def _motion(
@@ -189,8 +209,16 @@ def with_state(bearing: FilmBearing, mp: StepMap, st: StepData) -> StepMap:
 
 
 def step_maps(bearing: FilmBearing, steps: list[StepData] | tuple[StepData, ...]) -> list[StepMap]:
-    """:func:`step_map` of every step of a period."""
-    return [step_map(bearing, st) for st in steps]
+    """:func:`step_map` of every step of a period, each with the columns its tangents
+    read (the ruptured nodes of the two previous steps, cyclically); one map per
+    distinct step object (the period of a static journal repeats one step)."""
+    rows = [np.flatnonzero(~st.solved.active) for st in steps]
+    nt = len(steps)
+    done: dict[int, StepMap] = {}
+    for k, st in enumerate(steps):
+        if id(st) not in done:
+            done[id(st)] = step_map(bearing, st, (rows[k - 1], rows[(k - 2) % nt]))
+    return [done[id(st)] for st in steps]
 
 
 def march_maps(
