@@ -16,8 +16,9 @@ The new void content vanishes on the pressurised nodes, so a tangent lives on th
 the rows of the ``b_k`` pressurised neighbours of ``R_k`` and the force rows (the
 ruptured rows follow from those by the transport along the ruptured chains),
 independently of how many directions are later carried: a period of tangents with ``K``
-columns is then small dense products on the ruptured nodes (``(m_k + 4) x m_{k-1}``
-times ``m_{k-1} x K``) instead of ``K`` banded back-substitutions per step, and the same
+columns is then small dense products on the ruptured nodes (``(m_k + 4) x u_k`` times
+``u_k x K``, ``u_k`` the nodes ruptured at either previous step) instead of ``K``
+banded back-substitutions per step, and the same
 maps serve the harmonic balance's tangent period, the periodic closure and the Floquet
 analysis (:mod:`texstab.system.jfo`).  ``L`` itself is never formed on all ``n``
 columns: a map keeps the solve's ``y`` (the ``b_k + 4`` columns of ``A^-T``) and the
