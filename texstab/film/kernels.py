@@ -500,6 +500,34 @@ def _start_residual(t, s, diag, rhs, node_faces, node_nbrs, x, a, res):
 
 
 @njit(cache=True)
+def _corrected_backward(ab, val, sym, work, g1, x, base, k, kset, kcol, w, ws, nz_rows,
+                        nz_count, r):  # fmt: skip
+    """The end of a capacitance-corrected solve of one right-hand side: ``x`` (n,)
+    forward-solved on the factor of ``M(base)``, ``r[:k, 0]`` the capacitance system's
+    solution for the nodes ``kset[:k]`` (their columns ``kcol[:k]`` of ``W``: ``w``, or
+    ``ws`` with its nonzero rows on the sparse factor). Subtracts ``W r``, solves
+    backward and sets the nodes that joined the set to their entries of ``r``."""
+    n = x.size
+    sparse = val.size > 0
+    perm = sym[spc._PERM]
+    for b in range(k):
+        c = kcol[b]
+        u = r[b, 0]
+        if sparse:  # the column's nonzeros only (factor order)
+            for q in range(nz_count[c]):
+                j = nz_rows[c, q]
+                x[perm[j]] -= ws[c, j] * u
+        else:
+            for i in range(n):
+                x[i] -= w[i, c] * u
+    _solve1(ab, val, sym, x, work, g1, False)
+    for b in range(k):
+        j = kset[b]
+        if not base[j]:
+            x[j] = r[b, 0]
+
+
+@njit(cache=True)
 def _stale_solve(ab, val, sym, work, g1, z, base, k, kset, kcol, w, ws, nz_rows, nz_count,
                  cmat, piv, r):  # fmt: skip
     """``z <- M(A)^-1 z`` on the final set ``A`` of the state just solved by
@@ -531,21 +559,8 @@ def _stale_solve(ab, val, sym, work, g1, z, base, k, kset, kcol, w, ws, nz_rows,
                     acc += w[i, c] * z[i]
             r[a, 0] -= acc
         _lu_solve(cmat, k, piv, r, 1)
-        for b in range(k):
-            c = kcol[b]
-            u = r[b, 0]
-            if sparse:
-                for q in range(nz_count[c]):
-                    j = nz_rows[c, q]
-                    z[perm[j]] -= ws[c, j] * u
-            else:
-                for i in range(n):
-                    z[i] -= w[i, c] * u
-    _solve1(ab, val, sym, z, work, g1, False)
-    for b in range(k):
-        j = kset[b]
-        if not base[j]:
-            z[j] = r[b, 0]
+    _corrected_backward(ab, val, sym, work, g1, z, base, k, kset, kcol, w, ws, nz_rows,
+                        nz_count, r)  # fmt: skip
 
 
 @njit(cache=True)
@@ -796,20 +811,9 @@ def solve_lcp(
                     break
                 _lu_solve(cmat, k, piv, r, 1)
                 for b in range(k):
-                    c = col_of[kset[b]]
-                    u = r[b, 0]
-                    if sparse:  # the column's nonzeros only (factor order)
-                        for q in range(nz_count[c]):
-                            j = nz_rows[c, q]
-                            x[perm[j]] -= ws[c, j] * u
-                    else:
-                        for i in range(n):
-                            x[i] -= w[i, c] * u
-            _solve1(ab, val, sym, x, work, g1, False)
-            for b in range(k):
-                j = kset[b]
-                if not base[j]:
-                    x[j] = r[b, 0]
+                    kcol[b] = col_of[kset[b]]
+            _corrected_backward(ab, val, sym, work, g1, x, base, k, kset, kcol, w, ws,
+                                nz_rows, nz_count, r)  # fmt: skip
             for i in range(n):
                 if not act[i]:
                     x[i] = 0.0
@@ -883,9 +887,7 @@ def solve_lcp(
                         lam[i, q] = 0.0
             _contract(lam, p[s], p_a, dt, db, s, face_a, face_b, n_tf, dh_face, rate, ds[s],
                       dr[s])  # fmt: skip
-        k_last = k if code == 0 else 0
-        for a in range(k_last):
-            kcol[a] = col_of[kset[a]]
+        k_last = k if code == 0 else 0  # kcol[:k] holds the columns of its last solve
         for c in range(ncol):
             col_of[col_node[c]] = -1
     return p, iterations, factorisations, converged, violation, ds, dr, info
