@@ -33,7 +33,7 @@ import texstab.film.jfo as jfo
 import texstab.film.periodic as periodic
 import texstab.system.operating_point as operating_point
 from texstab.config import load_config
-from texstab.film.jfo_kernels import FACTORED_ARG
+from texstab.film.jfo_kernels import factorisations
 from texstab.system.model import RotorBearingSystem
 from texstab.system.operating_point import solve_operating_point
 
@@ -94,7 +94,7 @@ def _split(system: RotorBearingSystem) -> tuple[float, dict[str, float], dict[st
         out = active_set(*a)
         work["steps"] += 1
         work["active_set_solves"] += out[2]
-        work["lus"] += out[2] - (1 if a[FACTORED_ARG] else 0)
+        work["lus"] += factorisations(a, out)
         return out
 
     jfo.mixed_active_set = counted

@@ -11,10 +11,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import texstab.film.jfo as jfo_module
 import texstab.film.periodic as periodic
 from texstab.film import FilmBearing, jfo_step, periodic_film, solve_jfo
-from texstab.film.jfo_kernels import FACTORED_ARG
 from texstab.film.reynolds import node_film
 from texstab.film.whirl_start import whirl_rate, whirl_start
 
@@ -41,22 +39,8 @@ def harmonic_directions(nt, k=6, seed=3):
     return dq, dqd
 
 
-def count_lus(monkeypatch) -> list[int]:
-    """Count the banded LUs of the active-set solves from here on."""
-    count = [0]
-    inner = jfo_module.mixed_active_set
-
-    def counted(*a):
-        out = inner(*a)
-        count[0] += out[2] - (1 if a[FACTORED_ARG] else 0)
-        return out
-
-    monkeypatch.setattr(jfo_module, "mixed_active_set", counted)
-    return count
-
-
 @pytest.mark.parametrize("q", [[0.6, 0.2, 0.05, 0.0], [0.05, 0.02, 0.0, 0.0]])
-def test_static_journal_is_the_steady_film_without_a_march(monkeypatch, q) -> None:
+def test_static_journal_is_the_steady_film_without_a_march(monkeypatch, jfo_lus, q) -> None:
     """A static journal (cavitating at e = 0.63, full film at e = 0.05): the periodic
     film is the steady JFO film at every sample (forces to 1e-12), one marched step
     reproduces it, and forces and derivatives along motion directions equal those of
@@ -67,9 +51,8 @@ def test_static_journal_is_the_steady_film_without_a_march(monkeypatch, q) -> No
     nt = 12
     Q, Qd, T = static_samples(nt, q)
     dirs = harmonic_directions(nt)
-    lus = count_lus(monkeypatch)
     pf = periodic_film(b, OM, T, Q, Qd, "jfo", directions=dirs)
-    assert lus[0] <= (1 if q[0] < 0.1 else nt // 2)  # a march: nt or more
+    assert jfo_lus[0] <= (1 if q[0] < 0.1 else nt // 2)  # a march: nt or more
     steady = solve_jfo(b, Q[0], OM)
     scale = np.abs(steady.force).max()
     err = np.abs(pf.force - steady.force[None]).max() / scale
@@ -106,7 +89,7 @@ def circle(nt, eps, nu, offset=(0.0, 0.0)):
 
 
 def test_first_cavitating_film_from_the_whirling_frame_equals_the_cold_start(
-    monkeypatch,
+    monkeypatch, jfo_lus
 ) -> None:
     """The first cavitating film after a full one (an elliptic synchronous whirl started
     from no void): started from the whirling-frame steady films it equals the film
@@ -116,17 +99,16 @@ def test_first_cavitating_film_from_the_whirling_frame_equals_the_cold_start(
     Q, Qd, T = circle(nt, 0.5, 1.0, offset=(0.05, -0.1))
     Q[:, 0] *= 1.2
     Qd[:, 0] *= 1.2
-    lus = count_lus(monkeypatch)
     new = periodic_film(b, OM, T, Q, Qd, "jfo", derivatives=False, tol=1e-13)
-    n_new = lus[0]
+    n_new = jfo_lus[0]
     monkeypatch.setattr(periodic, "whirl_start", lambda *a: None)
-    lus[0] = 0
+    jfo_lus[0] = 0
     cold = periodic_film(b, OM, T, Q, Qd, "jfo", derivatives=False, tol=1e-13)
     assert 0.1 < cold.cavitated_fraction.mean() < 0.9
     err = np.abs(new.force - cold.force).max() / np.abs(cold.force).max()
     assert err < 1e-11
     assert np.array_equal(new.active, cold.active)
-    assert n_new < lus[0]
+    assert n_new < jfo_lus[0]
 
 
 def test_whirl_start_is_the_whirling_frame_steady_film() -> None:

@@ -22,7 +22,6 @@ import numpy as np
 import pytest
 
 from texstab.config import load_config
-from texstab.film.jfo_kernels import FACTORED_ARG
 from texstab.hbm.fourier import nabla_matrix, sample_phases, synthesis_matrix
 from texstab.hbm.solver import build_problem, residual
 from texstab.system.jfo import MemoryBearingForces
@@ -242,27 +241,17 @@ def test_jfo_orbit_is_stable_with_its_multipliers_and_differs_from_reynolds(cavi
     assert 0.005 < diff < 0.2
 
 
-def test_operating_point_is_independent_of_the_film_starts(cavitating, monkeypatch):
+def test_operating_point_is_independent_of_the_film_starts(cavitating, monkeypatch, jfo_lus):
     """The JFO point (harmonic balance + Floquet) with the starts of this code (the
     journals at rest as one steady step, the first cavitating film from the whirling
     frame with turned zones) against the same point with those starts switched off
     (every film marched, the first cavitating one from a full film): the same orbit
     and multipliers to 1e-10, and no more banded LUs."""
-    import texstab.film.jfo as jfo_module
     import texstab.film.periodic as periodic
 
     system, _ = cavitating
-    lus = [0]
-    inner = jfo_module.mixed_active_set
-
-    def counted(*a):
-        out = inner(*a)
-        lus[0] += out[2] - (1 if a[FACTORED_ARG] else 0)
-        return out
-
-    monkeypatch.setattr(jfo_module, "mixed_active_set", counted)
     new = solve_operating_point(system, SPEED, 1e-6)
-    n_new, lus[0] = lus[0], 0
+    n_new, jfo_lus[0] = jfo_lus[0], 0
     monkeypatch.setattr(periodic, "_static_step", lambda *a: None)
     monkeypatch.setattr(periodic, "whirl_start", lambda *a: None)
     old = solve_operating_point(system, SPEED, 1e-6)
@@ -272,4 +261,4 @@ def test_operating_point_is_independent_of_the_film_starts(cavitating, monkeypat
     err_mu = np.abs(mu_new - mu_old).max() / np.abs(mu_old).max()
     assert err_h < 1e-10 and err_mu < 1e-10
     assert abs(new.spectral_radius - old.spectral_radius) < 1e-10 * old.spectral_radius
-    assert n_new < lus[0]
+    assert n_new < jfo_lus[0]

@@ -42,9 +42,10 @@ def _gb_ints(n, kd):
     return ints
 
 
-#: position of ``factored`` in :func:`mixed_active_set`'s arguments (instrumentation
-#: that counts the LUs of a call: ``iterations - 1`` when the factors were given)
-FACTORED_ARG = 17
+def factorisations(args: tuple, result: tuple) -> int:
+    """The LUs computed by the call ``mixed_active_set(*args)`` that returned ``result``
+    (instrumentation: one per solve, less the first when the factors were given)."""
+    return int(result[2]) - (1 if args[17] else 0)  # args[17]: ``factored``
 
 #: :func:`mixed_active_set` status codes
 CONVERGED, NOT_CONVERGED, LU_FAILED, SOLVE_FAILED = 0, 1, 2, 3
